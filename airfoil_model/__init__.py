@@ -1,0 +1,11 @@
+"""Physics of a 2-D airfoil with a trailing-edge flap: geometry, panel methods,
+rigid-body dynamics and controllers, in plain numpy/scipy (no FMI here).
+
+Units: SI and radians inside; chord units for geometry; degrees only where a
+parameter name ends in ``_deg``.
+"""
+from .errors import AirfoilError
+from .geometry import Airfoil
+from .panel_steady import SteadyPanelSolver, SteadySolution
+
+__all__ = ["Airfoil", "AirfoilError", "SteadyPanelSolver", "SteadySolution"]
