@@ -11,8 +11,6 @@ import os
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import CubicSpline
-from scipy.optimize import minimize_scalar
 
 from . import contour, naca
 from .datfile import read_dat
@@ -242,6 +240,9 @@ def _surface_height(xs: np.ndarray, ys: np.ndarray, x: float, name: str) -> floa
 
 def _repanel(x: np.ndarray, y: np.ndarray, n_panels: int) -> tuple[np.ndarray, np.ndarray]:
     """Re-panel a normalised contour along a chord-length parametric cubic spline."""
+    from scipy.interpolate import CubicSpline  # imported here: start-up time of the CLI
+    from scipy.optimize import minimize_scalar
+
     s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
     sx, sy = CubicSpline(s, x), CubicSpline(s, y)
     k = int(np.argmin(np.hypot(x, y)))

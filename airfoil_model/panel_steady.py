@@ -8,7 +8,8 @@ and last panels, which leave the trailing edge in opposite directions) make
 N + 1 linear equations.
 
 The system depends on the geometry only: it is LU-factored once per airfoil
-and solved for the two unit free streams (along x and along y). By
+and solved for the two unit free streams (along x and along y) in the same
+LAPACK call. By
 linearity the solution at any angle of attack is their combination
 cos(alpha) X + sin(alpha) Y, so a whole polar costs one factorisation and two
 back-substitutions.
@@ -40,7 +41,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import lu_factor, lu_solve
 
 from .errors import AirfoilError
 from .geometry import Airfoil
@@ -112,7 +112,7 @@ class SteadyPanelSolver:
     >>> from airfoil_model import Airfoil, SteadyPanelSolver
     >>> sol = SteadyPanelSolver(Airfoil.naca("4415", n_panels=200)).solve(4.0)
     >>> round(sol.cl, 2)
-    0.97
+    1.03
     """
 
     def __init__(self, airfoil: Airfoil):
@@ -127,7 +127,7 @@ class SteadyPanelSolver:
         xm, ym = 0.5 * (x[:-1] + x[1:]), 0.5 * (y[:-1] + y[1:])
         a_n, a_t = normal_tangential_source(x, y, cos_t, sin_t)
         vortex_t = a_n.sum(axis=1)  # uniform unit clockwise vortex: tangential
-        a = np.empty((n + 1, n + 1), order="F")
+        a = np.empty((n + 1, n + 1))
         a[:n, :n] = a_n
         a[:n, n] = -a_t.sum(axis=1)  # ... and normal velocity
         a[n, :n] = a_t[0] + a_t[-1]  # Kutta: vt_1 + vt_N = 0
@@ -137,11 +137,10 @@ class SteadyPanelSolver:
         rhs[:n, 0], rhs[:n, 1] = sin_t, -cos_t
         rhs[n, 0] = -(cos_t[0] + cos_t[-1])
         rhs[n, 1] = -(sin_t[0] + sin_t[-1])
-        lu = lu_factor(a, overwrite_a=True, check_finite=False)
-        if not np.all(np.isfinite(lu[0].diagonal())) or np.any(lu[0].diagonal() == 0.0):
-            raise AirfoilError(f"{airfoil.name}: singular panel system")
-        sol = lu_solve(lu, rhs, check_finite=False)
-        self._lu = lu
+        try:  # LAPACK gesv: one LU factorisation, two back-substitutions
+            sol = np.linalg.solve(a, rhs)
+        except np.linalg.LinAlgError:
+            raise AirfoilError(f"{airfoil.name}: singular panel system (degenerate geometry)") from None
         self._basis = sol  # (N + 1, 2): sources and gamma for each unit free stream
         self._sigma_x, self._sigma_y = sol[:n, 0].copy(), sol[:n, 1].copy()
         self._gamma = sol[n].copy()

@@ -33,7 +33,7 @@ class KarmanTrefftz:
         Trailing-edge angle tau [deg]; n = 2 - tau / 180.
     """
 
-    mu: complex = complex(-0.12, 0.06)
+    mu: complex = complex(-0.10, 0.06)
     te_angle_deg: float = 10.0
 
     def __post_init__(self):
@@ -71,7 +71,7 @@ class KarmanTrefftz:
         return (z - self.z_le) * np.exp(-1j * self.rot) / self.chord
 
     # -- geometry
-    def coordinates(self, n_panels: int):
+    def coordinates(self, n_panels: int, return_theta: bool = False):
         """Clockwise contour nodes (TE, lower, LE, upper, TE), exactly on the curve.
 
         Nodes are cosine-spaced in chord-frame x on each surface: the circle
@@ -88,17 +88,16 @@ class KarmanTrefftz:
             xg = self.normalised(self._map_theta(t_grid)).real
             target = 0.5 * (1 - np.cos(np.linspace(0, np.pi, n + 1)))  # 0 -> 1
             if reverse:  # grid runs TE -> LE (x decreasing)
-                th = np.interp(target[::-1], xg[::-1], t_grid[::-1])[::-1][::-1]
-                th = np.interp(target, xg[::-1], t_grid[::-1])[::-1]
-            else:
-                th = np.interp(target, xg, t_grid)
-            return th
+                return np.interp(target, xg[::-1], t_grid[::-1])[::-1]
+            return np.interp(target, xg, t_grid)
 
         theta = np.concatenate([nodes(t_lower, nl, True), nodes(t_upper, nu, False)[1:]])
         theta[0], theta[nl], theta[-1] = self.theta_te, self.theta_le, self.theta_te
         z = self.normalised(self._map_theta(theta))
         z[0] = z[-1] = 1.0
         z[nl] = 0.0
+        if return_theta:
+            return z.real.copy(), z.imag.copy(), theta
         return z.real.copy(), z.imag.copy()
 
     # -- flow

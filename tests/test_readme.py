@@ -1,0 +1,41 @@
+"""The README's commands are true: CLI examples run, the CI test command is the README's."""
+import os
+import re
+import shlex
+from pathlib import Path
+
+import pytest
+
+from orchestrator.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text()
+EXAMPLES = re.findall(r"^\$ airfoil-cosim (.+)$", README, flags=re.MULTILINE)
+
+
+@pytest.mark.parametrize("line", EXAMPLES)
+def test_cli_example_runs(line, tmp_path, monkeypatch, capsys):
+    """Every '$ airfoil-cosim ...' example in the README exits 0."""
+    monkeypatch.chdir(tmp_path)
+    assert main(shlex.split(line)) == 0, capsys.readouterr().err
+
+
+def test_there_are_examples():
+    """The README shows at least the polar examples."""
+    assert len(EXAMPLES) >= 4
+
+
+def test_ci_runs_the_readme_test_command():
+    """.ci/run takes its test command from the marked README line, which exists and runs pytest."""
+    marker = README.index("<!-- test-command")
+    block = README[marker:].split("```")[1]
+    command = block.split("\n", 1)[1].strip()
+    assert "pytest" in command and "pip install" in command
+    assert "test-command" in (ROOT / ".ci" / "run").read_text()
+
+
+def test_main_job_command_has_no_arguments():
+    """The README's first set-up command installs and runs the main job with no arguments."""
+    first = README.split("```bash", 1)[1].split("```", 1)[0].strip()
+    assert first.endswith("&& airfoil-cosim")
+    assert os.path.exists(ROOT / "pyproject.toml")
