@@ -67,9 +67,10 @@ def _resample(px, py, fractions):
 def _deflect_surface(xs, ys, hx, hy, delta, window, name):
     """One surface, given LE -> TE, with its flap rotated and its joint mended."""
     k = station_index(xs, hx)  # xs[k-1] < hx <= xs[k]
-    a = station_index(xs, hx - window) - 1  # last node kept fixed
-    b = station_index(xs, hx + window)  # first node kept rotated
-    if k < 2 or a < 1 or b > xs.size - 2 or a >= k - 1 or b <= k:
+    # At least one whole panel on each side of the hinge station is re-placed.
+    a = min(station_index(xs, hx - window) - 1, k - 2)  # last node kept fixed
+    b = max(station_index(xs, hx + window), k + 1)  # first node kept rotated
+    if k < 2 or a < 1 or b > xs.size - 2:
         raise AirfoilError(f"{name}: too few panels around the hinge at x = {hx:g} "
                            "to deflect the flap; use more panels")
     out_x, out_y = xs.copy(), ys.copy()

@@ -45,3 +45,22 @@ def write(tmp_path, name: str, text: str):
     path = tmp_path / name
     path.write_text(text)
     return path
+
+
+# ------------------------------------------------------------------ flight
+def paper_body_parameters():
+    """The paper's dynamic case: rho = 1, m = 84.57 kg, I = 6.38e4 kg m^2 as printed, c = 1 m."""
+    from airfoil_model.dynamics import BodyParameters
+    return BodyParameters(mass=84.57, inertia=6.38e4, rho=1.0, chord=1.0, span=1.0)
+
+
+def paper_flight(n_panels: int = 100):
+    """(airfoil, params, quasi-steady aero about c/4, level-flight speed at alpha = delta = 0)."""
+    import math
+    from airfoil_model.quasi_steady import QuasiSteadyAero
+    from airfoil_model.trim import trim_cg_speed
+    airfoil = Airfoil.naca("4415", n_panels)
+    params = paper_body_parameters()
+    speed = trim_cg_speed(airfoil, params).speed
+    aero = QuasiSteadyAero(airfoil, hinge_x=0.75, x_ref=0.25, delta_step=math.radians(0.25))
+    return airfoil, params, aero, speed
