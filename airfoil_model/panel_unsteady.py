@@ -1,0 +1,714 @@
+"""Unsteady Hess–Smith panel method with a shed wake panel and a free vortex wake.
+
+The paper's section II.A, after Basu & Hancock (J. Fluid Mech. 87, 1978) and
+Katz & Plotkin (2001, ch. 13). In the body (chord) frame, x aft, y up, metres:
+
+- N constant-strength source panels and one uniform vortex strength gamma on
+  the body, flow tangency at the panel midpoints with the body's own
+  kinematic velocity (translation u, w, pitch rate q about the reference
+  point, and the flap's motion when delta changes);
+- a shed vortex panel at the trailing edge of uniform strength gamma_w, whose
+  length and angle are iterated until they match the local velocity at its
+  midpoint times dt (Basu & Hancock), with Kelvin's theorem
+  gamma P + gamma_w Delta = (bound circulation of the previous step);
+- the unsteady Kutta condition: equal pressure on the two trailing-edge
+  panels from the unsteady Bernoulli equation, with dPhi/dt of the surface
+  potential, a quadratic equation in gamma solved in closed form;
+- the pressure p - p_inf = rho (|V_p|^2 - Q_t^2)/2 - rho dPhi/dt at every
+  panel (V_p the panel's velocity, Q_t the tangential velocity relative to
+  it, Phi the perturbation potential: integrated along the surface from the
+  leading edge, whose own potential is integrated from upstream infinity);
+  CL, CD, CM from it, and CL also from the rate of change of the vortex
+  impulse as a cross-check;
+- the previous shed panel becomes a point vortex at its midpoint; point
+  vortices live in an inertial frame and move with the induced velocity
+  (free wake, desingularised by a Lamb–Oseen or Vatistas core) or stay put
+  (prescribed wake: convected with the free stream only).
+
+Wake time integration: second-order Adams–Bashforth on the velocities of the
+end of each step. It needs one evaluation of the wake's velocities per step
+(the dominant cost, O(N_w^2 + N N_w)), where a second-order Runge–Kutta step
+would need two, and it is second-order accurate, where Euler is first.
+
+Far-wake vortices are merged (see :class:`airfoil_model.wake.MergeSettings`)
+so that the cost per step stays bounded on long runs.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import AirfoilError
+from .geometry import Airfoil
+from .influence import normal_tangential_source, source_panel_velocity
+from .wake import MergeSettings, merge_pass, vortex_velocity
+
+# Gauss-Legendre nodes on (0, 1) for the potential of the leading edge,
+# integrated along the ray to upstream infinity (mapped x = LE - l (1/t - 1)).
+_GL_T, _GL_W = np.polynomial.legendre.leggauss(16)
+_GL_T, _GL_W = 0.5 * (_GL_T + 1.0), 0.5 * _GL_W
+
+
+class ShedPanelConvergenceError(AirfoilError):
+    """The shed wake panel's length and angle did not converge in the allowed iterations."""
+
+
+@dataclass
+class UnsteadyStep:
+    """Result of one step.
+
+    Attributes
+    ----------
+    time : float
+        Time at the end of the step [s].
+    cl, cd, cm : float
+        Lift, drag and moment (about the reference point, nose up) coefficients
+        from the pressure [1], on the airspeed of the reference point.
+    cl_impulse : float
+        Lift coefficient from the rate of change of the vortex impulse [1]
+        (NaN for the first two steps).
+    alpha : float
+        Angle of attack atan2(w, u) [rad].
+    speed : float
+        Airspeed of the reference point [m/s].
+    cp : ndarray
+        Pressure coefficient at the panel midpoints [1].
+    gamma_bound : float
+        Bound circulation gamma * perimeter, clockwise positive [m^2/s].
+    gamma_shed : float
+        Circulation of the shed panel this step [m^2/s].
+    iterations : int
+        Shed-panel iterations used.
+    n_wake : int
+        Number of free wake vortices.
+    """
+
+    time: float
+    cl: float
+    cd: float
+    cm: float
+    cl_impulse: float
+    alpha: float
+    speed: float
+    cp: np.ndarray
+    gamma_bound: float
+    gamma_shed: float
+    iterations: int
+    n_wake: int
+
+
+class _Body:
+    """Panel geometry and factored influence matrices of one flap angle (metres)."""
+
+    def __init__(self, airfoil: Airfoil, chord: float):
+        x, y = airfoil.x * chord, airfoil.y * chord
+        self.x, self.y = x, y
+        dx, dy = np.diff(x), np.diff(y)
+        self.length = np.hypot(dx, dy)
+        self.cos_t, self.sin_t = dx / self.length, dy / self.length
+        self.xm, self.ym = 0.5 * (x[:-1] + x[1:]), 0.5 * (y[:-1] + y[1:])
+        self.nx, self.ny = -self.sin_t, self.cos_t
+        a_n, a_t = normal_tangential_source(x, y, self.cos_t, self.sin_t)
+        self.a_t = a_t
+        self.a_t_ends = a_t[[0, -1]]
+        self.vn = -a_t.sum(axis=1)  # uniform unit clockwise vortex: normal ...
+        self.vt = a_n.sum(axis=1)  # ... and tangential velocity
+        self.a_n = a_n
+        try:
+            self.minv = np.linalg.inv(a_n)
+        except np.linalg.LinAlgError:
+            raise AirfoilError(f"{airfoil.name}: singular source matrix (degenerate geometry)") from None
+        self.minv_vn = self.minv @ self.vn
+        self.perimeter = float(self.length.sum())
+        # Trapezoid weights of Phi_N - Phi_1 along the surface between midpoints.
+        ell = 0.5 * (self.length[:-1] + self.length[1:])
+        self.ell = ell
+        w = np.zeros(x.size - 1)
+        w[:-1] += 0.5 * ell
+        w[1:] += 0.5 * ell
+        self.w_path = w
+        self.w_at = w @ a_t
+        self.w_vt = float(w @ self.vt)
+        self.te = (0.5 * (x[0] + x[-1]), 0.5 * (y[0] + y[-1]))
+        self.le = int(np.argmin(np.hypot(airfoil.x, airfoil.y)))
+
+    def panel_velocity(self, px, py, sigma, gamma):
+        """Velocity at points from the body's sources sigma and uniform clockwise vortex gamma."""
+        us, vs = source_panel_velocity(px, py, self.x, self.y)
+        return us @ sigma + gamma * vs.sum(axis=1), vs @ sigma - gamma * us.sum(axis=1)
+
+
+@dataclass
+class _State:
+    """Everything that evolves: saved and restored whole by get_state/set_state."""
+
+    time: float = 0.0
+    started: bool = False
+    x_ref: np.ndarray = field(default_factory=lambda: np.zeros(2))  # inertial position [m]
+    theta: float = 0.0
+    v_ref: np.ndarray = field(default_factory=lambda: np.zeros(2))  # inertial velocity [m/s]
+    delta: float = 0.0
+    gamma_bound: float = 0.0
+    gamma_total: float = 0.0
+    pending: float = 0.0
+    phi: np.ndarray | None = None
+    phi_prev: np.ndarray | None = None  # the step before (BDF2); None: first order
+    last_dt: float = 0.0
+    mid: np.ndarray | None = None  # (2, N) chord-frame midpoints of the last step
+    shed_len: float = 0.0
+    shed_ang: float = 0.0
+    shed_gamma: float = 0.0
+    shed_mid: np.ndarray = field(default_factory=lambda: np.zeros(2))  # inertial
+    shed_vel: np.ndarray = field(default_factory=lambda: np.zeros(2))  # inertial, induced
+    has_shed: bool = False
+    wx: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    wy: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    wg: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    wu: np.ndarray = field(default_factory=lambda: np.zeros(0))  # last induced velocity (inertial)
+    wv: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    wu_prev: np.ndarray = field(default_factory=lambda: np.zeros(0))  # the one before, NaN if none
+    wv_prev: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    impulse: list = field(default_factory=list)  # last three (time, Px, Py)
+    steps: int = 0
+    merges: int = 0
+
+
+class UnsteadyPanelSolver:
+    """Time-stepping unsteady Hess–Smith solver for arbitrary motion and flap deflection.
+
+    Parameters
+    ----------
+    airfoil : Airfoil
+        The undeflected airfoil (chord units).
+    hinge_x : float
+        Flap hinge chord fraction [1].
+    x_ref : float
+        Chord fraction [1] of the reference point: the point whose velocity
+        (u, w) is given, about which q rotates and CM is reported.
+    chord : float
+        Chord [m].
+    rho : float
+        Air density [kg/m^3] (for dimensional loads; coefficients do not depend on it).
+    start : {"steady", "impulsive"}
+        "steady": the first step starts from the converged steady solution at
+        the initial kinematics (constant conditions stay constant);
+        "impulsive": the fluid is at rest before t = 0 (Wagner's problem).
+    wake : {"free", "prescribed"}
+        Free wake (vortices move with the induced velocity) or prescribed
+        (they stay where they were shed, in still air).
+    core_radius : float
+        Vortex core radius as a chord fraction [1].
+    core_model : {"lamb-oseen", "vatistas"}
+        Desingularisation of the point vortices.
+    tol : float
+        Convergence tolerance of the shed panel's length (relative) and angle [rad].
+    max_iter : int
+        Iteration limit of the shed panel; beyond it ShedPanelConvergenceError.
+    merge : MergeSettings, optional
+        Far-wake merging (default: enabled, see MergeSettings).
+    """
+
+    def __init__(self, airfoil: Airfoil, hinge_x: float = 0.75, x_ref: float = 0.25,
+                 chord: float = 1.0, rho: float = 1.225, start: str = "steady",
+                 wake: str = "free", core_radius: float = 0.02, core_model: str = "lamb-oseen",
+                 tol: float = 1e-10, max_iter: int = 50, merge: MergeSettings | None = None):
+        if not isinstance(airfoil, Airfoil):
+            raise AirfoilError(f"UnsteadyPanelSolver needs an Airfoil, got {type(airfoil).__name__}")
+        checks = {"chord": chord, "rho": rho, "core_radius": core_radius, "tol": tol}
+        for name, value in checks.items():
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise AirfoilError(f"UnsteadyPanelSolver {name} = {value!r} must be finite and > 0")
+        if not (math.isfinite(x_ref)):
+            raise AirfoilError(f"UnsteadyPanelSolver x_ref = {x_ref!r} must be finite")
+        if start not in ("steady", "impulsive"):
+            raise AirfoilError(f"start = {start!r}: expected 'steady' or 'impulsive'")
+        if wake not in ("free", "prescribed"):
+            raise AirfoilError(f"wake = {wake!r}: expected 'free' or 'prescribed'")
+        if core_model not in ("lamb-oseen", "vatistas"):
+            raise AirfoilError(f"core_model = {core_model!r}: expected 'lamb-oseen' or 'vatistas'")
+        if int(max_iter) < 1:
+            raise AirfoilError(f"max_iter = {max_iter!r} must be >= 1")
+        self.airfoil = airfoil.base or airfoil
+        self.hinge_x = float(hinge_x)
+        self.x_ref = float(x_ref)
+        self.chord = float(chord)
+        self.rho = float(rho)
+        self.start = start
+        self.wake_model = wake
+        self.core = float(core_radius) * self.chord
+        self.core_model = core_model
+        self.tol = float(tol)
+        self.max_iter = int(max_iter)
+        self.merge = merge if merge is not None else MergeSettings()
+        self._bodies: dict[float, _Body] = {}
+        self._s = _State()
+        self.last: UnsteadyStep | None = None
+
+    # ----------------------------------------------------------------- geometry
+    def body(self, delta: float) -> _Body:
+        """Panel geometry and factored matrices at flap angle delta [rad] (cached)."""
+        key = float(delta)
+        body = self._bodies.get(key)
+        if body is None:
+            shape = self.airfoil if key == 0.0 else self.airfoil.with_flap(self.hinge_x, math.degrees(key))
+            body = _Body(shape, self.chord)
+            self._bodies[key] = body
+        return body
+
+    def _kinematic(self, px, py, u, w, q):
+        """Velocity of the air relative to the rigid body frame at chord-frame points [m/s]."""
+        dx = px - self.x_ref * self.chord
+        return u - q * py, w + q * dx
+
+    # ------------------------------------------------------------- frames
+    def _to_chord(self, x, y):
+        """Inertial -> chord frame (x aft, y up), for the current pose."""
+        s = self._s
+        c, sn = math.cos(s.theta), math.sin(s.theta)
+        dx, dy = x - s.x_ref[0], y - s.x_ref[1]
+        return self.x_ref * self.chord + c * dx - sn * dy, sn * dx + c * dy
+
+    def _to_inertial(self, x, y):
+        s = self._s
+        c, sn = math.cos(s.theta), math.sin(s.theta)
+        dx, dy = x - self.x_ref * self.chord, y
+        return s.x_ref[0] + c * dx + sn * dy, s.x_ref[1] - sn * dx + c * dy
+
+    def _vec_to_inertial(self, u, v):
+        c, sn = math.cos(self._s.theta), math.sin(self._s.theta)
+        return c * u + sn * v, -sn * u + c * v
+
+    def _inertial_velocity(self, u, w, theta):
+        """Inertial velocity of the reference point for body-axis (u, w) at pitch theta."""
+        c, s = math.cos(theta), math.sin(theta)
+        return np.array([-u * c - w * s, u * s - w * c])
+
+    # ------------------------------------------------------------------ steps
+    def initialize(self, u: float, w: float, q: float = 0.0, theta: float = 0.0,
+                   delta: float = 0.0) -> UnsteadyStep:
+        """Set the kinematics at t = 0 and the starting flow; returns the loads at t = 0.
+
+        Parameters
+        ----------
+        u, w : float
+            Body-axis velocity of the reference point [m/s] (x forward, z down).
+        q : float
+            Pitch rate [rad/s].
+        theta : float
+            Pitch angle [rad].
+        delta : float
+            Flap angle [rad].
+        """
+        _check_inputs(u, w, q, theta, delta)
+        s = self._s = _State()
+        s.theta = float(theta)
+        s.v_ref = self._inertial_velocity(u, w, theta)
+        s.delta = float(delta)
+        body = self.body(delta)
+        s.mid = np.stack([body.xm, body.ym])
+        s.started = True
+        if self.start == "impulsive":
+            s.phi = np.zeros(body.xm.size)
+            s.gamma_bound = 0.0
+            s.gamma_total = 0.0
+            self.last = None
+            return None
+        # Converged steady solution at the initial kinematics (linear Kutta
+        # condition, no shed panel): the fixed point of constant conditions.
+        ku, kv = self._kinematic(body.xm, body.ym, u, w, q)
+        kn = ku * body.nx + kv * body.ny
+        kt = ku * body.cos_t + kv * body.sin_t
+        n = body.xm.size
+        a = np.empty((n + 1, n + 1))
+        a[:n, :n] = body.a_n
+        a[:n, n] = body.vn
+        a[n, :n] = body.a_t_ends.sum(axis=0)
+        a[n, n] = body.vt[0] + body.vt[-1]
+        rhs = np.concatenate([-kn, [-(kt[0] + kt[-1])]])
+        sol = np.linalg.solve(a, rhs)
+        sigma, gamma = sol[:n], sol[n]
+        s.gamma_bound = gamma * body.perimeter
+        s.gamma_total = s.gamma_bound
+        qt = kt + body.a_t @ sigma + gamma * body.vt
+        empty = np.zeros(0)
+        s.phi = self._potential(body, qt - kt, sigma, gamma, 0.0, None, empty, empty, empty)
+        v_te = self._te_velocity(body, qt)
+        s.shed_len = math.hypot(*v_te)  # speed [m/s]: the first guess is this times dt
+        s.shed_ang = math.atan2(v_te[1], v_te[0])
+        self.last = self._loads(body, u, w, qt, ku, kv, np.zeros(n), 0.0, gamma, 0, 0)
+        self._impulse(body, gamma, (0.0, 0.0, 0.0), self.last)
+        return self.last
+
+    def _te_velocity(self, body, qt):
+        """Mean relative velocity leaving the trailing edge (chord frame) [m/s]."""
+        return (0.5 * (qt[0] * body.cos_t[0] + qt[-1] * body.cos_t[-1]),
+                0.5 * (qt[0] * body.sin_t[0] + qt[-1] * body.sin_t[-1]))
+
+    def _potential(self, body, g, sigma, gamma, gamma_w, shed, wcx, wcy, wg):
+        """Perturbation potential at the midpoints [m^2/s].
+
+        Integrated along the surface from the leading-edge node, whose own
+        potential is the integral of the perturbation velocity along the ray
+        from upstream infinity (16-point Gauss–Legendre on a mapped ray).
+        """
+        seg = 0.5 * (g[:-1] + g[1:]) * body.ell
+        phi = np.concatenate([[0.0], np.cumsum(seg)])
+        k = body.le  # node index: the panels k-1 and k meet there
+        phi_le_rel = phi[k - 1] + 0.5 * g[k - 1] * body.length[k - 1]
+        ell = 0.5 * self.chord
+        px = body.x[k] - ell * (1.0 / _GL_T - 1.0)
+        py = np.full(px.size, body.y[k])
+        ux, _ = body.panel_velocity(px, py, sigma, gamma)
+        if shed is not None and gamma_w != 0.0:
+            su, sv = source_panel_velocity(px, py, *shed)
+            ux = ux + gamma_w * sv[:, 0]
+        if wg.size:
+            wu, _ = vortex_velocity(px, py, wcx, wcy, wg, self.core, self.core_model)
+            ux = ux + wu
+        phi_le = ell * float(np.dot(_GL_W, ux / (_GL_T * _GL_T)))
+        return phi - phi_le_rel + phi_le
+
+    def step(self, dt: float, u: float, w: float, q: float, theta: float,
+             delta: float = 0.0) -> UnsteadyStep:
+        """Advance from t to t + dt, given the kinematics at t + dt.
+
+        Parameters
+        ----------
+        dt : float
+            Time step [s] (> 0; may vary between steps).
+        u, w : float
+            Body-axis velocity of the reference point [m/s] (x forward, z down).
+        q : float
+            Pitch rate [rad/s], positive nose up.
+        theta : float
+            Pitch angle [rad], positive nose up.
+        delta : float
+            Flap angle [rad], positive trailing edge up.
+
+        Returns
+        -------
+        UnsteadyStep
+
+        Raises
+        ------
+        AirfoilError
+            On non-finite input, zero airspeed, or a flap angle outside the
+            geometric range; ShedPanelConvergenceError when the shed panel
+            does not converge. The state is unchanged in every case.
+        """
+        _check_inputs(u, w, q, theta, delta)
+        if not (math.isfinite(dt) and dt > 0):
+            raise AirfoilError(f"step dt = {dt!r} must be finite and > 0")
+        if math.hypot(u, w) <= 0.0:
+            raise AirfoilError(f"airspeed is zero (u = {u!r}, w = {w!r}): coefficients undefined")
+        if not self._s.started:
+            self.initialize(u, w, q, theta, delta)
+        saved = self.get_state()
+        try:
+            return self._step(float(dt), float(u), float(w), float(q), float(theta), float(delta))
+        except Exception:
+            self.set_state(saved)  # a failed step loses nothing
+            raise
+
+    def _step(self, dt, u, w, q, theta, delta):
+        s = self._s
+        body = self.body(delta)
+        n = body.xm.size
+        mid = np.stack([body.xm, body.ym])
+        v_flap = (mid - s.mid) / dt  # surface velocity of a moving flap (body frame)
+
+        # 1. Release the last shed panel as a point vortex and convect the wake to t + dt.
+        self._advance_wake(dt)
+        # 2. Move the body to its pose at t + dt.
+        v_new = self._inertial_velocity(u, w, theta)
+        s.x_ref = s.x_ref + 0.5 * dt * (s.v_ref + v_new)
+        s.v_ref = v_new
+        s.theta = theta
+        wcx, wcy = self._to_chord(s.wx, s.wy)
+
+        # 3. Right-hand side: kinematics and the free wake at the midpoints.
+        ku, kv = self._kinematic(body.xm, body.ym, u, w, q)
+        ku, kv = ku - v_flap[0], kv - v_flap[1]
+        kn = ku * body.nx + kv * body.ny
+        kt = ku * body.cos_t + kv * body.sin_t
+        wu, wv = vortex_velocity(body.xm, body.ym, wcx, wcy, s.wg, self.core, self.core_model)
+        wn = wu * body.nx + wv * body.ny
+        wt = wu * body.cos_t + wv * body.sin_t
+        b0 = body.minv @ (-kn - wn)
+        g_c = s.gamma_bound + s.pending  # circulation available to the body and the shed panel
+        perim = body.perimeter
+        # |V_p|^2 of the two trailing-edge panels (V_p = -(relative velocity)).
+        vp2_ends = np.array([ku[0] ** 2 + kv[0] ** 2, ku[-1] ** 2 + kv[-1] ** 2])
+        te = body.te
+        if s.steps == 0 and self.start == "impulsive":
+            kte = self._kinematic(te[0], te[1], u, w, q)
+            s.shed_len, s.shed_ang = math.hypot(*kte), math.atan2(kte[1], kte[0])
+        length, ang = s.shed_len * dt, s.shed_ang
+        # d/dt of the surface potential: second-order backward differences
+        # (first order on the first step), the same in the Kutta condition and Cp.
+        if s.phi_prev is None:
+            c_now, c_1, c_0 = 1.0 / dt, -1.0 / dt, 0.0
+        else:
+            h1, h2 = s.last_dt, dt
+            c_now = (2 * h2 + h1) / (h2 * (h1 + h2))
+            c_1 = -(h1 + h2) / (h1 * h2)
+            c_0 = h2 / (h1 * (h1 + h2))
+        phi_1 = s.phi
+        phi_0 = s.phi_prev if s.phi_prev is not None else s.phi
+        rest = c_1 * (phi_1[-1] - phi_1[0]) + c_0 * (phi_0[-1] - phi_0[0])
+
+        # 4. Shed panel iterations (Basu & Hancock).
+        for it in range(1, self.max_iter + 1):
+            ex, ey = te[0] + length * math.cos(ang), te[1] + length * math.sin(ang)
+            shed = (np.array([te[0], ex]), np.array([te[1], ey]))
+            su, sv = source_panel_velocity(body.xm, body.ym, *shed)
+            su, sv = sv[:, 0], -su[:, 0]  # unit clockwise vortex panel
+            s_n = su * body.nx + sv * body.ny
+            s_t = su * body.cos_t + sv * body.sin_t
+            ms = body.minv @ s_n
+            q0 = b0 - (g_c / length) * ms
+            q1 = (perim / length) * ms - body.minv_vn
+            at0 = body.a_t_ends @ q0
+            at1 = body.a_t_ends @ q1
+            a_ends = np.array([kt[0] + wt[0], kt[-1] + wt[-1]]) + at0 + (g_c / length) * s_t[[0, -1]]
+            b_ends = at1 + body.vt[[0, -1]] - (perim / length) * s_t[[0, -1]]
+            phi_a = body.w_path @ wt + body.w_at @ q0 + (g_c / length) * (body.w_path @ s_t)
+            phi_b = body.w_at @ q1 + body.w_vt - (perim / length) * (body.w_path @ s_t)
+            gamma = _kutta_root(a_ends, b_ends, phi_a, phi_b, c_now, rest, vp2_ends[1] - vp2_ends[0])
+            sigma = q0 + gamma * q1
+            g_shed = g_c - gamma * perim
+            gamma_w = g_shed / length
+            # Relative velocity at the shed panel's midpoint (its own influence excluded).
+            mx, my = 0.5 * (te[0] + ex), 0.5 * (te[1] + ey)
+            pu, pv = body.panel_velocity(np.array([mx]), np.array([my]), sigma, gamma)
+            vu, vv = vortex_velocity(np.array([mx]), np.array([my]), wcx, wcy, s.wg, self.core,
+                                     self.core_model)
+            kmx, kmy = self._kinematic(mx, my, u, w, q)
+            rel = (kmx + pu[0] + vu[0], kmy + pv[0] + vv[0])
+            new_len = math.hypot(*rel) * dt
+            new_ang = math.atan2(rel[1], rel[0])
+            done = abs(new_len - length) <= self.tol * length and abs(new_ang - ang) <= self.tol
+            length, ang = new_len, new_ang
+            if done:
+                break
+        else:
+            raise ShedPanelConvergenceError(
+                f"shed wake panel did not converge in {self.max_iter} iterations at t = "
+                f"{s.time + dt:g} s (length {length:.3g} m, angle {math.degrees(ang):.3g} deg)")
+        # Final panel consistent with the converged geometry (one more linear solve).
+        ex, ey = te[0] + length * math.cos(ang), te[1] + length * math.sin(ang)
+        shed = (np.array([te[0], ex]), np.array([te[1], ey]))
+        su, sv = source_panel_velocity(body.xm, body.ym, *shed)
+        su, sv = sv[:, 0], -su[:, 0]
+        s_n = su * body.nx + sv * body.ny
+        s_t = su * body.cos_t + sv * body.sin_t
+        ms = body.minv @ s_n
+        q0 = b0 - (g_c / length) * ms
+        q1 = (perim / length) * ms - body.minv_vn
+        at0 = body.a_t_ends @ q0
+        at1 = body.a_t_ends @ q1
+        a_ends = np.array([kt[0] + wt[0], kt[-1] + wt[-1]]) + at0 + (g_c / length) * s_t[[0, -1]]
+        b_ends = at1 + body.vt[[0, -1]] - (perim / length) * s_t[[0, -1]]
+        phi_a = body.w_path @ wt + body.w_at @ q0 + (g_c / length) * (body.w_path @ s_t)
+        phi_b = body.w_at @ q1 + body.w_vt - (perim / length) * (body.w_path @ s_t)
+        gamma = _kutta_root(a_ends, b_ends, phi_a, phi_b, c_now, rest, vp2_ends[1] - vp2_ends[0])
+        sigma = q0 + gamma * q1
+        g_shed = g_c - gamma * perim
+        gamma_w = g_shed / length
+
+        # 5. Surface velocity, potential, pressure and loads.
+        qt = kt + wt + body.a_t @ sigma + gamma * body.vt + gamma_w * s_t
+        phi = self._potential(body, qt - kt, sigma, gamma, gamma_w, shed, wcx, wcy, s.wg)
+        dphi = c_now * phi + c_1 * phi_1 + c_0 * phi_0
+        # 6. Bookkeeping at t + dt.
+        s.time += dt
+        s.steps += 1
+        s.delta = delta
+        s.mid = mid
+        s.phi_prev = s.phi
+        s.phi = phi
+        s.last_dt = dt
+        s.gamma_bound = gamma * perim
+        s.pending = 0.0
+        s.shed_len, s.shed_ang, s.shed_gamma = length / dt, ang, g_shed
+        smx, smy = 0.5 * (te[0] + ex), 0.5 * (te[1] + ey)
+        s.shed_mid = np.array(self._to_inertial(smx, smy))
+        s.has_shed = True
+        result = self._loads(body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, s.wg.size)
+        self._impulse(body, gamma, (smx, smy, g_shed), result)
+        # 7. Wake velocities at t + dt, for the next convection step.
+        if self.wake_model == "free":
+            self._wake_velocities(body, sigma, gamma, shed, gamma_w, wcx, wcy, (smx, smy))
+        self.last = result
+        return result
+
+    def _loads(self, body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, nw):
+        """Pressure coefficients and load coefficients about the reference point."""
+        v2 = u * u + w * w
+        vp2 = ku * ku + kv * kv  # |V_p|^2: the panel's speed through the still air
+        cp = (vp2 - qt * qt - 2.0 * dphi) / v2
+        # Force per unit span / (q_inf c): -sum cp n l / c.
+        fl = -cp * body.length / self.chord
+        fx, fy = fl @ body.nx, fl @ body.ny
+        rx = (body.xm - self.x_ref * self.chord) / self.chord
+        ry = body.ym / self.chord
+        m_ccw = rx @ (fl * body.ny) - ry @ (fl * body.nx)
+        alpha = math.atan2(w, u)
+        ca, sa = math.cos(alpha), math.sin(alpha)
+        cl = -fx * sa + fy * ca
+        cd = fx * ca + fy * sa
+        return UnsteadyStep(self._s.time, float(cl), float(cd), float(-m_ccw), math.nan, alpha,
+                            math.sqrt(v2), cp, float(gamma * body.perimeter), float(g_shed),
+                            int(it), int(nw))
+
+    def _impulse(self, body, gamma, shed, result):
+        """Vortex impulse (inertial) and the lift from its rate of change (3-point backward)."""
+        s = self._s
+        bx, by = self._to_inertial(body.xm, body.ym)
+        g_b = gamma * body.length
+        sx, sy = self._to_inertial(shed[0], shed[1])
+        # Clockwise circulation G at (X, Y): impulse rho G (-Y, X).
+        px = -(g_b @ by + shed[2] * sy + s.wg @ s.wy)
+        py = g_b @ bx + shed[2] * sx + s.wg @ s.wx
+        s.impulse = (s.impulse + [(s.time, px, py)])[-3:]
+        if len(s.impulse) == 3:
+            (t0, x0, y0), (t1, x1, y1), (t2, x2, y2) = s.impulse
+            # Second-order backward difference on (possibly) unequal steps.
+            h1, h2 = t1 - t0, t2 - t1
+            c2 = (2 * h2 + h1) / (h2 * (h1 + h2))
+            c1 = -(h1 + h2) / (h1 * h2)
+            c0 = h2 / (h1 * (h1 + h2))
+            fx = -(c2 * x2 + c1 * x1 + c0 * x0)
+            fy = -(c2 * y2 + c1 * y1 + c0 * y0)
+            # To the chord frame, then onto the lift direction.
+            c, sn = math.cos(s.theta), math.sin(s.theta)
+            fcx, fcy = c * fx - sn * fy, sn * fx + c * fy
+            ca, sa = math.cos(result.alpha), math.sin(result.alpha)
+            result.cl_impulse = float((-fcx * sa + fcy * ca) / (0.5 * result.speed**2 * self.chord))
+
+    def _wake_velocities(self, body, sigma, gamma, shed, gamma_w, wcx, wcy, shed_mid):
+        """Induced velocity (inertial) of the free vortices and of the shed panel's midpoint."""
+        s = self._s
+        px = np.concatenate([wcx, [shed_mid[0]]])
+        py = np.concatenate([wcy, [shed_mid[1]]])
+        bu, bv = body.panel_velocity(px, py, sigma, gamma)
+        su, sv = source_panel_velocity(px, py, *shed)
+        bu, bv = bu + gamma_w * sv[:, 0], bv - gamma_w * su[:, 0]
+        vu, vv = vortex_velocity(px, py, wcx, wcy, s.wg, self.core, self.core_model)
+        bu, bv = bu + vu, bv + vv
+        # The shed panel's own induction at its midpoint is tangential and averages to zero.
+        bu[-1] -= gamma_w * sv[-1, 0]
+        bv[-1] += gamma_w * su[-1, 0]
+        iu, iv = self._vec_to_inertial(bu, bv)
+        s.wu_prev, s.wv_prev = s.wu, s.wv
+        s.wu, s.wv = iu[:-1], iv[:-1]
+        s.shed_vel = np.array([iu[-1], iv[-1]])
+
+    def _advance_wake(self, dt):
+        """Move every free vortex over dt, then turn the last shed panel into a vortex."""
+        s = self._s
+        free = self.wake_model == "free"
+        if free and s.wg.size:
+            # Adams-Bashforth 2 where two velocities exist, Euler otherwise.
+            ok = np.isfinite(s.wu_prev)
+            s.wx = s.wx + dt * np.where(ok, 1.5 * s.wu - 0.5 * s.wu_prev, s.wu)
+            s.wy = s.wy + dt * np.where(ok, 1.5 * s.wv - 0.5 * s.wv_prev, s.wv)
+        if not s.has_shed:
+            return
+        s.has_shed = False
+        g = s.shed_gamma
+        scale = max(abs(s.gamma_total), abs(s.gamma_bound), 1e-300)
+        if abs(g) <= 1e-13 * scale:
+            s.pending += g  # not worth a vortex: kept in the books, shed with the next one
+        else:
+            mx, my = s.shed_mid
+            if free:
+                mx, my = mx + dt * s.shed_vel[0], my + dt * s.shed_vel[1]
+            s.wx, s.wy, s.wg = np.append(s.wx, mx), np.append(s.wy, my), np.append(s.wg, g)
+            s.wu, s.wv = np.append(s.wu, s.shed_vel[0]), np.append(s.wv, s.shed_vel[1])
+            s.wu_prev, s.wv_prev = np.append(s.wu_prev, np.nan), np.append(s.wv_prev, np.nan)
+        if self.merge.enabled and s.steps % self.merge.every == 0 and s.wg.size > 1:
+            self._merge()
+
+    def _merge(self):
+        s = self._s
+        te = self._to_inertial(*self.body(s.delta).te)
+        for offset in (s.merges % 2, 1 - s.merges % 2):
+            x, y, g, src, merged = merge_pass(s.wx, s.wy, s.wg, te, self.chord, self.merge, offset)
+            if src.size == s.wx.size:
+                continue
+            s.wx, s.wy, s.wg = x, y, g
+            nan = np.where(merged, np.nan, 1.0)  # a merger restarts its history
+            s.wu, s.wv = s.wu[src] * nan, s.wv[src] * nan
+            s.wu_prev, s.wv_prev = s.wu_prev[src] * nan, s.wv_prev[src] * nan
+        s.merges += 1
+
+    # ----------------------------------------------------------------- state
+    def get_state(self) -> dict:
+        """A deep copy of the whole evolving state (wake, potential, pose, time)."""
+        out = {}
+        for k, v in vars(self._s).items():
+            out[k] = v.copy() if isinstance(v, np.ndarray) else (list(v) if isinstance(v, list) else v)
+        return out
+
+    def set_state(self, state: dict) -> None:
+        """Restore a state from :meth:`get_state` (bit-identical continuation)."""
+        s = _State()
+        for k, v in state.items():
+            setattr(s, k, v.copy() if isinstance(v, np.ndarray) else (list(v) if isinstance(v, list) else v))
+        self._s = s
+
+    @property
+    def time(self) -> float:
+        """Current time [s]."""
+        return self._s.time
+
+    @property
+    def total_circulation(self) -> float:
+        """Bound + shed + wake + pending circulation (constant by Kelvin) [m^2/s]."""
+        s = self._s
+        return float(s.gamma_bound + s.wg.sum() + s.pending + (s.shed_gamma if s.has_shed else 0.0))
+
+    def wake(self, frame: str = "inertial") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Free wake vortices (x [m], y [m], clockwise circulation [m^2/s]).
+
+        frame : "inertial" (x aft, y up, fixed in the air) or "chord" (body frame).
+        """
+        s = self._s
+        if frame == "chord":
+            x, y = self._to_chord(s.wx, s.wy)
+            return x, y, s.wg.copy()
+        return s.wx.copy(), s.wy.copy(), s.wg.copy()
+
+
+def _kutta_root(a, b, phi_a, phi_b, c_now, rest, dvp2):
+    """gamma from the unsteady Kutta condition Q_N^2 - Q_1^2 + 2 d(Phi_N - Phi_1)/dt = dvp2.
+
+    Q_1 = a[0] + b[0] gamma, Q_N = a[1] + b[1] gamma, Phi_N - Phi_1 = phi_a + phi_b gamma,
+    and d/dt of it = c_now (phi_a + phi_b gamma) + rest (backward differences).
+    Of the two roots, the one nearest to the linear Kutta condition Q_1 + Q_N = 0
+    (the flow leaves the trailing edge on both sides).
+    """
+    qa = b[1] * b[1] - b[0] * b[0]
+    qb = 2.0 * (a[1] * b[1] - a[0] * b[0]) + 2.0 * c_now * phi_b
+    qc = a[1] * a[1] - a[0] * a[0] + 2.0 * (c_now * phi_a + rest) - dvp2
+    lin = -(a[0] + a[1]) / (b[0] + b[1])
+    if abs(qa * lin * lin) <= 1e-12 * max(abs(qb * lin), abs(qc), 1e-300):
+        return -qc / qb
+    disc = qb * qb - 4.0 * qa * qc
+    if disc < 0.0:
+        raise ShedPanelConvergenceError(f"unsteady Kutta condition has no real root "
+                                        f"(discriminant {disc:.3g})")
+    root = math.sqrt(disc)
+    # Numerically stable pair of roots.
+    qq = -0.5 * (qb + math.copysign(root, qb))
+    roots = (qq / qa, qc / qq if qq != 0.0 else -qb / qa)
+    return min(roots, key=lambda g: abs(g - lin))
+
+
+def _check_inputs(u, w, q, theta, delta):
+    for name, value in (("u", u), ("w", w), ("q", q), ("theta", theta), ("delta", delta)):
+        if not isinstance(value, (int, float, np.floating)) or not math.isfinite(value):
+            raise AirfoilError(f"input {name} = {value!r} is not finite")

@@ -1,0 +1,136 @@
+"""The free vortex wake: desingularised point vortices, their velocities, and far-wake merging.
+
+Vortices are stored in an inertial frame (the air at rest far away), in
+shedding order (oldest first), with clockwise-positive circulations (the
+convention of the body's vortex panels: positive = positive lift).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import AirfoilError
+
+INV_2PI = 0.5 / np.pi
+
+
+def vortex_velocity(px, py, vx, vy, gamma, core: float, model: str = "lamb-oseen"):
+    """Velocity at points p induced by clockwise point vortices at v, desingularised.
+
+    Parameters
+    ----------
+    px, py : ndarray, shape (m,)
+        Field points [m].
+    vx, vy : ndarray, shape (k,)
+        Vortex positions [m].
+    gamma : ndarray, shape (k,)
+        Circulations, clockwise positive [m^2/s].
+    core : float
+        Core radius r_c [m] (> 0).
+    model : {"lamb-oseen", "vatistas"}
+        Lamb–Oseen: u = G/(2 pi r) (1 - exp(-r^2/r_c^2)); Vatistas (n = 2):
+        u = G r / (2 pi sqrt(r_c^4 + r^4)).
+
+    Returns
+    -------
+    u, v : ndarray, shape (m,)
+        Velocity components [m/s].
+    """
+    if len(vx) == 0 or len(px) == 0:
+        return np.zeros(len(px)), np.zeros(len(px))
+    dx = np.subtract.outer(px, vx)
+    dy = np.subtract.outer(py, vy)
+    r2 = dx * dx + dy * dy
+    if model == "lamb-oseen":
+        with np.errstate(invalid="ignore", divide="ignore"):
+            f = -np.expm1(-r2 / (core * core)) / r2
+        f[r2 == 0.0] = 1.0 / (core * core)  # the limit at the centre
+    else:
+        f = 1.0 / np.sqrt(core**4 + r2 * r2)
+    f *= gamma * INV_2PI
+    # A clockwise vortex at the origin induces (dy, -dx) / (2 pi r^2) * G.
+    return (f * dy).sum(axis=1), -(f * dx).sum(axis=1)
+
+
+@dataclass
+class MergeSettings:
+    """Far-wake merging of neighbouring vortices (by age).
+
+    Beyond ``near`` chords from the trailing edge, consecutive same-sign
+    vortices closer than ``spacing * (d / near)^power`` chords (d: distance
+    from the trailing edge) are merged into one at their circulation-weighted
+    centroid, which keeps the total circulation and its first moment (the
+    vortex impulse) exactly. Beyond ``far`` chords, opposite-sign neighbours
+    are merged too (circulation exact, first moment approximately: a dipole
+    that far has negligible effect), so the count stays bounded whatever the
+    motion. ``enabled=False`` keeps every vortex.
+    """
+
+    enabled: bool = True
+    near: float = 4.0
+    spacing: float = 0.25
+    power: float = 1.5
+    far: float = 60.0
+    every: int = 10
+
+    def __post_init__(self):
+        for name in ("near", "spacing", "power", "far"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise AirfoilError(f"wake merge setting {name} = {value!r} must be finite and > 0")
+        if int(self.every) < 1:
+            raise AirfoilError(f"wake merge setting every = {self.every!r} must be >= 1")
+
+
+def merge_pass(x, y, gamma, te, chord: float, settings: MergeSettings, offset: int):
+    """One merging pass over pairs (i, i+1), i = offset, offset + 2, ...
+
+    Parameters
+    ----------
+    x, y, gamma : ndarray
+        Wake in shedding order [m], [m], [m^2/s].
+    te : tuple of float
+        Trailing-edge position in the same frame [m].
+    chord : float
+        Chord [m].
+    settings : MergeSettings
+    offset : int
+        0 or 1: which pairing this pass uses.
+
+    Returns
+    -------
+    x, y, gamma, src, merged : ndarray
+        The merged wake; for each output vortex the index of the (first)
+        input vortex it comes from, and whether it is a merger.
+    """
+    n = x.size
+    idx = np.arange(offset, n - 1, 2)
+    if idx.size == 0:
+        return x, y, gamma, np.arange(n), np.zeros(n, bool)
+    i, j = idx, idx + 1
+    d = np.hypot(0.5 * (x[i] + x[j]) - te[0], 0.5 * (y[i] + y[j]) - te[1]) / chord
+    sep = np.hypot(x[i] - x[j], y[i] - y[j]) / chord
+    same = gamma[i] * gamma[j] > 0
+    target = settings.spacing * np.maximum(d / settings.near, 1.0) ** settings.power
+    ok = (d > settings.near) & (sep < target) & (same | (d > settings.far))
+    if not ok.any():
+        return x, y, gamma, np.arange(n), np.zeros(n, bool)
+    i, j = i[ok], j[ok]
+    gi, gj = gamma[i], gamma[j]
+    g = gi + gj
+    # Same sign: circulation-weighted centroid (first moment exact);
+    # opposite signs (far only): |circulation|-weighted, circulation exact.
+    w = np.where(gi * gj > 0, gi, np.abs(gi))
+    wsum = np.where(gi * gj > 0, g, np.abs(gi) + np.abs(gj))
+    x = x.copy()
+    y = y.copy()
+    gamma = gamma.copy()
+    x[i] = (w * x[i] + (wsum - w) * x[j]) / wsum
+    y[i] = (w * y[i] + (wsum - w) * y[j]) / wsum
+    gamma[i] = g
+    keep = np.ones(n, bool)
+    keep[j] = False
+    merged = np.zeros(n, bool)
+    merged[i] = True
+    return x[keep], y[keep], gamma[keep], np.arange(n)[keep], merged[keep]
