@@ -12,6 +12,8 @@ subtends at the point. A unit clockwise vortex panel induces (v*, -u*).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 INV_2PI = 0.5 / np.pi
@@ -116,3 +118,27 @@ def normal_tangential_source(xn, yn, cos_t, sin_t):
     c *= log_ratio
     a_t += c
     return a_n, a_t
+
+
+def vortex_panel_at_points(px, py, x0: float, y0: float, x1: float, y1: float):
+    """Velocity at points (arrays) from one unit clockwise vortex panel from (x0, y0) to (x1, y1).
+
+    The single-panel case of :func:`source_panel_velocity`, rotated by the
+    vortex rule, without the (n, m) broadcasting overhead.
+    """
+    dx1, dy1, dx2, dy2 = x0 - px, y0 - py, x1 - px, y1 - py
+    beta = np.arctan2(dx1 * dy2 - dy1 * dx2, dx1 * dx2 + dy1 * dy2)
+    log_ratio = 0.5 * np.log((dx1 * dx1 + dy1 * dy1) / (dx2 * dx2 + dy2 * dy2))
+    length = math.hypot(x1 - x0, y1 - y0)
+    c, s = (x1 - x0) / length * INV_2PI, (y1 - y0) / length * INV_2PI
+    return log_ratio * s + beta * c, beta * s - log_ratio * c
+
+
+def panels_at_point(px: float, py: float, xn, yn, cos_t, sin_t):
+    """Velocity at one point from each unit source panel of a contour: (u, v) arrays of length n."""
+    dx, dy = xn - px, yn - py
+    beta = np.arctan2(dx[:-1] * dy[1:] - dy[:-1] * dx[1:], dx[:-1] * dx[1:] + dy[:-1] * dy[1:])
+    r2 = dx * dx + dy * dy
+    log_ratio = 0.5 * np.log(r2[:-1] / r2[1:])
+    return (INV_2PI * (log_ratio * cos_t - beta * sin_t),
+            INV_2PI * (log_ratio * sin_t + beta * cos_t))

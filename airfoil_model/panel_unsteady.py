@@ -42,8 +42,9 @@ import numpy as np
 
 from .errors import AirfoilError
 from .geometry import Airfoil
-from .influence import normal_tangential_source, source_panel_velocity
-from .wake import MergeSettings, merge_pass, vortex_velocity
+from .influence import (normal_tangential_source, panels_at_point, source_panel_velocity,
+                        vortex_panel_at_points)
+from .wake import MergeSettings, merge_pass, vortex_velocity, vortex_velocity_at
 
 # Gauss-Legendre nodes on (0, 1) for the potential of the leading edge,
 # integrated along the ray to upstream infinity (mapped x = LE - l (1/t - 1)).
@@ -97,6 +98,7 @@ class UnsteadyStep:
     gamma_shed: float
     iterations: int
     n_wake: int
+    _kin: tuple = field(default=(0.0, 0.0, 0.0), repr=False)
 
 
 class _Body:
@@ -115,6 +117,7 @@ class _Body:
         self.a_t_ends = a_t[[0, -1]]
         self.vn = -a_t.sum(axis=1)  # uniform unit clockwise vortex: normal ...
         self.vt = a_n.sum(axis=1)  # ... and tangential velocity
+        self.vt_ends = self.vt[[0, -1]]
         self.a_n = a_n
         try:
             self.minv = np.linalg.inv(a_n)
@@ -132,6 +135,11 @@ class _Body:
         self.w_at = w @ a_t
         self.w_vt = float(w @ self.vt)
         self.te = (0.5 * (x[0] + x[-1]), 0.5 * (y[0] + y[-1]))
+        # Area and centroid of the contour (shoelace; the nodes run clockwise).
+        cross = x[:-1] * y[1:] - x[1:] * y[:-1]
+        self.area = -0.5 * float(cross.sum())
+        self.xc = float(((x[:-1] + x[1:]) * cross).sum() / (-6.0 * self.area))
+        self.yc = float(((y[:-1] + y[1:]) * cross).sum() / (-6.0 * self.area))
         self.le = int(np.argmin(np.hypot(airfoil.x, airfoil.y)))
 
     def panel_velocity(self, px, py, sigma, gamma):
@@ -158,6 +166,7 @@ class _State:
     last_dt: float = 0.0
     mid: np.ndarray | None = None  # (2, N) chord-frame midpoints of the last step
     shed_len: float = 0.0
+    shed_hist: tuple | None = None
     shed_ang: float = 0.0
     shed_gamma: float = 0.0
     shed_mid: np.ndarray = field(default_factory=lambda: np.zeros(2))  # inertial
@@ -213,7 +222,7 @@ class UnsteadyPanelSolver:
     def __init__(self, airfoil: Airfoil, hinge_x: float = 0.75, x_ref: float = 0.25,
                  chord: float = 1.0, rho: float = 1.225, start: str = "steady",
                  wake: str = "free", core_radius: float = 0.02, core_model: str = "lamb-oseen",
-                 tol: float = 1e-10, max_iter: int = 50, merge: MergeSettings | None = None):
+                 tol: float = 1e-9, max_iter: int = 50, merge: MergeSettings | None = None):
         if not isinstance(airfoil, Airfoil):
             raise AirfoilError(f"UnsteadyPanelSolver needs an Airfoil, got {type(airfoil).__name__}")
         checks = {"chord": chord, "rho": rho, "core_radius": core_radius, "tol": tol}
@@ -332,13 +341,15 @@ class UnsteadyPanelSolver:
         s.gamma_bound = gamma * body.perimeter
         s.gamma_total = s.gamma_bound
         qt = kt + body.a_t @ sigma + gamma * body.vt
-        empty = np.zeros(0)
-        s.phi = self._potential(body, qt - kt, sigma, gamma, 0.0, None, empty, empty, empty)
+        rx, ry = self._ray(body)
+        ray_u, _ = body.panel_velocity(rx, ry, sigma, gamma)
+        s.phi = self._potential(body, qt - kt, ray_u)
         v_te = self._te_velocity(body, qt)
         s.shed_len = math.hypot(*v_te)  # speed [m/s]: the first guess is this times dt
         s.shed_ang = math.atan2(v_te[1], v_te[0])
         self.last = self._loads(body, u, w, qt, ku, kv, np.zeros(n), 0.0, gamma, 0, 0)
-        self._impulse(body, gamma, (0.0, 0.0, 0.0), self.last)
+        self.last._kin = (u, w, q)
+        self._impulse(body, qt, (0.0, 0.0, 0.0), q, self.last)
         return self.last
 
     def _te_velocity(self, body, qt):
@@ -346,29 +357,33 @@ class UnsteadyPanelSolver:
         return (0.5 * (qt[0] * body.cos_t[0] + qt[-1] * body.cos_t[-1]),
                 0.5 * (qt[0] * body.sin_t[0] + qt[-1] * body.sin_t[-1]))
 
-    def _potential(self, body, g, sigma, gamma, gamma_w, shed, wcx, wcy, wg):
+    def _potential(self, body, g, ray_u):
         """Perturbation potential at the midpoints [m^2/s].
 
         Integrated along the surface from the leading-edge node, whose own
-        potential is the integral of the perturbation velocity along the ray
-        from upstream infinity (16-point Gauss–Legendre on a mapped ray).
+        potential is the integral of the perturbation velocity ``ray_u`` (x
+        component, at the points of :meth:`_ray`) along the ray from upstream
+        infinity (16-point Gauss–Legendre on the mapped ray).
         """
         seg = 0.5 * (g[:-1] + g[1:]) * body.ell
         phi = np.concatenate([[0.0], np.cumsum(seg)])
         k = body.le  # node index: the panels k-1 and k meet there
         phi_le_rel = phi[k - 1] + 0.5 * g[k - 1] * body.length[k - 1]
-        ell = 0.5 * self.chord
-        px = body.x[k] - ell * (1.0 / _GL_T - 1.0)
-        py = np.full(px.size, body.y[k])
-        ux, _ = body.panel_velocity(px, py, sigma, gamma)
-        if shed is not None and gamma_w != 0.0:
-            su, sv = source_panel_velocity(px, py, *shed)
-            ux = ux + gamma_w * sv[:, 0]
-        if wg.size:
-            wu, _ = vortex_velocity(px, py, wcx, wcy, wg, self.core, self.core_model)
-            ux = ux + wu
-        phi_le = ell * float(np.dot(_GL_W, ux / (_GL_T * _GL_T)))
+        phi_le = 0.5 * self.chord * float(np.dot(_GL_W, ray_u / (_GL_T * _GL_T)))
         return phi - phi_le_rel + phi_le
+
+    def _ray(self, body):
+        """Quadrature points on the ray upstream of the leading edge (chord frame)."""
+        k = body.le
+        px = body.x[k] - 0.5 * self.chord * (1.0 / _GL_T - 1.0)
+        return px, np.full(px.size, body.y[k])
+
+    def _field_velocity(self, body, px, py, sigma, gamma, shed, gamma_w, wcx, wcy):
+        """Perturbation velocity at chord-frame points from body, shed panel and wake [m/s]."""
+        bu, bv = body.panel_velocity(px, py, sigma, gamma)
+        su, sv = vortex_panel_at_points(px, py, shed[0][0], shed[1][0], shed[0][1], shed[1][1])
+        vu, vv = vortex_velocity(px, py, wcx, wcy, self._s.wg, self.core, self.core_model)
+        return bu + gamma_w * su + vu, bv + gamma_w * sv + vv
 
     def step(self, dt: float, u: float, w: float, q: float, theta: float,
              delta: float = 0.0) -> UnsteadyStep:
@@ -445,7 +460,12 @@ class UnsteadyPanelSolver:
         if s.steps == 0 and self.start == "impulsive":
             kte = self._kinematic(te[0], te[1], u, w, q)
             s.shed_len, s.shed_ang = math.hypot(*kte), math.atan2(kte[1], kte[0])
-        length, ang = s.shed_len * dt, s.shed_ang
+        # First guess: the last two converged panels, extrapolated linearly.
+        if s.shed_hist is not None:
+            (sp0, an0), (sp1, an1) = s.shed_hist
+            length, ang = (2.0 * s.shed_len - sp0) * dt, 2.0 * s.shed_ang - an0
+        else:
+            length, ang = s.shed_len * dt, s.shed_ang
         # d/dt of the surface potential: second-order backward differences
         # (first order on the first step), the same in the Kutta condition and Cp.
         if s.phi_prev is None:
@@ -459,68 +479,61 @@ class UnsteadyPanelSolver:
         phi_0 = s.phi_prev if s.phi_prev is not None else s.phi
         rest = c_1 * (phi_1[-1] - phi_1[0]) + c_0 * (phi_0[-1] - phi_0[0])
 
-        # 4. Shed panel iterations (Basu & Hancock).
+        # 4. Shed panel iterations (Basu & Hancock): fixed point on its length and angle.
+        kt_wt_ends = np.array([kt[0] + wt[0], kt[-1] + wt[-1]])
+        w_wt = body.w_path @ wt
+        dvp2 = vp2_ends[1] - vp2_ends[0]
         for it in range(1, self.max_iter + 1):
             ex, ey = te[0] + length * math.cos(ang), te[1] + length * math.sin(ang)
-            shed = (np.array([te[0], ex]), np.array([te[1], ey]))
-            su, sv = source_panel_velocity(body.xm, body.ym, *shed)
-            su, sv = sv[:, 0], -su[:, 0]  # unit clockwise vortex panel
+            su, sv = vortex_panel_at_points(body.xm, body.ym, te[0], te[1], ex, ey)
             s_n = su * body.nx + sv * body.ny
             s_t = su * body.cos_t + sv * body.sin_t
             ms = body.minv @ s_n
-            q0 = b0 - (g_c / length) * ms
-            q1 = (perim / length) * ms - body.minv_vn
-            at0 = body.a_t_ends @ q0
-            at1 = body.a_t_ends @ q1
-            a_ends = np.array([kt[0] + wt[0], kt[-1] + wt[-1]]) + at0 + (g_c / length) * s_t[[0, -1]]
-            b_ends = at1 + body.vt[[0, -1]] - (perim / length) * s_t[[0, -1]]
-            phi_a = body.w_path @ wt + body.w_at @ q0 + (g_c / length) * (body.w_path @ s_t)
-            phi_b = body.w_at @ q1 + body.w_vt - (perim / length) * (body.w_path @ s_t)
-            gamma = _kutta_root(a_ends, b_ends, phi_a, phi_b, c_now, rest, vp2_ends[1] - vp2_ends[0])
+            inv_len = 1.0 / length
+            q0 = b0 - (g_c * inv_len) * ms
+            q1 = (perim * inv_len) * ms - body.minv_vn
+            st_ends = s_t[[0, -1]]
+            a_ends = kt_wt_ends + body.a_t_ends @ q0 + (g_c * inv_len) * st_ends
+            b_ends = body.a_t_ends @ q1 + body.vt_ends - (perim * inv_len) * st_ends
+            w_st = body.w_path @ s_t
+            phi_a = w_wt + body.w_at @ q0 + (g_c * inv_len) * w_st
+            phi_b = body.w_at @ q1 + body.w_vt - (perim * inv_len) * w_st
+            gamma = _kutta_root(a_ends, b_ends, phi_a, phi_b, c_now, rest, dvp2)
             sigma = q0 + gamma * q1
             g_shed = g_c - gamma * perim
-            gamma_w = g_shed / length
+            gamma_w = g_shed * inv_len
             # Relative velocity at the shed panel's midpoint (its own influence excluded).
             mx, my = 0.5 * (te[0] + ex), 0.5 * (te[1] + ey)
-            pu, pv = body.panel_velocity(np.array([mx]), np.array([my]), sigma, gamma)
-            vu, vv = vortex_velocity(np.array([mx]), np.array([my]), wcx, wcy, s.wg, self.core,
-                                     self.core_model)
+            pu, pv = panels_at_point(mx, my, body.x, body.y, body.cos_t, body.sin_t)
+            vu, vv = vortex_velocity_at(mx, my, wcx, wcy, s.wg, self.core, self.core_model)
             kmx, kmy = self._kinematic(mx, my, u, w, q)
-            rel = (kmx + pu[0] + vu[0], kmy + pv[0] + vv[0])
-            new_len = math.hypot(*rel) * dt
-            new_ang = math.atan2(rel[1], rel[0])
-            done = abs(new_len - length) <= self.tol * length and abs(new_ang - ang) <= self.tol
+            rel_x = kmx + pu @ sigma + gamma * pv.sum() + vu
+            rel_y = kmy + pv @ sigma - gamma * pu.sum() + vv
+            new_len = math.hypot(rel_x, rel_y) * dt
+            new_ang = math.atan2(rel_y, rel_x)
+            if abs(new_len - length) <= self.tol * length and abs(new_ang - ang) <= self.tol:
+                break  # the solution of this iteration stands: its geometry moved by < tol
             length, ang = new_len, new_ang
-            if done:
-                break
         else:
             raise ShedPanelConvergenceError(
                 f"shed wake panel did not converge in {self.max_iter} iterations at t = "
                 f"{s.time + dt:g} s (length {length:.3g} m, angle {math.degrees(ang):.3g} deg)")
-        # Final panel consistent with the converged geometry (one more linear solve).
-        ex, ey = te[0] + length * math.cos(ang), te[1] + length * math.sin(ang)
         shed = (np.array([te[0], ex]), np.array([te[1], ey]))
-        su, sv = source_panel_velocity(body.xm, body.ym, *shed)
-        su, sv = sv[:, 0], -su[:, 0]
-        s_n = su * body.nx + sv * body.ny
-        s_t = su * body.cos_t + sv * body.sin_t
-        ms = body.minv @ s_n
-        q0 = b0 - (g_c / length) * ms
-        q1 = (perim / length) * ms - body.minv_vn
-        at0 = body.a_t_ends @ q0
-        at1 = body.a_t_ends @ q1
-        a_ends = np.array([kt[0] + wt[0], kt[-1] + wt[-1]]) + at0 + (g_c / length) * s_t[[0, -1]]
-        b_ends = at1 + body.vt[[0, -1]] - (perim / length) * s_t[[0, -1]]
-        phi_a = body.w_path @ wt + body.w_at @ q0 + (g_c / length) * (body.w_path @ s_t)
-        phi_b = body.w_at @ q1 + body.w_vt - (perim / length) * (body.w_path @ s_t)
-        gamma = _kutta_root(a_ends, b_ends, phi_a, phi_b, c_now, rest, vp2_ends[1] - vp2_ends[0])
-        sigma = q0 + gamma * q1
-        g_shed = g_c - gamma * perim
-        gamma_w = g_shed / length
 
         # 5. Surface velocity, potential, pressure and loads.
         qt = kt + wt + body.a_t @ sigma + gamma * body.vt + gamma_w * s_t
-        phi = self._potential(body, qt - kt, sigma, gamma, gamma_w, shed, wcx, wcy, s.wg)
+        # One evaluation of the perturbation velocity at the leading-edge ray,
+        # and (free wake) at the vortices and the shed panel's midpoint.
+        rx, ry = self._ray(body)
+        smx, smy = 0.5 * (te[0] + ex), 0.5 * (te[1] + ey)
+        free = self.wake_model == "free"
+        if free:
+            px = np.concatenate([rx, wcx, [smx]])
+            py = np.concatenate([ry, wcy, [smy]])
+        else:
+            px, py = rx, ry
+        fu, fv = self._field_velocity(body, px, py, sigma, gamma, shed, gamma_w, wcx, wcy)
+        phi = self._potential(body, qt - kt, fu[:rx.size])
         dphi = c_now * phi + c_1 * phi_1 + c_0 * phi_0
         # 6. Bookkeeping at t + dt.
         s.time += dt
@@ -532,15 +545,24 @@ class UnsteadyPanelSolver:
         s.last_dt = dt
         s.gamma_bound = gamma * perim
         s.pending = 0.0
+        s.shed_hist = ((s.shed_len, s.shed_ang), (length / dt, ang)) if s.steps > 1 else None
         s.shed_len, s.shed_ang, s.shed_gamma = length / dt, ang, g_shed
-        smx, smy = 0.5 * (te[0] + ex), 0.5 * (te[1] + ey)
         s.shed_mid = np.array(self._to_inertial(smx, smy))
         s.has_shed = True
         result = self._loads(body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, s.wg.size)
-        self._impulse(body, gamma, (smx, smy, g_shed), result)
-        # 7. Wake velocities at t + dt, for the next convection step.
-        if self.wake_model == "free":
-            self._wake_velocities(body, sigma, gamma, shed, gamma_w, wcx, wcy, (smx, smy))
+        result._kin = (u, w, q)
+        self._impulse(body, qt, (smx, smy, g_shed), q, result)
+        # 7. Wake velocities at t + dt, for the next convection step. The shed
+        # panel's own induction at its midpoint is tangential and averages to zero.
+        if free:
+            nr = rx.size
+            su, sv = vortex_panel_at_points(np.array([smx]), np.array([smy]), te[0], te[1], ex, ey)
+            fu[-1] -= gamma_w * su[0]
+            fv[-1] -= gamma_w * sv[0]
+            iu, iv = self._vec_to_inertial(fu[nr:], fv[nr:])
+            s.wu_prev, s.wv_prev = s.wu, s.wv
+            s.wu, s.wv = iu[:-1], iv[:-1]
+            s.shed_vel = np.array([iu[-1], iv[-1]])
         self.last = result
         return result
 
@@ -563,15 +585,29 @@ class UnsteadyPanelSolver:
                             math.sqrt(v2), cp, float(gamma * body.perimeter), float(g_shed),
                             int(it), int(nw))
 
-    def _impulse(self, body, gamma, shed, result):
-        """Vortex impulse (inertial) and the lift from its rate of change (3-point backward)."""
+    def _impulse(self, body, qt, shed, q_rate, result):
+        """Lift from the rate of change of the vortex impulse (3-point backward differences).
+
+        The flow is seen as an unbounded fluid whose vorticity is the
+        equivalent surface sheet (strength Q_t, the tangential velocity
+        relative to the body), the shed panel, the wake, and the rigid
+        rotation 2 Omega of the fluid that fills the body. Then
+        F = -d/dt (P - rho A V_c), with P = rho sum G (-Y, X) for clockwise G
+        and A V_c the momentum of that interior fluid (area A, centroid
+        velocity V_c): exact for potential flow, independent of the pressure.
+        """
         s = self._s
         bx, by = self._to_inertial(body.xm, body.ym)
-        g_b = gamma * body.length
+        g_b = qt * body.length
+        # The discrete sheet carries the bound circulation exactly (Kelvin), so
+        # the impulse does not depend on the origin; the rest is spread evenly.
+        g_b += (result.gamma_bound - g_b.sum() - 2.0 * q_rate * body.area) / body.perimeter * body.length
         sx, sy = self._to_inertial(shed[0], shed[1])
-        # Clockwise circulation G at (X, Y): impulse rho G (-Y, X).
-        px = -(g_b @ by + shed[2] * sy + s.wg @ s.wy)
-        py = g_b @ bx + shed[2] * sx + s.wg @ s.wx
+        cx, cy = self._to_inertial(body.xc, body.yc)
+        g_int = 2.0 * q_rate * body.area  # clockwise circulation of the interior's rotation
+        vcx, vcy = self._vec_to_inertial(*(-np.array(self._kinematic(body.xc, body.yc, *result._kin))))
+        px = -(g_b @ by + shed[2] * sy + s.wg @ s.wy + g_int * cy) - body.area * vcx
+        py = g_b @ bx + shed[2] * sx + s.wg @ s.wx + g_int * cx - body.area * vcy
         s.impulse = (s.impulse + [(s.time, px, py)])[-3:]
         if len(s.impulse) == 3:
             (t0, x0, y0), (t1, x1, y1), (t2, x2, y2) = s.impulse
@@ -587,24 +623,6 @@ class UnsteadyPanelSolver:
             fcx, fcy = c * fx - sn * fy, sn * fx + c * fy
             ca, sa = math.cos(result.alpha), math.sin(result.alpha)
             result.cl_impulse = float((-fcx * sa + fcy * ca) / (0.5 * result.speed**2 * self.chord))
-
-    def _wake_velocities(self, body, sigma, gamma, shed, gamma_w, wcx, wcy, shed_mid):
-        """Induced velocity (inertial) of the free vortices and of the shed panel's midpoint."""
-        s = self._s
-        px = np.concatenate([wcx, [shed_mid[0]]])
-        py = np.concatenate([wcy, [shed_mid[1]]])
-        bu, bv = body.panel_velocity(px, py, sigma, gamma)
-        su, sv = source_panel_velocity(px, py, *shed)
-        bu, bv = bu + gamma_w * sv[:, 0], bv - gamma_w * su[:, 0]
-        vu, vv = vortex_velocity(px, py, wcx, wcy, s.wg, self.core, self.core_model)
-        bu, bv = bu + vu, bv + vv
-        # The shed panel's own induction at its midpoint is tangential and averages to zero.
-        bu[-1] -= gamma_w * sv[-1, 0]
-        bv[-1] += gamma_w * su[-1, 0]
-        iu, iv = self._vec_to_inertial(bu, bv)
-        s.wu_prev, s.wv_prev = s.wu, s.wv
-        s.wu, s.wv = iu[:-1], iv[:-1]
-        s.shed_vel = np.array([iu[-1], iv[-1]])
 
     def _advance_wake(self, dt):
         """Move every free vortex over dt, then turn the last shed panel into a vortex."""

@@ -43,9 +43,8 @@ def vortex_velocity(px, py, vx, vy, gamma, core: float, model: str = "lamb-oseen
     dy = np.subtract.outer(py, vy)
     r2 = dx * dx + dy * dy
     if model == "lamb-oseen":
-        with np.errstate(invalid="ignore", divide="ignore"):
-            f = -np.expm1(-r2 / (core * core)) / r2
-        f[r2 == 0.0] = 1.0 / (core * core)  # the limit at the centre
+        # At r = 0 the numerator vanishes too, and so does (dx, dy): no special case.
+        f = -np.expm1(r2 * (-1.0 / (core * core))) / np.maximum(r2, 1e-300)
     else:
         f = 1.0 / np.sqrt(core**4 + r2 * r2)
     f *= gamma * INV_2PI
@@ -134,3 +133,18 @@ def merge_pass(x, y, gamma, te, chord: float, settings: MergeSettings, offset: i
     merged = np.zeros(n, bool)
     merged[i] = True
     return x[keep], y[keep], gamma[keep], np.arange(n)[keep], merged[keep]
+
+
+def vortex_velocity_at(px: float, py: float, vx, vy, gamma, core: float,
+                       model: str = "lamb-oseen") -> tuple[float, float]:
+    """:func:`vortex_velocity` at a single point, as two floats [m/s]."""
+    if len(vx) == 0:
+        return 0.0, 0.0
+    dx, dy = px - vx, py - vy
+    r2 = dx * dx + dy * dy
+    if model == "lamb-oseen":
+        f = -np.expm1(r2 * (-1.0 / (core * core))) / np.maximum(r2, 1e-300)
+    else:
+        f = 1.0 / np.sqrt(core**4 + r2 * r2)
+    f = f * gamma * INV_2PI
+    return float(f @ dy), -float(f @ dx)
