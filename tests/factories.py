@@ -64,3 +64,41 @@ def paper_flight(n_panels: int = 100):
     speed = trim_cg_speed(airfoil, params).speed
     aero = QuasiSteadyAero(airfoil, hinge_x=0.75, x_ref=0.25, delta_step=math.radians(0.25))
     return airfoil, params, aero, speed
+
+
+# --------------------------------------------------------------- unsteady
+def harmonic_run(designation="0004", n_panels=160, k=0.5, mode="pitch", amplitude=0.01,
+                 cycles=4, steps_per_cycle=80, wake="prescribed", merge=None, speed=10.0):
+    """Harmonic pitch about c/4 (amplitude [rad]) or plunge (amplitude h0/b) at reduced frequency k.
+
+    Returns (t, CL, CD, alpha, CL_impulse, omega) arrays from an UnsteadyPanelSolver run
+    (chord 1 m, steady start).
+    """
+    import math
+    from airfoil_model.panel_unsteady import UnsteadyPanelSolver
+    from airfoil_model.wake import MergeSettings
+    solver = UnsteadyPanelSolver(Airfoil.naca(designation, n_panels), chord=1.0, x_ref=0.25,
+                                 start="steady", wake=wake,
+                                 merge=merge if merge is not None else MergeSettings(enabled=False))
+    omega = 2 * speed * k
+    dt = 2 * math.pi / omega / steps_per_cycle
+    rows = []
+    for i in range(1, cycles * steps_per_cycle + 1):
+        t = i * dt
+        if mode == "pitch":
+            th = amplitude * math.sin(omega * t)
+            r = solver.step(dt, speed * math.cos(th), speed * math.sin(th),
+                            amplitude * omega * math.cos(omega * t), th)
+        else:
+            h_dot = amplitude * 0.5 * omega * math.cos(omega * t)
+            r = solver.step(dt, speed, h_dot, 0.0, 0.0)
+        rows.append((t, r.cl, r.cd, r.alpha, r.cl_impulse))
+    t, cl, cd, alpha, cli = np.array(rows).T
+    return t, cl, cd, alpha, cli, omega
+
+
+def fit_sine(t, y, omega):
+    """Complex amplitude X of y ~ Im(X exp(i omega t)) + mean (least squares)."""
+    a = np.column_stack([np.sin(omega * t), np.cos(omega * t), np.ones_like(t)])
+    s, c, _ = np.linalg.lstsq(a, y, rcond=None)[0]
+    return complex(s, c)

@@ -15,7 +15,9 @@ mid-chord in semi-chords (quarter chord: a = -1/2), h positive down.
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import quad
+import warnings
+
+from scipy.integrate import IntegrationWarning, quad
 from scipy.special import hankel2
 
 
@@ -52,3 +54,17 @@ def garrick_plunge_thrust(k: float, h0_over_b: float) -> float:
     """Mean thrust coefficient (on the chord) of pure sinusoidal plunge."""
     c = theodorsen(k)
     return np.pi * k**2 * h0_over_b**2 * (c.real**2 + c.imag**2)
+
+
+def wagner_from_f(s: float) -> float:
+    """Wagner's function from the other Fourier integral, (2/pi) int F(k)/k sin(k s) dk.
+
+    Independent of :func:`wagner` (it uses the real part of C(k)); the two
+    agreeing checks the reference itself.
+    """
+    f_over_k = lambda k: theodorsen(max(k, 1e-14)).real / max(k, 1e-14)
+    with warnings.catch_warnings():  # the 1/k behaviour at 0 is integrable; QAWO says so loudly
+        warnings.simplefilter("ignore", IntegrationWarning)
+        near, _ = quad(f_over_k, 0.0, 1.0, weight="sin", wvar=s, limit=400)
+    far, _ = quad(f_over_k, 1.0, np.inf, weight="sin", wvar=s, limit=400)
+    return 2.0 / np.pi * (near + far)
