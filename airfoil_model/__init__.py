@@ -7,5 +7,7 @@ parameter name ends in ``_deg``.
 from .errors import AirfoilError
 from .geometry import Airfoil
 from .panel_steady import SteadyPanelSolver, SteadySolution
+from .panel_unsteady import ShedPanelConvergenceError, UnsteadyPanelSolver, UnsteadyStep
 
-__all__ = ["Airfoil", "AirfoilError", "SteadyPanelSolver", "SteadySolution"]
+__all__ = ["Airfoil", "AirfoilError", "ShedPanelConvergenceError", "SteadyPanelSolver",
+           "SteadySolution", "UnsteadyPanelSolver", "UnsteadyStep"]

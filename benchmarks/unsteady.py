@@ -1,0 +1,72 @@
+"""Unsteady solver benchmark: cost per step against step number, up to 60,000 steps.
+
+Run: ``python benchmarks/unsteady.py [--steps N]``. Default settings
+(free wake, Lamb–Oseen core, far-wake merging on), NACA 4415 with 100
+panels, the paper's stepping (V = 55.7 m/s, dt = 0.01 s: 60,000 steps is
+its 600 s run), and a 2 deg pitch oscillation at k = 0.05 so that vorticity
+is shed all the time (at constant conditions nothing is shed and the wake
+stays empty). Prints median per-step times in windows of 500 steps, the
+mean, the ratio of late to early cost, peak memory, and the per-step time
+with merging switched off at steps 1,000 and 2,000.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import resource
+import statistics
+import time
+
+from airfoil_model import Airfoil
+from airfoil_model.panel_unsteady import UnsteadyPanelSolver
+from airfoil_model.wake import MergeSettings
+
+V, DT, K = 55.7, 0.01, 0.05
+
+
+def run(steps: int, merge: bool, report_at: list[int]):
+    solver = UnsteadyPanelSolver(Airfoil.naca("4415", 100), chord=1.0,
+                                 merge=MergeSettings(enabled=merge))
+    solver.initialize(V, 0.0)
+    omega = 2 * V * K
+    times, n_wake = [], []
+    t_all = time.perf_counter()
+    for i in range(1, steps + 1):
+        t = i * DT
+        th = math.radians(2.0) * math.sin(omega * t)
+        t0 = time.perf_counter()
+        r = solver.step(DT, V * math.cos(th), V * math.sin(th), math.radians(2.0) * omega * math.cos(omega * t), th)
+        times.append(time.perf_counter() - t0)
+        n_wake.append(r.n_wake)
+    total = time.perf_counter() - t_all
+    rows = {}
+    for at in report_at:
+        if at <= steps:
+            window = times[max(0, at - 500):at]
+            rows[at] = (statistics.median(window), n_wake[at - 1])
+    return total / steps, rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--steps", type=int, default=60000)
+    args = parser.parse_args()
+    marks = [m for m in (1000, 2000, 5000, 10000, 20000, 30000, 40000, 50000, 60000) if m <= args.steps]
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    mean, rows = run(args.steps, True, marks)
+    rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    print(f"Unsteady Hess-Smith, NACA 4415, 100 panels, free wake, merging on, {args.steps} steps")
+    print(f"{'step':>7} {'median ms/step (last 500)':>26} {'wake vortices':>14}")
+    for at, (med, nw) in rows.items():
+        print(f"{at:7d} {med * 1e3:26.3f} {nw:14d}")
+    first, last = rows[marks[0]][0], rows[marks[-1]][0]
+    print(f"mean over the run: {mean * 1e3:.3f} ms/step (goal <= 1 ms)")
+    print(f"cost at step {marks[-1]} / cost at step {marks[0]}: {last / first:.2f} (goal <= 1.5)")
+    print(f"peak resident memory: {rss1 / 1024:.0f} MiB (grew by {(rss1 - rss0) / 1024:.1f} MiB during the run)")
+    _, raw = run(2000, False, [1000, 2000])
+    print("merging off: " + ", ".join(f"step {at}: {med * 1e3:.2f} ms/step ({nw} vortices)"
+                                      for at, (med, nw) in raw.items()))
+
+
+if __name__ == "__main__":
+    main()
