@@ -217,12 +217,17 @@ class UnsteadyPanelSolver:
         Iteration limit of the shed panel; beyond it ShedPanelConvergenceError.
     merge : MergeSettings, optional
         Far-wake merging (default: enabled, see MergeSettings).
+    cache_size : int
+        Flap angles whose geometry and factored matrices are kept (least
+        recently used dropped first); a bang-bang controller needs 3, a
+        continuous controller benefits little from more.
     """
 
     def __init__(self, airfoil: Airfoil, hinge_x: float = 0.75, x_ref: float = 0.25,
                  chord: float = 1.0, rho: float = 1.225, start: str = "steady",
                  wake: str = "free", core_radius: float = 0.02, core_model: str = "lamb-oseen",
-                 tol: float = 1e-9, max_iter: int = 50, merge: MergeSettings | None = None):
+                 tol: float = 1e-9, max_iter: int = 50, merge: MergeSettings | None = None,
+                 cache_size: int = 32):
         if not isinstance(airfoil, Airfoil):
             raise AirfoilError(f"UnsteadyPanelSolver needs an Airfoil, got {type(airfoil).__name__}")
         checks = {"chord": chord, "rho": rho, "core_radius": core_radius, "tol": tol}
@@ -239,6 +244,9 @@ class UnsteadyPanelSolver:
             raise AirfoilError(f"core_model = {core_model!r}: expected 'lamb-oseen' or 'vatistas'")
         if int(max_iter) < 1:
             raise AirfoilError(f"max_iter = {max_iter!r} must be >= 1")
+        if int(cache_size) < 1:
+            raise AirfoilError(f"cache_size = {cache_size!r} must be >= 1")
+        self.cache_size = int(cache_size)
         self.airfoil = airfoil.base or airfoil
         self.hinge_x = float(hinge_x)
         self.x_ref = float(x_ref)
@@ -259,11 +267,13 @@ class UnsteadyPanelSolver:
     def body(self, delta: float) -> _Body:
         """Panel geometry and factored matrices at flap angle delta [rad] (cached)."""
         key = float(delta)
-        body = self._bodies.get(key)
+        body = self._bodies.pop(key, None)
         if body is None:
             shape = self.airfoil if key == 0.0 else self.airfoil.with_flap(self.hinge_x, math.degrees(key))
             body = _Body(shape, self.chord)
-            self._bodies[key] = body
+            while len(self._bodies) >= self.cache_size:
+                self._bodies.pop(next(iter(self._bodies)))  # least recently used
+        self._bodies[key] = body  # (re)inserted last: most recently used
         return body
 
     def _kinematic(self, px, py, u, w, q):
