@@ -440,7 +440,6 @@ class UnsteadyPanelSolver:
     def _step(self, dt, u, w, q, theta, delta):
         s = self._s
         body = self.body(delta)
-        n = body.xm.size
         mid = np.stack([body.xm, body.ym])
         v_flap = (mid - s.mid) / dt  # surface velocity of a moving flap (body frame)
 
