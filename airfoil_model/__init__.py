@@ -8,6 +8,7 @@ from .errors import AirfoilError
 from .geometry import Airfoil
 from .panel_steady import SteadyPanelSolver, SteadySolution
 from .panel_unsteady import ShedPanelConvergenceError, UnsteadyPanelSolver, UnsteadyStep
+from . import control, dynamics, wake  # noqa: E402  (submodules the FMUs use by attribute)
 
 __all__ = ["Airfoil", "AirfoilError", "ShedPanelConvergenceError", "SteadyPanelSolver",
            "SteadySolution", "UnsteadyPanelSolver", "UnsteadyStep"]

@@ -83,6 +83,9 @@ def _build_parser() -> argparse.ArgumentParser:
                        help="moment reference point as chord fraction (default 0.25)")
     polar.add_argument("--format", choices=("table", "csv", "json"), default="table")
     polar.add_argument("--output", "-o", default=None, help="write to FILE instead of stdout")
+    build = sub.add_parser("build", help="build Aerodynamics.fmu, BodyDynamics.fmu, Controller.fmu",
+                           description="Build the three FMI 2.0 co-simulation FMUs.")
+    build.add_argument("--out", default="build/fmus", help="output folder (default build/fmus)")
     return parser
 
 
@@ -135,6 +138,21 @@ def run_polar(args) -> int:
     return 0
 
 
+def run_build(args) -> int:
+    """The ``build`` command."""
+    from fmus.build import BuildError, build_fmus  # the CLI may dispatch to the build
+
+    try:
+        paths = build_fmus(args.out)
+    except BuildError as exc:
+        raise CliError(str(exc)) from None
+    except OSError as exc:
+        raise CliError(f"cannot write the FMUs to {args.out}: {exc.strerror or exc}") from None
+    for path in paths:
+        print(f"wrote {path} ({path.stat().st_size / 1024:.0f} KiB)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``airfoil-cosim`` console script."""
     from airfoil_model import AirfoilError
@@ -144,6 +162,8 @@ def main(argv: list[str] | None = None) -> int:
         args = _build_parser().parse_args(argv)
         if args.command is None:  # the main job on its embedded default
             args = _build_parser().parse_args(["polar"])
+        if args.command == "build":
+            return run_build(args)
         return run_polar(args)
     except (CliError, AirfoilError) as exc:
         print(f"airfoil-cosim: error: {exc}", file=sys.stderr)

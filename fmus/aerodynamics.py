@@ -1,0 +1,94 @@
+"""Aerodynamics FMU: the unsteady Hess–Smith solver behind FMI 2.0 co-simulation."""
+from __future__ import annotations
+
+import math
+
+from pythonfmu import Fmi2Slave  # noqa: F401  (pythonfmu finds the model class by its base)
+
+from ._lib import lib
+from .glue import ModelSlave, StepDiscard, Var
+
+R, DEG = "rad", "deg"
+VARIABLES = (
+    Var("airfoil", "fixed", "String", "NACA4415", description="NACA designation or path to a .dat file"),
+    Var("n_panels", "fixed", "Integer", 100, description="number of panels", min=8, max=2000),
+    Var("chord", "fixed", start=1.0, unit="m", description="chord", min=1e-6),
+    Var("span", "fixed", start=1.0, unit="m", description="span (reference area chord * span)", min=1e-6),
+    Var("rho", "fixed", start=1.225, unit="kg/m3", description="air density", min=1e-9),
+    Var("x_cg", "fixed", start=0.25, unit="1",
+        description="chord fraction of the reference point (velocity u, w given there, CM about it)"),
+    Var("hinge_x", "fixed", start=0.75, unit="1", description="flap hinge chord fraction",
+        min=0.5, max=0.95),
+    Var("start_mode", "fixed", "String", "steady", description="steady | impulsive"),
+    Var("wake_model", "fixed", "String", "free", description="free | prescribed"),
+    Var("core_radius", "fixed", start=0.02, unit="1", description="vortex core radius / chord", min=1e-6),
+    Var("wake_merge", "fixed", "Boolean", True, description="merge far-wake vortices"),
+    Var("shed_tol", "fixed", start=1e-9, unit="1", description="shed panel tolerance", min=1e-15),
+    Var("shed_max_iter", "fixed", "Integer", 50, description="shed panel iteration limit", min=1),
+    Var("u", "input", start=10.0, unit="m/s", description="body-axis x velocity of the reference point"),
+    Var("w", "input", start=0.0, unit="m/s", description="body-axis z velocity (down) of the reference point"),
+    Var("q", "input", start=0.0, unit="rad/s", display_unit="deg/s", description="pitch rate, nose up"),
+    Var("theta", "input", start=0.0, unit=R, display_unit=DEG, description="pitch angle, nose up"),
+    Var("delta", "input", start=0.0, unit=R, display_unit=DEG,
+        description="flap angle, trailing edge up", min=-math.radians(25), max=math.radians(25)),
+    Var("CL", "output", unit="1", description="lift coefficient (pressure)"),
+    Var("CD", "output", unit="1", description="drag coefficient (pressure)"),
+    Var("CM", "output", unit="1", description="moment coefficient about the reference point, nose up"),
+    Var("CL_impulse", "output", unit="1", description="lift coefficient from the vortex impulse"),
+    Var("alpha", "output", unit=R, display_unit=DEG, description="angle of attack atan2(w, u)"),
+    Var("V", "output", unit="m/s", description="airspeed of the reference point", min=0.0),
+    Var("L", "output", unit="N", description="lift"),
+    Var("D", "output", unit="N", description="drag"),
+    Var("M", "output", unit="N.m", description="pitching moment about the reference point"),
+    Var("Gamma", "output", unit="m2/s", description="bound circulation, clockwise (lifting) positive"),
+    Var("n_wake", "output", "Integer", 0, description="free wake vortices"),
+)
+
+
+class Aerodynamics(ModelSlave):
+    """Unsteady panel aerodynamics of an airfoil with a flap (see airfoil_model.panel_unsteady)."""
+
+    VARIABLES = VARIABLES
+    FEEDTHROUGH = True  # the loads after doStep(t, h) follow the kinematics set for t + h
+    description = "Unsteady Hess-Smith panel aerodynamics with a shed wake and a moving flap"
+
+    def _inputs(self):
+        v = self.values
+        return v["u"], v["w"], v["q"], v["theta"], v["delta"]
+
+    def build(self):
+        v = self.values
+        airfoil = lib.Airfoil.from_spec(v["airfoil"], n_panels=v["n_panels"])
+        merge = lib.panel_unsteady.MergeSettings(enabled=bool(v["wake_merge"]))
+        self.model = lib.UnsteadyPanelSolver(
+            airfoil, hinge_x=self.param("hinge_x", 0.5, 0.95), x_ref=self.param("x_cg", -1.0, 2.0),
+            chord=self.param("chord", positive=True), rho=self.param("rho", positive=True),
+            start=v["start_mode"], wake=v["wake_model"], core_radius=self.param("core_radius", positive=True),
+            tol=self.param("shed_tol", positive=True), max_iter=v["shed_max_iter"], merge=merge)
+        self.param("span", positive=True)
+        u, w, q, theta, delta = self._inputs()
+        if math.hypot(u, w) <= 0:
+            raise ValueError(f"airspeed is zero at the start (u = {u}, w = {w})")
+        result = self.model.initialize(u, w, q, theta, delta)
+        self._publish(result, u, w)
+
+    def advance(self, t, h):
+        u, w, q, theta, delta = self._inputs()
+        if math.hypot(u, w) <= 0:
+            raise StepDiscard(f"airspeed is zero (u = {u}, w = {w})")
+        try:
+            result = self.model.step(h, u, w, q, theta, delta)
+        except lib.ShedPanelConvergenceError as exc:
+            raise StepDiscard(str(exc)) from None
+        self._publish(result, u, w)
+
+    def _publish(self, r, u, w):
+        v = self.values
+        if r is None:  # impulsive start: no flow yet at t = 0
+            v.update(CL=0.0, CD=0.0, CM=0.0, CL_impulse=0.0, Gamma=0.0, L=0.0, D=0.0, M=0.0,
+                     alpha=math.atan2(w, u), V=math.hypot(u, w), n_wake=0)
+            return
+        qs = 0.5 * v["rho"] * (u * u + w * w) * v["chord"] * v["span"]
+        v.update(CL=r.cl, CD=r.cd, CM=r.cm, alpha=r.alpha, V=r.speed, Gamma=r.gamma_bound,
+                 CL_impulse=r.cl_impulse if math.isfinite(r.cl_impulse) else r.cl,
+                 L=qs * r.cl, D=qs * r.cd, M=qs * v["chord"] * r.cm, n_wake=r.n_wake)

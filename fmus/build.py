@@ -1,0 +1,245 @@
+"""Build the three FMUs: pythonfmu packaging, our guard binary, a complete modelDescription.xml.
+
+Each FMU carries the model code it was built with, vendored under a package
+named after the content hash of the sources (``_afc_<hash>``), and a slave
+script with a unique name per model and build. So FMUs of different builds
+loaded in one process, or a host with its own ``airfoil_model``, never mix
+code (all pythonfmu FMUs share one interpreter and one ``sys.modules``).
+"""
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import uuid
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+MODELS = {"Aerodynamics": "aerodynamics", "BodyDynamics": "body_dynamics", "Controller": "controller"}
+
+# SI base-unit exponents of every unit the FMUs use, and display units.
+UNITS = {
+    "1": {}, "m": {"m": 1}, "s": {"s": 1}, "kg": {"kg": 1}, "rad": {"rad": 1},
+    "m/s": {"m": 1, "s": -1}, "m/s2": {"m": 1, "s": -2}, "kg/m3": {"kg": 1, "m": -3},
+    "kg.m2": {"kg": 1, "m": 2}, "N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2},
+    "m2/s": {"m": 2, "s": -1}, "rad/s": {"rad": 1, "s": -1}, "1/s": {"s": -1},
+    "rad/m": {"rad": 1, "m": -1}, "rad.s/m": {"rad": 1, "s": 1, "m": -1},
+    "rad/(m.s)": {"rad": 1, "m": -1, "s": -1},
+}
+DISPLAY = {"rad": ("deg", 180.0 / math.pi), "rad/s": ("deg/s", 180.0 / math.pi)}
+
+
+class BuildError(RuntimeError):
+    """The FMUs could not be built (message says why)."""
+
+
+def source_hash() -> str:
+    """Content hash of everything that goes into an FMU."""
+    h = hashlib.sha256()
+    for folder in ("airfoil_model", "fmus"):
+        for path in sorted((ROOT / folder).rglob("*")):
+            if path.is_file() and path.suffix in (".py", ".c") and "__pycache__" not in path.parts:
+                h.update(str(path.relative_to(ROOT)).encode())
+                h.update(path.read_bytes())
+    return h.hexdigest()[:12]
+
+
+def _guard_binary(workdir: Path) -> Path:
+    """Compile the guard (fmus/guard/fmi2_guard.c) against fmpy's FMI 2.0 headers."""
+    import fmpy
+    headers = Path(fmpy.__file__).parent / "c-code"
+    out = workdir / "guard.so"
+    cc = os.environ.get("CC", "gcc")
+    cmd = [cc, "-shared", "-fPIC", "-O2", "-I", str(headers), "-o", str(out),
+           str(HERE / "guard" / "fmi2_guard.c"), "-ldl", "-lm"]
+    try:
+        subprocess.run(cmd, check=True, capture_output=True, text=True)
+    except FileNotFoundError:
+        raise BuildError(f"no C compiler '{cc}' to build the FMU binary (install gcc)") from None
+    except subprocess.CalledProcessError as exc:
+        raise BuildError(f"compiling the FMU binary failed: {exc.stderr.strip()[:500]}") from None
+    return out
+
+
+SCRIPT = '''"""pythonfmu slave script of {model} (airfoil-cosim build {digest}): generated."""
+# pythonfmu 0.7.0 releases a borrowed reference to this module's globals at
+# every instantiation (findClass: Py_DECREF(PyModule_GetDict(module))): after
+# a few instances the dict is freed and the class vanishes. Hold a reserve of
+# references so that a process can instantiate this FMU 10^6 times.
+_PYTHONFMU_REFCOUNT_RESERVE = [globals()] * 1000000
+try:
+    from {package}.fmus.{module} import {model}
+except ImportError as _exc:  # report a missing numpy/scipy by name through the logger
+    from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
+    from pythonfmu.enums import Fmi2Status
+    from pythonfmu.variables import Integer
+
+    _REASON = ("{model} needs the Python package %r in the host interpreter (%s); install it "
+               "with pip" % (getattr(_exc, "name", None), _exc))
+
+    class {model}(Fmi2Slave):
+        def __init__(self, **kwargs):
+            super().__init__(**kwargs)
+            self.fmu_status = 2
+            self.register_variable(Integer("fmu_status", causality=Fmi2Causality.local,
+                                           variability=Fmi2Variability.discrete,
+                                           getter=lambda: self.fmu_status))
+            self.log(_REASON, Fmi2Status.error)
+
+        def do_step(self, current_time, step_size):
+            return True
+'''
+
+
+def _vendor(tmp: Path, package: str) -> Path:
+    pkg = tmp / package
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text('"""Model code vendored into an airfoil-cosim FMU."""\n')
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "build.py", "guard")
+    shutil.copytree(ROOT / "airfoil_model", pkg / "airfoil_model", ignore=ignore)
+    shutil.copytree(HERE, pkg / "fmus", ignore=ignore)
+    return pkg
+
+
+def _model_description(model: str, cls, guid: str, digest: str) -> bytes:
+    from importlib.metadata import version
+    root = ET.Element("fmiModelDescription", {
+        "fmiVersion": "2.0", "modelName": model, "guid": guid,
+        "description": cls.description, "author": "airfoil-cosim", "license": "MIT",
+        "version": digest, "generationTool": f"airfoil-cosim build (pythonfmu {version('pythonfmu')})",
+        "variableNamingConvention": "flat", "numberOfEventIndicators": "0"})
+    ET.SubElement(root, "CoSimulation", {
+        "modelIdentifier": model, "needsExecutionTool": "true",
+        "canHandleVariableCommunicationStepSize": "true", "canInterpolateInputs": "false",
+        "canBeInstantiatedOnlyOncePerProcess": "false", "canNotUseMemoryManagementFunctions": "true",
+        "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true",
+        "providesDirectionalDerivative": "false"})
+    used = sorted({v.unit for v in cls.VARIABLES if v.unit})
+    units = ET.SubElement(root, "UnitDefinitions")
+    for name in used:
+        unit = ET.SubElement(units, "Unit", {"name": name})
+        ET.SubElement(unit, "BaseUnit", {k: str(e) for k, e in UNITS[name].items()})
+        if name in DISPLAY:
+            ET.SubElement(unit, "DisplayUnit", {"name": DISPLAY[name][0], "factor": repr(DISPLAY[name][1])})
+    cats = ET.SubElement(root, "LogCategories")
+    for name, text in cls.log_categories.items():
+        ET.SubElement(cats, "Category", {"name": name, "description": text})
+    ET.SubElement(root, "DefaultExperiment", {"startTime": "0.0", "stopTime": "1.0", "stepSize": "0.01"})
+    mv = ET.SubElement(root, "ModelVariables")
+    sv = ET.SubElement(mv, "ScalarVariable", {
+        "name": "fmu_status", "valueReference": "0", "causality": "local", "variability": "discrete",
+        "initial": "exact", "description": "0 ok, 1 last call discarded, 2 last call failed (see the log)"})
+    ET.SubElement(sv, "Integer", {"start": "0"})
+    inputs, outputs = [], []
+    for vr, v in enumerate(cls.VARIABLES, start=1):
+        attrs = {"name": v.name, "valueReference": str(vr), "description": v.description}
+        if v.kind in ("fixed", "tunable"):
+            attrs.update(causality="parameter", variability=v.kind, initial="exact")
+        elif v.kind == "input":
+            attrs.update(causality="input", variability="continuous" if v.type == "Real" else "discrete")
+            inputs.append(vr + 1)
+        else:
+            attrs.update(causality="output", variability="continuous" if v.type == "Real" else "discrete",
+                         initial="calculated")
+            outputs.append(vr + 1)
+        node = ET.SubElement(mv, "ScalarVariable", attrs)
+        typed = {}
+        if v.kind != "output":
+            typed["start"] = ("true" if v.start else "false") if v.type == "Boolean" else (
+                repr(float(v.start)) if v.type == "Real" else str(v.start))
+        if v.type == "Real":
+            if v.unit:
+                typed["unit"] = v.unit
+            if v.display_unit:
+                typed["displayUnit"] = v.display_unit
+        if v.type in ("Real", "Integer"):
+            fmt = (lambda x: repr(float(x))) if v.type == "Real" else (lambda x: str(int(x)))
+            if v.min is not None:
+                typed["min"] = fmt(v.min)
+            if v.max is not None:
+                typed["max"] = fmt(v.max)
+        ET.SubElement(node, v.type, typed)
+    ms = ET.SubElement(root, "ModelStructure")
+    feedthrough = getattr(cls, "FEEDTHROUGH", False)
+    deps = " ".join(map(str, inputs)) if feedthrough else ""
+    outs = ET.SubElement(ms, "Outputs")
+    for idx in outputs:
+        ET.SubElement(outs, "Unknown", {"index": str(idx), "dependencies": deps})
+    init = ET.SubElement(ms, "InitialUnknowns")
+    for idx in outputs:
+        ET.SubElement(init, "Unknown", {"index": str(idx)})
+    ET.indent(root)
+    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+
+
+def _guard_table(cls) -> str:
+    lines = ["0 local fmu_status"]
+    for vr, v in enumerate(cls.VARIABLES, start=1):
+        lines.append(f"{vr} {v.kind} {v.name}")
+    return "\n".join(lines) + "\n"
+
+
+def build_fmus(out_dir: str | os.PathLike = "build/fmus") -> list[Path]:
+    """Build Aerodynamics.fmu, BodyDynamics.fmu and Controller.fmu into ``out_dir``.
+
+    Returns
+    -------
+    list of Path
+        The three FMU files.
+    """
+    from pythonfmu.builder import FmuBuilder
+    import importlib
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    digest = source_hash()
+    package = f"_afc_{digest}"
+    built = []
+    with tempfile.TemporaryDirectory(prefix="afc_build_") as tmpd:
+        tmp = Path(tmpd)
+        guard = _guard_binary(tmp)
+        for model, module in MODELS.items():
+            work = tmp / model
+            work.mkdir()
+            pkg = _vendor(work, package)
+            script = work / f"afc_{module}_{digest}.py"
+            script.write_text(SCRIPT.format(model=model, module=module, package=package, digest=digest))
+            sys.path.insert(0, str(work))
+            try:
+                fmu = Path(FmuBuilder.build_FMU(script, dest=work / "out", project_files=[pkg]))
+                cls = getattr(importlib.import_module(f"{package}.fmus.{module}"), model)
+            finally:
+                sys.path.remove(str(work))
+            target = out / f"{model}.fmu"
+            _repack(fmu, target, model, cls, guard, digest)
+            built.append(target)
+            # The build imported the vendored code from the temporary folder:
+            # forget it, so that an FMU later loaded here imports its own copy.
+            for name in [m for m in sys.modules if m.startswith(package) or m == script.stem]:
+                del sys.modules[name]
+    return built
+
+
+def _repack(src: Path, dst: Path, model: str, cls, guard: Path, digest: str) -> None:
+    """Our modelDescription.xml and binary; pythonfmu's library moves to resources/."""
+    guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"airfoil-cosim/{model}/{digest}")) + "}"
+    tmp_dst = dst.with_suffix(".fmu.part")
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(tmp_dst, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            name = item.filename
+            if name == "modelDescription.xml" or name.startswith("binaries/"):
+                continue
+            zout.writestr(item, zin.read(name))
+        zout.writestr("resources/pythonfmu_export.so",
+                      zin.read(f"binaries/linux64/{model}.so"))
+        zout.write(guard, f"binaries/linux64/{model}.so")
+        zout.writestr("resources/guard.txt", _guard_table(cls))
+        zout.writestr("modelDescription.xml", _model_description(model, cls, guid, digest))
+    os.replace(tmp_dst, dst)

@@ -1,0 +1,35 @@
+"""Shared fixtures, and a guard on the process's exit status.
+
+pythonfmu's export library may corrupt the heap when it is unloaded at
+process exit (shared/notes/toolchain.md): the FMU binaries here keep it
+loaded, and, so that a late abort can never replace pytest's verdict, the
+session ends with os._exit carrying pytest's real exit status after all
+output is flushed.
+"""
+from __future__ import annotations
+
+import os
+import sys
+
+import pytest
+
+_STATUS = {}
+
+
+@pytest.fixture(scope="session")
+def built_fmus(tmp_path_factory):
+    """The three FMUs, built once per test session: {model name: path}."""
+    from fmus.build import build_fmus
+    out = tmp_path_factory.mktemp("fmus")
+    return {p.stem: p for p in build_fmus(out)}
+
+
+def pytest_sessionfinish(session, exitstatus):
+    _STATUS["code"] = int(exitstatus)
+
+
+def pytest_unconfigure(config):
+    if "code" in _STATUS and "fmpy" in sys.modules and not os.environ.get("AFC_NO_HARD_EXIT"):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(_STATUS["code"])

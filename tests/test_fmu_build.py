@@ -1,0 +1,88 @@
+"""Building the FMUs: validation, model description, self-contained code."""
+import sys
+import zipfile
+from xml.etree import ElementTree as ET
+
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from tests.fmu_helpers import OpenFMU
+
+MODELS = ("Aerodynamics", "BodyDynamics", "Controller")
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_fmpy_validate_finds_no_problem(built_fmus, model):
+    """fmpy's validation reports zero problems for each FMU."""
+    assert validate_fmu(str(built_fmus[model])) == []
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_model_description_is_complete(built_fmus, model):
+    """Units with display units, descriptions, honest capability flags, initial unknowns."""
+    md = read_model_description(str(built_fmus[model]))
+    cs = md.coSimulation
+    assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate and cs.needsExecutionTool
+    assert cs.canHandleVariableCommunicationStepSize
+    angles = [v for v in md.modelVariables if v.unit == "rad"]
+    assert angles and all(v.displayUnit == "deg" for v in angles)
+    assert all(v.description for v in md.modelVariables)
+    assert {u.name for u in md.unitDefinitions} >= {v.unit for v in md.modelVariables if v.unit}
+    outputs = [v for v in md.modelVariables if v.causality == "output"]
+    assert len(md.initialUnknowns) == len(outputs)
+
+
+def test_interfaces_have_the_documented_names(built_fmus):
+    """The variable names users wire in other tools are all there."""
+    names = {m: {v.name for v in read_model_description(str(p)).modelVariables}
+             for m, p in built_fmus.items()}
+    assert {"airfoil", "n_panels", "chord", "span", "rho", "x_cg", "hinge_x", "start_mode", "u", "w",
+            "q", "theta", "delta", "CL", "CD", "CM", "alpha", "V", "L", "D", "M", "Gamma",
+            "n_wake"} <= names["Aerodynamics"]
+    assert {"m", "I", "rho", "chord", "span", "g", "u0", "w0", "q0", "theta0", "x0", "h0", "CL", "CD",
+            "CM", "u", "w", "q", "theta", "x", "z", "h", "h_dot", "alpha", "V"} <= names["BodyDynamics"]
+    assert {"mode", "theta_ref", "tolerance", "delta_pos", "delta_neg", "delta_band", "kp", "ki",
+            "kd", "h_ref", "delta_min", "delta_max", "rate_limit", "sample_time", "theta", "q", "h",
+            "h_dot", "delta"} <= names["Controller"]
+
+
+def test_code_is_vendored_under_a_build_hash(built_fmus):
+    """Each FMU carries the library under _afc_<hash>, and the running FMU uses exactly that code."""
+    with zipfile.ZipFile(built_fmus["Aerodynamics"]) as z:
+        names = z.namelist()
+        guard = z.read("resources/guard.txt").decode()
+    packages = {n.split("/")[1] for n in names if n.startswith("resources/_afc_")}
+    assert len(packages) == 1
+    package = packages.pop()
+    assert f"resources/{package}/airfoil_model/panel_unsteady.py" in names
+    assert guard.startswith("0 local fmu_status")
+    f = OpenFMU(built_fmus["Aerodynamics"]).initialize()
+    try:
+        assert f"{package}.airfoil_model.panel_unsteady" in sys.modules
+        module = sys.modules[f"{package}.airfoil_model.panel_unsteady"]
+        assert "/resources/" in module.__file__
+    finally:
+        f.close()
+
+
+def test_three_fmus_in_one_process(built_fmus):
+    """All three FMUs instantiate side by side in one interpreter."""
+    opened = [OpenFMU(p, f"i{k}").initialize() for k, p in enumerate(built_fmus.values())]
+    for f in opened:
+        f.fmu.doStep(0.0, 0.01)
+        f.close()
+
+
+def test_cli_build(tmp_path):
+    """`airfoil-cosim build --out DIR` writes the three FMUs and says where."""
+    from orchestrator.cli import main
+    assert main(["build", "--out", str(tmp_path)]) == 0
+    assert sorted(p.name for p in tmp_path.glob("*.fmu")) == [f"{m}.fmu" for m in sorted(MODELS)]
+
+
+def test_model_description_parses_with_elementtree(built_fmus):
+    """The XML is well-formed and declares UTF-8."""
+    with zipfile.ZipFile(built_fmus["Controller"]) as z:
+        raw = z.read("modelDescription.xml")
+    assert raw.startswith(b"<?xml") and ET.fromstring(raw).tag == "fmiModelDescription"
