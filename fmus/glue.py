@@ -108,6 +108,26 @@ class ModelSlave(Fmi2Slave):
     def _set(self, name, type_, value):
         self.values[name] = _CONVERT[type_](value)
 
+    # The status flag speaks of the call that set it only: every call clears it.
+    def set_real(self, vrs, values):
+        self.fmu_status = OK
+        super().set_real(vrs, values)
+
+    def set_integer(self, vrs, values):
+        self.fmu_status = OK
+        super().set_integer(vrs, values)
+
+    def set_boolean(self, vrs, values):
+        self.fmu_status = OK
+        super().set_boolean(vrs, values)
+
+    def set_string(self, vrs, values):
+        self.fmu_status = OK
+        super().set_string(vrs, values)
+
+    def enter_initialization_mode(self):
+        self.fmu_status = OK
+
     # ----------------------------------------------------------- reporting
     def fail(self, message: str, status: int = ERROR) -> None:
         """Log a reason and set the status the binary will return."""
@@ -128,6 +148,7 @@ class ModelSlave(Fmi2Slave):
 
     # ------------------------------------------------------------- FMI
     def setup_experiment(self, start_time, stop_time, tolerance):
+        self.fmu_status = OK
         self.time = float(start_time or 0.0)
 
     def exit_initialization_mode(self):

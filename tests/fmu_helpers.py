@@ -7,6 +7,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy.fmi1 import calloc, free
+from fmpy.logging import addLoggerProxy
 
 _EXTRACTED = {}
 
@@ -30,12 +31,14 @@ class OpenFMU:
         self._callbacks.logger = fmi2CallbackLoggerTYPE(logger)
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        from fmpy.logging import addLoggerProxy
         addLoggerProxy(byref(self._callbacks))
         self._logger = logger
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=unzipdir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance)
-        self.fmu.instantiate(callbacks=self._callbacks)
+        try:
+            self.fmu.instantiate(callbacks=self._callbacks)
+        except Exception as exc:
+            raise RuntimeError(f"{exc}; the FMU said: {[m for _, m in self.messages]}") from None
 
     def set(self, **values):
         for name, value in values.items():

@@ -1,0 +1,141 @@
+"""FMUs under bad input: fmi2Error / fmi2Discard with a logged reason, never a dead host."""
+import math
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from tests.fmu_helpers import OpenFMU
+
+
+def status_of(call, *args):
+    """The FMI status of a call (fmpy raises on errors and returns others)."""
+    try:
+        result = call(*args)
+    except FMICallException as exc:
+        return exc.status
+    return 0 if result is None else result
+
+
+@pytest.fixture
+def aero(built_fmus):
+    f = OpenFMU(built_fmus["Aerodynamics"])
+    yield f
+    f.close()
+
+
+def test_nan_input_is_an_error_naming_the_variable(aero):
+    """Setting u = NaN returns fmi2Error and logs the name and value."""
+    aero.initialize(airfoil="NACA0012", n_panels=60)
+    assert status_of(aero.fmu.setReal, [aero.vr["u"]], [math.nan]) == 3
+    assert any("u = nan" in m for m in aero.errors())
+
+
+def test_zero_airspeed_discards_the_step(aero):
+    """u = w = 0 makes the step fmi2Discard with the reason logged; the instance goes on."""
+    aero.initialize(airfoil="NACA0012", n_panels=60, u=10.0)
+    aero.set(u=0.0, w=0.0)
+    assert status_of(aero.fmu.doStep, 0.0, 0.01) == 2
+    assert any("airspeed is zero" in m for _, m in aero.messages)
+    aero.set(u=10.0)
+    assert status_of(aero.fmu.doStep, 0.0, 0.01) == 0
+
+
+def test_flap_beyond_the_geometric_limit(aero):
+    """delta = 40 deg is refused with fmi2Error naming delta."""
+    aero.initialize(airfoil="NACA0012", n_panels=60, u=10.0)
+    aero.set(delta=math.radians(40.0))
+    assert status_of(aero.fmu.doStep, 0.0, 0.01) == 3
+    assert any("delta" in m for m in aero.errors())
+
+
+@pytest.mark.parametrize("params, needle", [
+    (dict(airfoil="NACA9x9"), "unknown NACA designation"),
+    (dict(airfoil="/nonexistent/foil.dat"), "cannot read airfoil file"),
+    (dict(chord=-1.0), "chord"),
+    (dict(start_mode="sideways"), "start"),
+    (dict(hinge_x=0.2), "hinge_x"),
+])
+def test_bad_parameters_fail_initialization(aero, params, needle):
+    """Unknown airfoil, unreadable file, bad parameter value: fmi2Error at initialization, logged."""
+    aero.fmu.setupExperiment(startTime=0.0)
+    aero.fmu.enterInitializationMode()
+    aero.set(**params)
+    assert status_of(aero.fmu.exitInitializationMode) == 3
+    assert any(needle in m for m in aero.errors()), aero.errors()
+
+
+def test_shed_panel_non_convergence_discards(aero):
+    """With one shed-panel iteration allowed, a changing flow discards the step and says why."""
+    aero.initialize(airfoil="NACA0012", n_panels=60, u=10.0, shed_max_iter=1)
+    aero.set(w=2.0, q=0.5)
+    assert status_of(aero.fmu.doStep, 0.0, 0.01) == 2
+    assert any("did not converge" in m for _, m in aero.messages)
+
+
+def test_do_step_before_initialization_is_refused(built_fmus):
+    """doStep in the instantiated state returns fmi2Error (FMI 2.0 state machine)."""
+    f = OpenFMU(built_fmus["BodyDynamics"])
+    try:
+        assert status_of(f.fmu.doStep, 0.0, 0.01) == 3
+        assert any("not allowed in instantiated" in m for m in f.errors())
+    finally:
+        f.fmu.freeInstance()
+
+
+@pytest.mark.parametrize("model, name", [("Aerodynamics", "chord"), ("BodyDynamics", "m"),
+                                         ("Controller", "kp")])
+def test_fixed_parameter_after_initialization_is_refused(built_fmus, model, name):
+    """Setting a fixed parameter in step mode returns fmi2Error naming it."""
+    f = OpenFMU(built_fmus[model]).initialize()
+    try:
+        assert status_of(f.fmu.setReal, [f.vr[name]], [2.0]) == 3
+        assert any(f"fixed parameter {name}" in m for m in f.errors())
+    finally:
+        f.close()
+
+
+def test_outputs_cannot_be_set(built_fmus):
+    """An output is not settable: fmi2Error."""
+    f = OpenFMU(built_fmus["BodyDynamics"]).initialize()
+    try:
+        assert status_of(f.fmu.setReal, [f.vr["h"]], [1.0]) == 3
+    finally:
+        f.close()
+
+
+def test_host_survives_and_instances_can_be_made_again(built_fmus):
+    """After every kind of error the instance frees cleanly and a new one works."""
+    for _ in range(3):
+        f = OpenFMU(built_fmus["Aerodynamics"])
+        f.fmu.setupExperiment(startTime=0.0)
+        f.fmu.enterInitializationMode()
+        f.set(airfoil="bogus")
+        status_of(f.fmu.exitInitializationMode)
+        f.fmu.freeInstance()
+    g = OpenFMU(built_fmus["Aerodynamics"]).initialize(airfoil="NACA0012", n_panels=40)
+    g.fmu.doStep(0.0, 0.01)
+    g.close()
+
+
+def test_missing_numpy_is_reported_by_name(built_fmus):
+    """A host interpreter without numpy gets a logged message naming numpy, not a crash."""
+    root = Path(__file__).resolve().parents[1]
+    script = textwrap.dedent(f"""
+        import sys
+        sys.path.insert(0, {str(root)!r})
+        from fmpy import extract, read_model_description
+        import tests.fmu_helpers as helpers
+        path = {str(built_fmus['Aerodynamics'])!r}
+        helpers._EXTRACTED[path] = (read_model_description(path), extract(path))
+        sys.modules['numpy'] = None  # fmpy keeps its numpy; the FMU's own import now fails
+        try:
+            helpers.OpenFMU(path)
+        except Exception as exc:
+            print('failed:', exc)
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert "failed:" in done.stdout and "'numpy'" in done.stdout, done.stdout + done.stderr
