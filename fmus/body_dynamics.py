@@ -1,6 +1,8 @@
 """BodyDynamics FMU: the airfoil as a rigid body in the vertical plane (RK4)."""
 from __future__ import annotations
 
+import math
+
 from pythonfmu import Fmi2Slave  # noqa: F401
 
 from ._lib import lib
@@ -50,6 +52,14 @@ class BodyDynamics(ModelSlave):
         self.model = lib.dynamics.RigidBody2D(params, v["u0"], v["w0"], v["q0"], v["theta0"], v["x0"],
                                                v["h0"], max_substep=v["max_substep"])
         self.values.update(self.model.outputs())
+
+    def preview(self):
+        # The outputs during initialization are the initial state.
+        v = self.values
+        u, w, theta = v["u0"], v["w0"], v["theta0"]
+        v.update(u=u, w=w, q=v["q0"], theta=theta, x=v["x0"], z=-v["h0"], h=v["h0"],
+                 h_dot=u * math.sin(theta) - w * math.cos(theta), alpha=math.atan2(w, u),
+                 V=math.hypot(u, w))
 
     def advance(self, t, h):
         v = self.values

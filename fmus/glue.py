@@ -112,21 +112,34 @@ class ModelSlave(Fmi2Slave):
     def set_real(self, vrs, values):
         self.fmu_status = OK
         super().set_real(vrs, values)
+        self._preview()
 
     def set_integer(self, vrs, values):
         self.fmu_status = OK
         super().set_integer(vrs, values)
+        self._preview()
 
     def set_boolean(self, vrs, values):
         self.fmu_status = OK
         super().set_boolean(vrs, values)
+        self._preview()
 
     def set_string(self, vrs, values):
         self.fmu_status = OK
         super().set_string(vrs, values)
+        self._preview()
 
     def enter_initialization_mode(self):
         self.fmu_status = OK
+        self._preview()
+
+    def _preview(self):
+        if self.model is None:
+            self._guarded("initial outputs", self.preview)
+
+    def preview(self) -> None:
+        """Outputs known from the parameters alone, before the model exists (for masters
+        that read outputs during initialization); by default none."""
 
     # ----------------------------------------------------------- reporting
     def fail(self, message: str, status: int = ERROR) -> None:
