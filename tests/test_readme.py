@@ -39,3 +39,19 @@ def test_main_job_command_has_no_arguments():
     first = README.split("```bash", 1)[1].split("```", 1)[0].strip()
     assert first.endswith("&& airfoil-cosim")
     assert os.path.exists(ROOT / "pyproject.toml")
+
+
+def test_fmpy_example_runs(tmp_path):
+    """The README's `fmpy simulate` example runs on a fresh build and writes its CSV."""
+    import shutil
+    import subprocess
+    import sys
+    line = re.findall(r"^\$ (fmpy simulate .+)$", README, flags=re.MULTILINE)[0]
+    (tmp_path / "examples").mkdir()
+    shutil.copy(ROOT / "examples" / "aerodynamics_input.csv", tmp_path / "examples")
+    assert main(["build", "--out", str(tmp_path / "build" / "fmus")]) == 0
+    args = shlex.split(line)
+    done = subprocess.run([sys.executable, "-m", "fmpy"] + args[1:], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300)
+    out = (tmp_path / "aero.csv").read_text().splitlines()
+    assert out[0].replace('"', "").startswith("time,CL,CM,alpha") and len(out) > 90, done.stderr
