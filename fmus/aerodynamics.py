@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import math
 
-from pythonfmu import Fmi2Slave  # noqa: F401  (pythonfmu finds the model class by its base)
 
 from ._lib import lib
 from .glue import ModelSlave, StepDiscard, Var
