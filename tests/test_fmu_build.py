@@ -86,3 +86,22 @@ def test_model_description_parses_with_elementtree(built_fmus):
     with zipfile.ZipFile(built_fmus["Controller"]) as z:
         raw = z.read("modelDescription.xml")
     assert raw.startswith(b"<?xml") and ET.fromstring(raw).tag == "fmiModelDescription"
+
+
+def test_two_builds_in_one_process_keep_their_own_code(tmp_path, monkeypatch):
+    """Two builds with different code, loaded together, each run the code they were built with."""
+    import fmus.build as build
+    paths = {}
+    for tag in ("aaaaaaaaaaaa", "bbbbbbbbbbbb"):
+        monkeypatch.setattr(build, "source_hash", lambda tag=tag: tag)
+        paths[tag] = [p for p in build.build_fmus(tmp_path / tag) if p.stem == "Aerodynamics"][0]
+    opened = [OpenFMU(p, f"build_{tag}").initialize() for tag, p in paths.items()]
+    try:
+        for tag, f in zip(paths, opened):
+            module = sys.modules[f"_afc_{tag}.airfoil_model.panel_unsteady"]
+            assert "/resources/" in module.__file__
+            f.fmu.doStep(0.0, 0.01)
+        assert opened[0].get("CL") == opened[1].get("CL")
+    finally:
+        for f in opened:
+            f.close()
