@@ -30,6 +30,10 @@ class QuasiSteadyAero:
         Moment reference point chord fraction [1] (the centre of gravity).
     cache_size : int
         How many flap angles keep a factored solver.
+    loads : {"far-field", "pressure"}
+        Which steady loads: the far-field ``cl``/``cm`` (most accurate) or the
+        pressure-integrated ``cl_pressure``/``cm_pressure`` (what the unsteady
+        solver and the Aerodynamics FMU give in steady flow).
     delta_step : float, optional
         When given [rad], flap angles between multiples of it are linearly
         interpolated between the two neighbouring exact solutions (the loads
@@ -38,7 +42,7 @@ class QuasiSteadyAero:
     """
 
     def __init__(self, airfoil: Airfoil, hinge_x: float = 0.75, x_ref: float = 0.25,
-                 cache_size: int = 256, delta_step: float | None = None):
+                 cache_size: int = 256, delta_step: float | None = None, loads: str = "far-field"):
         self.airfoil = airfoil
         self.hinge_x = float(hinge_x)
         self.x_ref = float(x_ref)
@@ -47,6 +51,9 @@ class QuasiSteadyAero:
         if delta_step is not None and not (math.isfinite(delta_step) and delta_step > 0):
             raise AirfoilError(f"delta_step = {delta_step!r} must be finite and > 0")
         self.delta_step = delta_step
+        if loads not in ("far-field", "pressure"):
+            raise AirfoilError(f"loads = {loads!r}: expected 'far-field' or 'pressure'")
+        self.pressure = loads == "pressure"
 
     def solver(self, delta: float) -> SteadyPanelSolver:
         """The factored solver of the airfoil with flap angle delta [rad]."""
@@ -67,11 +74,16 @@ class QuasiSteadyAero:
             k = math.floor(delta / step)
             frac = delta / step - k
             if frac > 1e-12:
-                lo = self.solver(k * step).solve(alpha_rad=alpha, moment_ref_x=self.x_ref)
-                hi = self.solver((k + 1) * step).solve(alpha_rad=alpha, moment_ref_x=self.x_ref)
-                return (lo.cl + frac * (hi.cl - lo.cl), 0.0, lo.cm + frac * (hi.cm - lo.cm))
+                lo = self._loads(k * step, alpha)
+                hi = self._loads((k + 1) * step, alpha)
+                return (lo[0] + frac * (hi[0] - lo[0]), 0.0, lo[2] + frac * (hi[2] - lo[2]))
             delta = k * step
+        return self._loads(delta, alpha)
+
+    def _loads(self, delta, alpha):
         sol = self.solver(delta).solve(alpha_rad=alpha, moment_ref_x=self.x_ref)
+        if self.pressure:
+            return sol.cl_pressure, 0.0, sol.cm_pressure
         return sol.cl, 0.0, sol.cm
 
 

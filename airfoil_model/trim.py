@@ -67,7 +67,8 @@ def _result(aero: QuasiSteadyAero, params: BodyParameters, alpha, delta, speed) 
 
 
 def trim_alpha_delta(airfoil: Airfoil, params: BodyParameters, speed: float, x_cg: float = 0.25,
-                     hinge_x: float = 0.75, tol: float = 1e-12, max_iter: int = 30) -> TrimResult:
+                     hinge_x: float = 0.75, tol: float = 1e-12, max_iter: int = 30,
+                     loads: str = "far-field") -> TrimResult:
     """Angle of attack and flap angle of level flight at a given speed and c.g.
 
     Parameters
@@ -86,6 +87,9 @@ def trim_alpha_delta(airfoil: Airfoil, params: BodyParameters, speed: float, x_c
         Convergence tolerance on the coefficients.
     max_iter : int
         Newton iterations allowed.
+    loads : {"far-field", "pressure"}
+        Steady loads to trim with (see QuasiSteadyAero); "pressure" matches the
+        unsteady solver and the Aerodynamics FMU exactly.
 
     Raises
     ------
@@ -94,7 +98,7 @@ def trim_alpha_delta(airfoil: Airfoil, params: BodyParameters, speed: float, x_c
     """
     if not (math.isfinite(speed) and speed > 0):
         raise AirfoilError(f"trim speed = {speed!r} must be finite and > 0")
-    aero = QuasiSteadyAero(airfoil, hinge_x, x_cg)
+    aero = QuasiSteadyAero(airfoil, hinge_x, x_cg, loads=loads)
     cl_req = params.mass * params.g / (0.5 * params.rho * speed**2 * params.area)
 
     def residual(x):
@@ -119,7 +123,7 @@ def trim_alpha_delta(airfoil: Airfoil, params: BodyParameters, speed: float, x_c
 
 
 def trim_cg_speed(airfoil: Airfoil, params: BodyParameters, alpha: float = 0.0, delta: float = 0.0,
-                  hinge_x: float = 0.75) -> TrimResult:
+                  hinge_x: float = 0.75, loads: str = "far-field") -> TrimResult:
     """Centre of gravity and speed of level flight at a given alpha and delta (the paper's way).
 
     CM about x_cg vanishes at x_cg = 0.25 - CM_c/4 / CN (CN = CL cos(alpha), the
@@ -131,23 +135,23 @@ def trim_cg_speed(airfoil: Airfoil, params: BodyParameters, alpha: float = 0.0, 
     alpha, delta : float
         Angle of attack and flap angle [rad].
     """
-    sol = QuasiSteadyAero(airfoil, hinge_x, 0.25).solver(delta).solve(alpha_rad=alpha, moment_ref_x=0.25)
-    if sol.cl <= 0:
+    cl, _, cm = QuasiSteadyAero(airfoil, hinge_x, 0.25, loads=loads)._loads(delta, alpha)
+    if cl <= 0:
         raise AirfoilError(f"no level flight at alpha = {math.degrees(alpha):g} deg, delta = "
-                           f"{math.degrees(delta):g} deg: CL = {sol.cl:.4f} is not positive")
-    x_cg = 0.25 - sol.cm / (sol.cl * math.cos(alpha))
-    speed = math.sqrt(params.mass * params.g / (0.5 * params.rho * params.area * sol.cl))
-    return _result(QuasiSteadyAero(airfoil, hinge_x, x_cg), params, alpha, delta, speed)
+                           f"{math.degrees(delta):g} deg: CL = {cl:.4f} is not positive")
+    x_cg = 0.25 - cm / (cl * math.cos(alpha))
+    speed = math.sqrt(params.mass * params.g / (0.5 * params.rho * params.area * cl))
+    return _result(QuasiSteadyAero(airfoil, hinge_x, x_cg, loads=loads), params, alpha, delta, speed)
 
 
 def flap_for_zero_moment(airfoil: Airfoil, alpha: float, x_cg: float = 0.25, hinge_x: float = 0.75,
-                         tol: float = 1e-12) -> float:
+                         tol: float = 1e-12, loads: str = "far-field") -> float:
     """Flap angle [rad] that cancels the moment about x_cg at angle of attack alpha [rad].
 
     The bang-bang controller's in-band deflection. Secant iterations on the
     (nearly linear) CM(delta).
     """
-    aero = QuasiSteadyAero(airfoil, hinge_x, x_cg)
+    aero = QuasiSteadyAero(airfoil, hinge_x, x_cg, loads=loads)
     f = lambda d: aero.coefficients(alpha, d)[2]
     d0, d1 = 0.0, math.radians(5.0)
     f0, f1 = f(d0), f(d1)

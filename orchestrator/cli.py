@@ -1,7 +1,7 @@
 """The ``airfoil-cosim`` command line.
 
 ``airfoil-cosim`` with no arguments runs the main job on its embedded
-default (a NACA 4415 polar until the co-simulation lands). Errors are one
+default: scenario E2 (the paper's bang-bang controlled flight) through the FMUs. Errors are one
 line on stderr and a non-zero exit status, never a traceback.
 """
 from __future__ import annotations
@@ -83,6 +83,15 @@ def _build_parser() -> argparse.ArgumentParser:
                        help="moment reference point as chord fraction (default 0.25)")
     polar.add_argument("--format", choices=("table", "csv", "json"), default="table")
     polar.add_argument("--output", "-o", default=None, help="write to FILE instead of stdout")
+    run = sub.add_parser("run", help="run a co-simulation scenario (default: E2, the paper's bang-bang case)",
+                         description="Run a scenario (a TOML file, or a name from the built-in set: "
+                                     "A, B1, B2, D, E1, E2, F1, F2) through the FMUs.")
+    run.add_argument("scenario", nargs="?", default="E2", help="scenario name or .toml path (default E2)")
+    run.add_argument("--out", default=None, help="results folder (default results/<scenario>)")
+    run.add_argument("--step", type=float, default=None, help="communication step in seconds")
+    run.add_argument("--algorithm", choices=("gauss-seidel", "jacobi", "adaptive"), default=None)
+    run.add_argument("--plot", action="store_true", help="write the paper's figure set as PNG (needs matplotlib)")
+    run.add_argument("--fmu-dir", default="build/fmus", help="where the FMUs are built (default build/fmus)")
     build = sub.add_parser("build", help="build Aerodynamics.fmu, BodyDynamics.fmu, Controller.fmu",
                            description="Build the three FMI 2.0 co-simulation FMUs.")
     build.add_argument("--out", default="build/fmus", help="output folder (default build/fmus)")
@@ -153,6 +162,118 @@ def run_build(args) -> int:
     return 0
 
 
+SCENARIO_DIR = __import__("pathlib").Path(__file__).resolve().parent / "scenarios"
+
+
+def scenario_path(spec: str):
+    """A scenario file from a path or a built-in name (``E2``, ``E2_bang_bang``)."""
+    from pathlib import Path
+    p = Path(spec)
+    if p.suffix == ".toml" or p.exists():
+        return p
+    for f in sorted(SCENARIO_DIR.glob("*.toml")):
+        if f.stem == spec or f.stem.split("_")[0].upper() == spec.upper():
+            return f
+    names = ", ".join(f.stem.split("_")[0] for f in sorted(SCENARIO_DIR.glob("*.toml")))
+    raise CliError(f"unknown scenario {spec!r}: give a .toml path or one of {names}")
+
+
+def fmu_resolver(fmu_dir: str):
+    """Map a model name to a built FMU, (re)building the three when missing or stale."""
+    from pathlib import Path
+
+    from fmus.build import MODELS, build_fmus, source_hash  # the CLI may dispatch to the build
+
+    state = {}
+
+    def current(path: Path) -> bool:
+        import zipfile
+        try:
+            with zipfile.ZipFile(path) as z:
+                return f'version="{source_hash()}"'.encode() in z.read("modelDescription.xml")
+        except (OSError, KeyError, zipfile.BadZipFile):
+            return False
+
+    def resolve(name: str, base: Path) -> Path:
+        if name.endswith(".fmu"):
+            p = Path(name) if Path(name).is_absolute() or Path(name).exists() else base / name
+            if not p.exists():
+                raise CliError(f"FMU {name!r} not found")
+            return p
+        if name not in MODELS:
+            raise CliError(f"unknown FMU {name!r}: expected one of {', '.join(MODELS)} or an .fmu path")
+        out = Path(fmu_dir)
+        if "built" not in state:
+            paths = [out / f"{m}.fmu" for m in MODELS]
+            if not all(p.exists() and current(p) for p in paths):
+                print(f"building the FMUs into {out}", file=sys.stderr)
+                build_fmus(out)
+            state["built"] = True
+        return out / f"{name}.fmu"
+
+    return resolve
+
+
+def _progress():
+    if not sys.stderr.isatty():
+        return None
+    last = [-1]
+
+    def show(t, t0, t1):
+        pct = int(100 * (t - t0) / (t1 - t0))
+        if pct != last[0]:
+            last[0] = pct
+            bar = "#" * (pct // 4)
+            sys.stderr.write(f"\r[{bar:<25}] {pct:3d}%  t = {t:.2f} s")
+            sys.stderr.flush()
+            if pct >= 100:
+                sys.stderr.write("\n")
+    return show
+
+
+def run_scenario(args) -> int:
+    """The ``run`` command."""
+    from pathlib import Path
+
+    from .master import Master, RunError
+    from .results import write_all
+    from .scenario import load
+    from .system import ScenarioError
+
+    path = scenario_path(args.scenario)
+    try:
+        system, info = load(path, fmu_resolver(args.fmu_dir))
+    except ScenarioError as exc:
+        raise CliError(str(exc)) from None
+    if args.step is not None:
+        if not (math.isfinite(args.step) and args.step > 0):
+            raise CliError(f"--step {args.step!r}: must be finite and > 0")
+        system.step = args.step
+    if args.algorithm:
+        system.algorithm = args.algorithm
+    out = Path(args.out or Path("results") / info["name"])
+    stem = info["name"]
+    failed = None
+    try:
+        result = Master(system).run(progress=_progress())
+    except RunError as exc:
+        result, failed = exc.result, str(exc)
+    except ScenarioError as exc:
+        raise CliError(f"{path}: {exc}") from None
+    files = write_all(result, out, stem, extra={"scenario": str(path), "description": info["description"]})
+    if args.plot:
+        from .plots import plot_result
+        try:
+            files += plot_result(result, out, stem)
+        except ImportError:
+            raise CliError("--plot needs matplotlib: pip install 'airfoil-cosim[plot]'") from None
+    print(f"{stem}: {len(result.times)} points to t = {result.times[-1] if result.times else 0:g} s; "
+          f"wrote {', '.join(str(f) for f in files)}")
+    if failed:
+        raise CliError(f"{stem} stopped: {failed} (results so far are written)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``airfoil-cosim`` console script."""
     from airfoil_model import AirfoilError
@@ -160,10 +281,12 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     try:
         args = _build_parser().parse_args(argv)
-        if args.command is None:  # the main job on its embedded default
-            args = _build_parser().parse_args(["polar"])
+        if args.command is None:  # the main job on its embedded default: scenario E2
+            args = _build_parser().parse_args(["run"])
         if args.command == "build":
             return run_build(args)
+        if args.command == "run":
+            return run_scenario(args)
         return run_polar(args)
     except (CliError, AirfoilError) as exc:
         print(f"airfoil-cosim: error: {exc}", file=sys.stderr)

@@ -1,0 +1,128 @@
+"""One FMU instance driven through fmpy's low-level FMI 2.0 API (FMU2Slave).
+
+Extracted FMUs and their libraries stay loaded for the life of the process
+(pythonfmu's export library may corrupt the heap when unloaded).
+"""
+from __future__ import annotations
+
+import os
+import time
+from ctypes import byref
+from dataclasses import dataclass, field
+
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException, calloc, free
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.logging import addLoggerProxy
+
+STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pending"}
+_EXTRACTED: dict[tuple[str, float], tuple] = {}
+_KEEP: list = []  # callbacks and instances that must outlive every C caller
+
+
+class FMUCallError(RuntimeError):
+    """An FMI call returned fmi2Error or worse (or fmi2Discard where a retry is impossible)."""
+
+    def __init__(self, instance: str, call: str, status: int, time: float | None, messages):
+        self.instance, self.call, self.status, self.time = instance, call, status, time
+        self.messages = list(messages)
+        where = "" if time is None else f" at t = {time:.6g} s"
+        reason = f": {self.messages[-1]}" if self.messages else ""
+        super().__init__(f"FMU {instance}: {call} returned {STATUS.get(status, status)}{where}{reason}")
+
+
+@dataclass
+class Variable:
+    name: str
+    vr: int
+    type: str
+    causality: str
+    variability: str
+    unit: str | None
+    start: object
+
+
+@dataclass
+class Instance:
+    """An instantiated FMU with its variables, log and timing."""
+
+    name: str
+    path: str
+    model_description: object = field(repr=False)
+    slave: FMU2Slave = field(repr=False)
+    variables: dict[str, Variable] = field(repr=False)
+    messages: list = field(default_factory=list, repr=False)
+    wall_time: float = 0.0
+
+    @property
+    def feedthrough_inputs(self) -> set[str]:
+        """Inputs some output depends on directly (ModelStructure/Outputs dependencies)."""
+        md = self.model_description
+        out = set()
+        for unknown in md.outputs:
+            for dep in unknown.dependencies or []:
+                if dep.causality == "input":
+                    out.add(dep.name)
+        return out
+
+    def call(self, name: str, fn, *args, time=None):
+        t0 = _clock()
+        try:
+            return fn(*args)
+        except FMICallException as exc:
+            raise FMUCallError(self.name, name, exc.status, time, [m for _, m in self.messages]) from None
+        finally:
+            self.wall_time += _clock() - t0
+
+    def set_values(self, values: dict):
+        by_type: dict[str, tuple[list, list]] = {}
+        for name, value in values.items():
+            v = self.variables[name]
+            vrs, vals = by_type.setdefault(v.type, ([], []))
+            vrs.append(v.vr)
+            vals.append(value)
+        setters = {"Real": self.slave.setReal, "Integer": self.slave.setInteger,
+                   "Boolean": self.slave.setBoolean, "String": self.slave.setString}
+        for type_, (vrs, vals) in by_type.items():
+            conv = {"Real": float, "Integer": int, "Boolean": bool, "String": str}[type_]
+            self.call(f"set{type_}", setters[type_], vrs, [conv(x) for x in vals])
+
+    def get_reals(self, vrs: list[int]) -> list[float]:
+        return self.call("getReal", self.slave.getReal, vrs)
+
+
+_clock = time.perf_counter
+
+
+def load(path: str | os.PathLike, name: str) -> Instance:
+    """Extract (once per file version) and instantiate an FMU."""
+    path = os.fspath(path)
+    key = (os.path.abspath(path), os.path.getmtime(path))
+    if key not in _EXTRACTED:
+        _EXTRACTED[key] = (read_model_description(path), extract(path))
+    md, unzipdir = _EXTRACTED[key]
+    if md.coSimulation is None:
+        raise FMUCallError(name, "instantiate", 3, None, [f"{path} has no co-simulation interface"])
+    variables = {v.name: Variable(v.name, v.valueReference, v.type, v.causality, v.variability,
+                                  getattr(v, "unit", None) or (v.declaredType.unit if v.declaredType else None),
+                                  v.start) for v in md.modelVariables}
+    inst = Instance(name, path, md, None, variables)
+
+    def logger(env, instance_name, status, category, message):
+        inst.messages.append((status, message.decode("utf-8", "replace")))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(callbacks))
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    inst.slave = slave
+    _KEEP.append((callbacks, logger, slave))
+    try:
+        slave.instantiate(callbacks=callbacks)
+    except Exception:  # noqa: BLE001 - fmpy raises a bare Exception here
+        raise FMUCallError(name, "instantiate", 3, None, [m for _, m in inst.messages]) from None
+    return inst

@@ -1,0 +1,309 @@
+"""The co-simulation master: fmpy FMU2Slave instances stepped together.
+
+Orchestration orders are derived from each FMU's ModelStructure: an input
+that an output depends on directly (direct feedthrough) must be fed before
+its component steps, so components are ordered topologically on those
+edges (cycles through components without feedthrough are broken there), in
+declaration order otherwise.
+
+- Gauss–Seidel: components step in that order; each one's inputs are set
+  from the latest outputs, so a feedthrough component sees its sources'
+  values at t + h.
+- Jacobi: every component steps from the outputs at t.
+- Adaptive: Gauss–Seidel steps whose coupling error is estimated by step
+  doubling (one step h against two of h/2 from the same saved FMU states);
+  a step is rejected and retried smaller when the error exceeds the
+  tolerance or an FMU returns fmi2Discard, rolling every FMU back with
+  fmi2SetFMUstate.
+
+Signals (prescribed inputs) are evaluated at t + h for components with
+direct feedthrough and at t for the others.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+from . import fmu as fmulib
+from .system import ScenarioError, System, check
+
+
+class RunError(RuntimeError):
+    """A run that stopped before its end; ``result`` holds what was computed."""
+
+    def __init__(self, message: str, result):
+        super().__init__(message)
+        self.result = result
+
+
+@dataclass
+class Result:
+    """Recorded time series and statistics of a run."""
+
+    names: list[str]
+    times: list[float] = field(default_factory=list)
+    rows: list[list[float]] = field(default_factory=list)
+    stats: dict = field(default_factory=dict)
+    settings: dict = field(default_factory=dict)
+    failure: str | None = None
+
+    def column(self, name: str):
+        import numpy as np
+        k = self.names.index(name)
+        return np.array([r[k] for r in self.rows])
+
+    @property
+    def time(self):
+        import numpy as np
+        return np.array(self.times)
+
+
+class Master:
+    """Run a :class:`System` (FMU paths in ``Component.fmu``)."""
+
+    def __init__(self, system: System):
+        self.system = system
+        self.instances: dict[str, fmulib.Instance] = {}
+
+    # ------------------------------------------------------------------ setup
+    def _load(self):
+        for c in self.system.components:
+            if c.name in self.instances:
+                raise ScenarioError(f"duplicate component name: {c.name}")
+            self.instances[c.name] = fmulib.load(c.fmu, c.name)
+        check(self.system, {n: i.variables for n, i in self.instances.items()})
+        self.order = self._order()
+        self._inputs = {n: [] for n in self.instances}  # component -> [(dst var, src comp, src vr)]
+        for conn in self.system.connections:
+            src = self.instances[conn.src[0]].variables[conn.src[1]]
+            self._inputs[conn.dst[0]].append((conn.dst[1], conn.src[0], src.vr))
+        self._feedthrough = {n: i.feedthrough_inputs for n, i in self.instances.items()}
+        self.record = self._record_list()
+
+    def _order(self) -> list[str]:
+        names = [c.name for c in self.system.components]
+        deps = {n: set() for n in names}
+        for conn in self.system.connections:
+            dst = self.instances[conn.dst[0]]
+            if conn.dst[1] in dst.feedthrough_inputs:
+                deps[conn.dst[0]].add(conn.src[0])
+        order, done = [], set()
+        while len(order) < len(names):
+            ready = [n for n in names if n not in done and deps[n] <= done]
+            if not ready:
+                cycle = ", ".join(n for n in names if n not in done)
+                raise ScenarioError(f"algebraic loop through direct feedthrough: {cycle}")
+            order.append(ready[0])
+            done.add(ready[0])
+        return order
+
+    def _record_list(self):
+        """Every output, every connected input, every signal and the requested variables."""
+        seen, out = set(), []
+        for c in self.system.components:
+            for name, v in self.instances[c.name].variables.items():
+                if v.causality == "output":
+                    seen.add((c.name, name))
+                    out.append((c.name, name))
+        for conn in self.system.connections:
+            for comp, var in (conn.src, conn.dst):
+                if (comp, var) not in seen:
+                    seen.add((comp, var))
+                    out.append((comp, var))
+        for key in list(self.system.signals) + list(self.system.record):
+            if key not in seen:
+                seen.add(key)
+                out.append(key)
+        return [(c, v) for c, v in out if self.instances[c].variables[v].type in ("Real", "Integer")]
+
+    # -------------------------------------------------------------- exchange
+    def _feed(self, name: str, t_signal_nf: float, t_signal_ft: float):
+        inst = self.instances[name]
+        values = {}
+        for dst, src_comp, src_vr in self._inputs[name]:
+            values[dst] = self.instances[src_comp].get_reals([src_vr])[0]
+        for (comp, var), signal in self.system.signals.items():
+            if comp == name:
+                values[var] = signal(t_signal_ft if var in self._feedthrough[name] else t_signal_nf)
+        if values:
+            inst.set_values(values)
+
+    def _row(self):
+        row = []
+        for comp, var in self.record:
+            inst = self.instances[comp]
+            v = inst.variables[var]
+            getter = inst.slave.getReal if v.type == "Real" else inst.slave.getInteger
+            row.append(float(inst.call("get", getter, [v.vr])[0]))
+        return row
+
+    # --------------------------------------------------------------- stepping
+    def _step_all(self, t: float, h: float, algorithm: str):
+        """One macro step from t; returns the worst FMI status (0 ok, 2 discard)."""
+        names = self.order
+        if algorithm == "jacobi":
+            for n in names:
+                self._feed(n, t, t)
+        worst = 0
+        for n in names:
+            if algorithm != "jacobi":
+                self._feed(n, t, t + h)
+            inst = self.instances[n]
+            t0 = time.perf_counter()
+            try:
+                inst.slave.doStep(t, h)
+            except fmulib.FMICallException as exc:
+                if exc.status == 2:
+                    worst = max(worst, 2)
+                    continue
+                raise fmulib.FMUCallError(n, "doStep", exc.status, t, [m for _, m in inst.messages]) from None
+            finally:
+                inst.wall_time += time.perf_counter() - t0
+        return worst
+
+    def _save(self):
+        return {n: i.call("getFMUstate", i.slave.getFMUstate) for n, i in self.instances.items()}
+
+    def _restore(self, states):
+        for n, s in states.items():
+            inst = self.instances[n]
+            inst.call("setFMUstate", inst.slave.setFMUstate, s)
+
+    def _free_states(self, states):
+        for n, s in states.items():
+            inst = self.instances[n]
+            inst.call("freeFMUstate", inst.slave.freeFMUstate, s)
+
+    def _outputs(self):
+        vals = []
+        for comp, var in self.record:
+            inst = self.instances[comp]
+            v = inst.variables[var]
+            if v.causality == "output" and v.type == "Real":
+                vals.append(inst.get_reals([v.vr])[0])
+        return vals
+
+    # -------------------------------------------------------------------- run
+    def run(self, progress=None) -> Result:
+        """Initialize and step to ``system.stop``; raises RunError (with the partial result)."""
+        sysm = self.system
+        wall0 = time.perf_counter()
+        result = Result(names=[])
+        stats = {"accepted": 0, "rejected": 0, "min_step": math.inf, "max_step": 0.0}
+        try:
+            self._load()
+            result.names = [f"{c}.{v}" for c, v in self.record]
+            self._initialize()
+            result.times.append(sysm.start)
+            result.rows.append(self._row())
+            t, h = sysm.start, sysm.step
+            h_min = sysm.min_step or sysm.step * 1e-4
+            h_max = sysm.max_step or sysm.step * 16
+            while t < sysm.stop - 1e-12 * max(1.0, abs(sysm.stop)):
+                h = min(h, sysm.stop - t)
+                if sysm.algorithm == "adaptive":
+                    h_taken, h = self._adaptive_step(t, h, h_min, h_max, stats)
+                else:
+                    if self._step_all(t, h, sysm.algorithm) == 2:
+                        raise fmulib.FMUCallError(self._discarding(), "doStep", 2, t,
+                                                  self._last_messages())
+                    h_taken = h
+                t += h_taken
+                stats["accepted"] += 1
+                stats["min_step"] = min(stats["min_step"], h_taken)
+                stats["max_step"] = max(stats["max_step"], h_taken)
+                result.times.append(t)
+                result.rows.append(self._row())
+                if progress:
+                    progress(t, sysm.start, sysm.stop)
+        except (fmulib.FMUCallError, ScenarioError) as exc:
+            result.failure = str(exc)
+            self._finish(result, stats, wall0)
+            raise RunError(str(exc), result) from None
+        except KeyboardInterrupt:
+            result.failure = f"interrupted at t = {result.times[-1] if result.times else sysm.start:g} s"
+            self._finish(result, stats, wall0)
+            raise RunError(result.failure, result) from None
+        self._finish(result, stats, wall0)
+        return result
+
+    def _discarding(self):
+        for n in self.order:
+            if any(s == 2 for s, _ in self.instances[n].messages[-3:]):
+                return n
+        return self.order[-1]
+
+    def _last_messages(self):
+        out = []
+        for i in self.instances.values():
+            out.extend(m for _, m in i.messages[-2:])
+        return out
+
+    def _finish(self, result, stats, wall0):
+        stats["wall_time"] = time.perf_counter() - wall0
+        stats["wall_time_per_fmu"] = {n: i.wall_time for n, i in self.instances.items()}
+        if stats["min_step"] == math.inf:
+            stats["min_step"] = None
+        result.stats = stats
+        s = self.system
+        result.settings = {"start": s.start, "stop": s.stop, "step": s.step, "algorithm": s.algorithm,
+                           "tolerance": s.tolerance, "order": getattr(self, "order", []),
+                           "components": {c.name: {"fmu": c.fmu, "parameters": c.parameters}
+                                          for c in s.components},
+                           "connections": [str(c) for c in s.connections]}
+        for inst in self.instances.values():
+            try:
+                inst.slave.terminate()
+            except Exception:  # noqa: BLE001 - already failed: terminate is best effort
+                pass
+            try:
+                inst.slave.freeInstance()
+            except Exception:  # noqa: BLE001
+                pass
+
+    def _initialize(self):
+        s = self.system
+        for c in s.components:
+            inst = self.instances[c.name]
+            inst.call("setupExperiment", inst.slave.setupExperiment, None, s.start, None)
+        for c in s.components:
+            inst = self.instances[c.name]
+            inst.call("enterInitializationMode", inst.slave.enterInitializationMode)
+            if c.parameters:
+                inst.set_values(c.parameters)
+        # Exit initialization in dependency order, each after its inputs are fed, so the
+        # first communication point is consistent; then one full exchange.
+        for n in self.order:
+            self._feed(n, s.start, s.start)
+            inst = self.instances[n]
+            inst.call("exitInitializationMode", inst.slave.exitInitializationMode, time=s.start)
+        for n in self.order:
+            self._feed(n, s.start, s.start)
+
+    def _adaptive_step(self, t, h, h_min, h_max, stats):
+        s = self.system
+        while True:
+            saved = self._save()
+            status = self._step_all(t, h, "gauss-seidel")
+            big = self._outputs() if status == 0 else None
+            if status == 0:
+                self._restore(saved)
+                status = self._step_all(t, 0.5 * h, "gauss-seidel")
+                if status == 0:
+                    status = self._step_all(t + 0.5 * h, 0.5 * h, "gauss-seidel")
+            if status == 0:
+                small = self._outputs()
+                err = max((abs(a - b) / (s.tolerance * (1.0 + abs(b))) for a, b in zip(big, small)),
+                          default=0.0)
+                if err <= 1.0:
+                    self._free_states(saved)
+                    grow = min(2.0, 0.9 * (1.0 / max(err, 1e-10)) ** 0.5)
+                    return h, min(h_max, max(h * grow, h_min))
+            self._restore(saved)
+            self._free_states(saved)
+            stats["rejected"] += 1
+            if h <= h_min * (1 + 1e-12):
+                raise fmulib.FMUCallError(self._discarding(), "doStep", 2, t,
+                                          ["step rejected at the smallest step size"] + self._last_messages())
+            h = max(h_min, 0.5 * h)
