@@ -41,7 +41,9 @@ class BuildError(RuntimeError):
 
 
 def source_hash() -> str:
-    """Content hash of everything that goes into an FMU."""
+    """Content hash of everything that goes into an FMU (``AFC_BUILD_TAG`` overrides it)."""
+    if os.environ.get("AFC_BUILD_TAG"):
+        return os.environ["AFC_BUILD_TAG"]
     h = hashlib.sha256()
     for folder in ("airfoil_model", "fmus"):
         for path in sorted((ROOT / folder).rglob("*")):
@@ -189,11 +191,32 @@ def _guard_table(cls) -> str:
 def build_fmus(out_dir: str | os.PathLike = "build/fmus") -> list[Path]:
     """Build Aerodynamics.fmu, BodyDynamics.fmu and Controller.fmu into ``out_dir``.
 
+    The build runs in a fresh interpreter: pythonfmu's builder imports the
+    slave scripts, which must not meet (or leave behind) modules of FMUs that
+    this process has loaded.
+
     Returns
     -------
     list of Path
         The three FMU files.
+
+    Raises
+    ------
+    BuildError
+        With the builder's own message.
     """
+    out = Path(out_dir).resolve()
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    done = subprocess.run([sys.executable, "-m", "fmus.build", str(out)], capture_output=True, text=True,
+                          env=env, cwd=str(ROOT))
+    if done.returncode != 0:
+        lines = [ln for ln in (done.stderr or done.stdout).strip().splitlines() if ln.strip()]
+        raise BuildError(lines[-1] if lines else f"the FMU build failed (exit status {done.returncode})")
+    return [out / f"{m}.fmu" for m in MODELS]
+
+
+def _build_here(out_dir) -> list[Path]:
+    """The build itself (run by :func:`build_fmus` in a subprocess)."""
     from pythonfmu.builder import FmuBuilder
     import importlib
 
@@ -220,11 +243,10 @@ def build_fmus(out_dir: str | os.PathLike = "build/fmus") -> list[Path]:
             target = out / f"{model}.fmu"
             _repack(fmu, target, model, cls, guard, digest)
             built.append(target)
-            # The build imported the vendored code from the temporary folder:
-            # forget it, so that an FMU later loaded here imports its own copy.
             for name in [m for m in sys.modules if m.startswith(package) or m == script.stem]:
                 del sys.modules[name]
     return built
+
 
 
 def _repack(src: Path, dst: Path, model: str, cls, guard: Path, digest: str) -> None:
@@ -243,3 +265,12 @@ def _repack(src: Path, dst: Path, model: str, cls, guard: Path, digest: str) -> 
         zout.writestr("resources/guard.txt", _guard_table(cls))
         zout.writestr("modelDescription.xml", _model_description(model, cls, guid, digest))
     os.replace(tmp_dst, dst)
+
+
+if __name__ == "__main__":
+    try:
+        for path in _build_here(sys.argv[1] if len(sys.argv) > 1 else "build/fmus"):
+            print(path)
+    except BuildError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(1)

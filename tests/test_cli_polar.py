@@ -17,9 +17,9 @@ def run(capsys, *argv):
     return code, out, err
 
 
-def test_default_is_a_naca4415_polar(capsys):
-    """No arguments runs the main job: a NACA 4415 polar table."""
-    code, out, err = run(capsys)
+def test_polar_defaults_to_naca4415(capsys):
+    """`polar` with no airfoil is a NACA 4415 polar table."""
+    code, out, err = run(capsys, "polar")
     assert code == 0 and "NACA 4415" in out and "alpha_deg" in out
 
 

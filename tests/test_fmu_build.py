@@ -93,7 +93,7 @@ def test_two_builds_in_one_process_keep_their_own_code(tmp_path, monkeypatch):
     import fmus.build as build
     paths = {}
     for tag in ("aaaaaaaaaaaa", "bbbbbbbbbbbb"):
-        monkeypatch.setattr(build, "source_hash", lambda tag=tag: tag)
+        monkeypatch.setenv("AFC_BUILD_TAG", tag)
         paths[tag] = [p for p in build.build_fmus(tmp_path / tag) if p.stem == "Aerodynamics"][0]
     opened = [OpenFMU(p, f"build_{tag}").initialize() for tag, p in paths.items()]
     try:
