@@ -176,11 +176,12 @@ class Master:
             inst.call("freeFMUstate", inst.slave.freeFMUstate, s)
 
     def _outputs(self):
+        """The coupling variables: the connected outputs (Real)."""
         vals = []
-        for comp, var in self.record:
+        for comp, var in dict.fromkeys(c.src for c in self.system.connections):
             inst = self.instances[comp]
             v = inst.variables[var]
-            if v.causality == "output" and v.type == "Real":
+            if v.type == "Real":
                 vals.append(inst.get_reals([v.vr])[0])
         return vals
 

@@ -102,3 +102,14 @@ def fit_sine(t, y, omega):
     a = np.column_stack([np.sin(omega * t), np.cos(omega * t), np.ones_like(t)])
     s, c, _ = np.linalg.lstsq(a, y, rcond=None)[0]
     return complex(s, c)
+
+
+# ------------------------------------------------------------------ master
+def scenario_system(name: str, built_fmus: dict, **overrides):
+    """A built-in scenario with its FMUs resolved to the session's build; fields overridden."""
+    from orchestrator.cli import scenario_path
+    from orchestrator.scenario import load
+    system, info = load(scenario_path(name), lambda fmu, base: built_fmus[fmu])
+    for key, value in overrides.items():
+        setattr(system, key, value)
+    return system, info

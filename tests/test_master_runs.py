@@ -1,0 +1,84 @@
+"""The master on the FMUs: equal to a direct loop, orchestrations, adaptive steps, failures."""
+import math
+
+import numpy as np
+import pytest
+
+from airfoil_model import Airfoil, UnsteadyPanelSolver
+from airfoil_model.dynamics import BodyParameters, RigidBody2D
+from orchestrator.master import Master, RunError
+from orchestrator.system import Signal
+from tests.factories import scenario_system
+
+
+def test_master_equals_a_direct_loop(built_fmus):
+    """Scenario D through the FMUs (Gauss-Seidel) equals the same loop over the library objects."""
+    system, _ = scenario_system("D", built_fmus, stop=1.0)
+    result = Master(system).run()
+    p = {k: v for k, v in system.components[1].parameters.items()}
+    body = RigidBody2D(BodyParameters(p["m"], p["I"], p["rho"], p["chord"], p["span"], p["g"]),
+                       p["u0"], p["w0"], p["q0"], p["theta0"], p["x0"], p["h0"])
+    aero = UnsteadyPanelSolver(Airfoil.naca("4415", 100), hinge_x=0.75, x_ref=0.25, chord=1.0, rho=1.0)
+    o = body.outputs()
+    r = aero.initialize(o["u"], o["w"], o["q"], o["theta"], 0.0)
+    theta, cl = [o["theta"]], [r.cl]
+    for _ in range(100):
+        o = dict(zip(("u", "w", "q", "theta", "x", "z"), body.step(0.01, r.cl, r.cd, r.cm)))
+        r = aero.step(0.01, o["u"], o["w"], o["q"], o["theta"], 0.0)
+        theta.append(o["theta"])
+        cl.append(r.cl)
+    np.testing.assert_allclose(result.column("body.theta"), theta, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(result.column("aero.CL"), cl, rtol=0, atol=1e-12)
+
+
+def test_gauss_seidel_and_jacobi_converge_to_each_other(built_fmus):
+    """The two orchestrations differ less and less as the step shrinks (first order)."""
+    diffs = []
+    for h in (0.02, 0.01, 0.005):
+        ends = []
+        for algorithm in ("gauss-seidel", "jacobi"):
+            system, _ = scenario_system("D", built_fmus, stop=1.0, step=h, algorithm=algorithm)
+            ends.append(Master(system).run().column("body.q")[-1])
+        diffs.append(abs(ends[0] - ends[1]))
+    assert diffs[0] > 1.6 * diffs[1] > 1.6 * 1.6 * diffs[2]
+
+
+def test_adaptive_step_meets_its_tolerance_and_rolls_back(built_fmus):
+    """From a 0.2 s first step the adaptive master rejects, shrinks, and tracks a fine reference."""
+    fine, _ = scenario_system("D", built_fmus, stop=1.0, step=0.0025)
+    ref = Master(fine).run()
+    system, _ = scenario_system("D", built_fmus, stop=1.0, step=0.2, algorithm="adaptive",
+                                tolerance=1e-5)
+    result = Master(system).run()
+    st = result.stats
+    assert st["rejected"] >= 1 and st["min_step"] < 0.2 and result.times[-1] == pytest.approx(1.0)
+    q_ref = np.interp(result.times, ref.times, ref.column("body.q"))
+    assert np.abs(result.column("body.q") - q_ref).max() < 2e-3 * np.abs(q_ref).max()
+
+
+def test_failing_fmu_keeps_the_results_so_far(built_fmus):
+    """An FMU error at t = 0.3 s stops the run, names the FMU, time and status, keeps the results."""
+    system, _ = scenario_system("A", built_fmus, stop=1.0)
+    system.components[0].parameters.pop("delta")
+    system.signals[("aero", "delta")] = Signal("step", {"time": 0.3, "value": 0.0, "after": math.radians(40)})
+    with pytest.raises(RunError) as info:
+        Master(system).run()
+    message = str(info.value)
+    assert "FMU aero" in message and "error" in message and "t = 0.29" in message and "delta" in message
+    result = info.value.result
+    assert result.failure and 0.28 < result.times[-1] < 0.31 and len(result.rows) == len(result.times)
+
+
+def test_cli_failure_writes_results_and_exits_non_zero(built_fmus, tmp_path, capsys):
+    """The CLI writes what it has, says where and why in one line, and exits 1."""
+    from orchestrator.cli import main
+    from tests.factories import write
+    text = (f"stop = 1.0\nstep = 0.01\n[components.aero]\nfmu = {str(built_fmus['Aerodynamics'])!r}\n"
+            "parameters = { u = 10.0, w = 0.0, q = 0.0, theta = 0.0 }\n"
+            "[signals.'aero.delta']\nkind = 'step'\ntime = 0.5\nvalue = 0.0\nafter_deg = 40.0\n")
+    path = write(tmp_path, "fail.toml", text)
+    assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "stopped" in err and "aero" in err
+    csv = (tmp_path / "out" / "fail.csv").read_text().splitlines()
+    assert csv[0].startswith('"time",') and 45 < len(csv) < 55

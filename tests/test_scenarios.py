@@ -1,0 +1,104 @@
+"""Every built-in scenario runs, and the paper's findings (and ours) come out."""
+import math
+
+import numpy as np
+import pytest
+
+from airfoil_model import Airfoil, SteadyPanelSolver
+from orchestrator.cli import SCENARIO_DIR
+from orchestrator.master import Master
+from tests.factories import scenario_system
+
+H0 = 1000.0
+
+
+@pytest.fixture(scope="module")
+def runs(built_fmus):
+    cache = {}
+
+    def run(name, **overrides):
+        key = (name, tuple(sorted(overrides.items())))
+        if key not in cache:
+            cache[key] = Master(scenario_system(name, built_fmus, **overrides)[0]).run()
+        return cache[key]
+    return run
+
+
+def test_the_built_in_set():
+    """The scenario set is the paper's section III plus F1 and F2."""
+    names = sorted(p.stem.split("_")[0] for p in SCENARIO_DIR.glob("*.toml"))
+    assert names == ["A", "B1", "B2", "D", "E1", "E2", "F1", "F2"]
+
+
+def test_A_steady_flow_stays_constant(runs):
+    """(A) NACA 4415 at 3 deg from the steady solution: CL and CM constant, equal to the steady solver."""
+    r = runs("A")
+    steady = SteadyPanelSolver(Airfoil.naca("4415", 100)).solve(3.0)
+    assert np.ptp(r.column("aero.CL")) < 1e-12 and np.ptp(r.column("aero.CM")) < 1e-12
+    assert r.column("aero.CL")[0] == pytest.approx(steady.cl_pressure, rel=1e-12)
+
+
+def test_B1_sudden_change_rises_to_the_new_value(runs):
+    """(B1) After the 3 -> 5 deg change CL rises monotonically (from s = 1) towards the 5 deg value."""
+    r = runs("B1")
+    t, cl = r.time, r.column("aero.CL")
+    solver = SteadyPanelSolver(Airfoil.naca("4415", 100))
+    lo, hi = solver.solve(3.0).cl_pressure, solver.solve(5.0).cl_pressure
+    after = t > 0.05 + 0.05 + 1e-9  # s > 1 after the change
+    assert np.all(np.diff(cl[after]) > -1e-4)
+    assert 0.95 < (cl[-1] - lo) / (hi - lo) < 1.0
+
+
+def test_B2_circular_flapping_between_steady_extremes(runs):
+    """(B2) Circular motion: CL stays between the steady values at the extreme angles of attack."""
+    r = runs("B2")
+    last = r.time > 2 * math.pi
+    alpha, cl = r.column("aero.alpha")[last], r.column("aero.CL")[last]
+    solver = SteadyPanelSolver(Airfoil.naca("4415", 100))
+    lo, hi = (solver.solve(alpha_rad=a).cl_pressure for a in (alpha.min(), alpha.max()))
+    assert lo - 1e-3 < cl.min() and cl.max() < hi + 1e-3
+    assert cl.max() - cl.min() > 0.7 * (hi - lo)  # |C(0.1)| and the circle's phases
+
+
+def test_D_uncontrolled_diverges_in_pitch(runs):
+    """(D) Without control pitch and pitch rate fall monotonically over the 3 s."""
+    r = runs("D")
+    theta, q = r.column("body.theta"), r.column("body.q")
+    assert np.all(np.diff(theta[1:]) < 0) and np.all(np.diff(q[1:]) < 0)
+    assert theta[-1] < math.radians(-0.5)
+
+
+def test_E1_trimmed_flight_holds_for_60000_steps(runs):
+    """(E1) Trimmed flight, 600 s in 60,000 steps: state drift below 1e-6 (relative; rad for angles)."""
+    r = runs("E1")
+    assert len(r.times) == 60001
+    speed = r.column("body.V")
+    assert np.ptp(speed) / speed[0] < 1e-6
+    assert np.ptp(r.column("body.theta")) < 1e-6 and np.ptp(r.column("body.q")) < 1e-6
+    assert np.ptp(r.column("body.h")) / H0 < 1e-6
+
+
+def test_E2_bang_bang_holds_pitch_and_loses_altitude(runs):
+    """(E2) The paper's controller keeps pitch near 0 deg while the airfoil falls (paper Figs 17-20)."""
+    r = runs("E2")
+    assert np.abs(r.column("body.theta")).max() < math.radians(0.05)
+    h = r.column("body.h")
+    assert h[-1] < H0 - 100 and np.all(np.diff(h[100:]) < 0)
+    assert set(np.round(np.degrees(r.column("ctrl.delta")), 3)) <= {0.0, 8.859, 13.859}
+
+
+def test_F1_pid_holds_pitch_but_sinks(runs):
+    """(F1) The PID holds 0 deg pitch within 0.1 deg after 30 s, and still sinks like E2."""
+    r = runs("F1")
+    late = r.time > 30
+    assert np.abs(r.column("body.theta")[late]).max() < math.radians(0.1)
+    assert r.column("body.h")[-1] < H0 - 200
+
+
+def test_F2_altitude_hold_holds_altitude(runs):
+    """(F2) The altitude hold dips at most 65 m in the pull-up, then stays within 1.5 m of 1000 m."""
+    r = runs("F2")
+    h = r.column("body.h")
+    assert h.min() > H0 - 65
+    late = r.time > 80
+    assert np.abs(h[late] - H0).max() < 1.5
