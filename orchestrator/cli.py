@@ -255,7 +255,11 @@ def run_scenario(args) -> int:
     stem = info["name"]
     failed = None
     try:
-        result = Master(system).run(progress=_progress())
+        if "sweep" in info:
+            from .sweep import run_sweep
+            result = run_sweep(system, info["sweep"])
+        else:
+            result = Master(system).run(progress=_progress())
     except RunError as exc:
         result, failed = exc.result, str(exc)
     except ScenarioError as exc:
@@ -267,8 +271,9 @@ def run_scenario(args) -> int:
             files += plot_result(result, out, stem)
         except ImportError:
             raise CliError("--plot needs matplotlib: pip install 'airfoil-cosim[plot]'") from None
-    print(f"{stem}: {len(result.times)} points to t = {result.times[-1] if result.times else 0:g} s; "
-          f"wrote {', '.join(str(f) for f in files)}")
+    span = "sweep points" if "sweep" in info else \
+        f"points to t = {result.times[-1] if result.times else 0:g} s"
+    print(f"{stem}: {len(result.times)} {span}; wrote {', '.join(str(f) for f in files)}")
     if failed:
         raise CliError(f"{stem} stopped: {failed} (results so far are written)")
     return 0

@@ -36,7 +36,7 @@ from pathlib import Path
 from .system import Component, Connection, ScenarioError, Signal, System
 
 _TOP = {"name", "description", "start", "stop", "step", "algorithm", "tolerance", "min_step",
-        "max_step", "record", "components", "connections", "signals", "title", "expect"}
+        "max_step", "record", "components", "connections", "signals", "title", "expect", "sweep"}
 _SIGNAL_KEYS = {"table": {"time", "value"}, "step": {"time", "value", "after"},
                 "harmonic": {"amplitude", "frequency", "phase", "offset"}}
 
@@ -153,4 +153,14 @@ def load(path: str | os.PathLike, resolve_fmu=None) -> tuple[System, dict]:
         raise ScenarioError(f"{label}: {exc}") from None
     info = {"name": doc.get("name", Path(label).stem), "description": doc.get("description", ""),
             "expect": doc.get("expect", {})}
+    if "sweep" in doc:
+        sw = doc["sweep"]
+        where = f"{label}: sweep"
+        try:
+            info["sweep"] = {"component": str(sw["component"]), "speed": float(sw["speed"]),
+                             "alpha": [math.radians(float(a)) for a in sw["alpha_deg"]],
+                             "delta": [math.radians(float(d)) for d in sw["delta_deg"]]}
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ScenarioError(f"{where}: needs component, speed [m/s], alpha_deg and delta_deg lists "
+                                f"({exc})") from None
     return system, info

@@ -27,7 +27,7 @@ def runs(built_fmus):
 def test_the_built_in_set():
     """The scenario set is the paper's section III plus F1 and F2."""
     names = sorted(p.stem.split("_")[0] for p in SCENARIO_DIR.glob("*.toml"))
-    assert names == ["A", "B1", "B2", "D", "E1", "E2", "F1", "F2"]
+    assert names == ["A", "B1", "B2", "C", "D", "E1", "E2", "F1", "F2"]
 
 
 def test_A_steady_flow_stays_constant(runs):
@@ -58,6 +58,22 @@ def test_B2_circular_flapping_between_steady_extremes(runs):
     lo, hi = (solver.solve(alpha_rad=a).cl_pressure for a in (alpha.min(), alpha.max()))
     assert lo - 1e-3 < cl.min() and cl.max() < hi + 1e-3
     assert cl.max() - cl.min() > 0.7 * (hi - lo)  # |C(0.1)| and the circle's phases
+
+
+def test_C_flap_sweep_is_linear(built_fmus):
+    """(C) At every alpha, CL falls linearly with delta (-0.06 to -0.09 per deg) and CM rises."""
+    from orchestrator.sweep import run_sweep
+    from orchestrator.cli import scenario_path
+    from orchestrator.scenario import load
+    system, info = load(scenario_path("C"), lambda fmu, base: built_fmus[fmu])
+    r = run_sweep(system, info["sweep"])
+    alpha, delta, cl, cm = (r.column(n) for n in r.names)
+    for a in np.unique(alpha):
+        k = alpha == a
+        slope, intercept = np.polyfit(delta[k], cl[k], 1)
+        assert -0.09 < slope < -0.06
+        assert np.abs(cl[k] - (slope * delta[k] + intercept)).max() < 0.01 * np.ptp(cl[k])
+        assert np.all(np.diff(cm[k]) > 0)
 
 
 def test_D_uncontrolled_diverges_in_pitch(runs):
