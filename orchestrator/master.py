@@ -80,6 +80,50 @@ class Master:
             self._inputs[conn.dst[0]].append((conn.dst[1], conn.src[0], src.vr))
         self._feedthrough = {n: i.feedthrough_inputs for n, i in self.instances.items()}
         self.record = self._record_list()
+        # One getReal per instance and step: the Real outputs that are recorded or
+        # connected, cached; feeds and rows read the cache.
+        self._out_vrs = {}
+        for n, inst in self.instances.items():
+            vrs = [inst.variables[v].vr for c, v in self.record
+                   if c == n and inst.variables[v].causality == "output" and inst.variables[v].type == "Real"]
+            for conn in self.system.connections:
+                if conn.src[0] == n:
+                    vr = inst.variables[conn.src[1]].vr
+                    if vr not in vrs:
+                        vrs.append(vr)
+            self._out_vrs[n] = vrs
+        self._cache = {n: {} for n in self.instances}
+        self._plan = {n: [(dst_vr_src[1], self.instances[n].variables[dst_vr_src[0]].vr, dst_vr_src[2])
+                          for dst_vr_src in self._inputs[n]] for n in self.instances}
+        self._signals = {n: [(var, self.instances[n].variables[var].vr, sig, var in self._feedthrough[n])
+                             for (comp, var), sig in self.system.signals.items() if comp == n]
+                         for n in self.instances}
+        self._last_set = {}
+        self._row_src = []
+        src_of = {conn.dst: conn.src for conn in self.system.connections}
+        for comp, var in self.record:
+            v = self.instances[comp].variables[var]
+            if v.causality == "output" and v.type == "Real":
+                self._row_src.append(("cache", comp, v.vr))
+            elif (comp, var) in src_of:
+                sc, sv = src_of[(comp, var)]
+                self._row_src.append(("cache", sc, self.instances[sc].variables[sv].vr))
+            elif (comp, var) in self.system.signals:
+                self._row_src.append(("signal", comp, v.vr))
+            else:
+                self._row_src.append(("read", comp, v))
+        self._row_fast = [(c, r) for k, c, r in self._row_src] \
+            if all(k == "cache" for k, _, _ in self._row_src) else None
+
+    def _refresh(self, name):
+        vrs = self._out_vrs[name]
+        if vrs:  # hot path: the slave directly (fmpy raises FMICallException on errors)
+            try:
+                self._cache[name] = dict(zip(vrs, self.instances[name].slave.getReal(vrs)))
+            except fmulib.FMICallException as exc:
+                inst = self.instances[name]
+                raise fmulib.FMUCallError(name, "getReal", exc.status, None,
+                                          [m for _, m in inst.messages]) from None
 
     def _order(self) -> list[str]:
         names = [c.name for c in self.system.components]
@@ -99,11 +143,11 @@ class Master:
         return order
 
     def _record_list(self):
-        """Every output, every connected input, every signal and the requested variables."""
+        """Every Real output, every connected input, every signal and the requested variables."""
         seen, out = set(), []
         for c in self.system.components:
             for name, v in self.instances[c.name].variables.items():
-                if v.causality == "output":
+                if v.causality == "output" and v.type == "Real":
                     seen.add((c.name, name))
                     out.append((c.name, name))
         for conn in self.system.connections:
@@ -120,22 +164,36 @@ class Master:
     # -------------------------------------------------------------- exchange
     def _feed(self, name: str, t_signal_nf: float, t_signal_ft: float):
         inst = self.instances[name]
-        values = {}
-        for dst, src_comp, src_vr in self._inputs[name]:
-            values[dst] = self.instances[src_comp].get_reals([src_vr])[0]
-        for (comp, var), signal in self.system.signals.items():
-            if comp == name:
-                values[var] = signal(t_signal_ft if var in self._feedthrough[name] else t_signal_nf)
-        if values:
-            inst.set_values(values)
+        vrs, vals = [], []
+        for src_comp, dst_vr, src_vr in self._plan[name]:
+            vrs.append(dst_vr)
+            vals.append(self._cache[src_comp][src_vr])
+        for var, vr, signal, ft in self._signals[name]:
+            value = signal(t_signal_ft if ft else t_signal_nf)
+            vrs.append(vr)
+            vals.append(value)
+            self._last_set[(name, vr)] = value
+        if vrs:
+            try:
+                inst.slave.setReal(vrs, vals)
+            except fmulib.FMICallException as exc:
+                raise fmulib.FMUCallError(name, "setReal", exc.status, None,
+                                          [m for _, m in inst.messages]) from None
 
     def _row(self):
+        if self._row_fast is not None:
+            cache = self._cache
+            return [cache[c][r] for c, r in self._row_fast]
         row = []
-        for comp, var in self.record:
-            inst = self.instances[comp]
-            v = inst.variables[var]
-            getter = inst.slave.getReal if v.type == "Real" else inst.slave.getInteger
-            row.append(float(inst.call("get", getter, [v.vr])[0]))
+        for kind, comp, ref in self._row_src:
+            if kind == "cache":
+                row.append(self._cache[comp][ref])
+            elif kind == "signal":
+                row.append(self._last_set.get((comp, ref), math.nan))
+            else:
+                inst = self.instances[comp]
+                getter = inst.slave.getReal if ref.type == "Real" else inst.slave.getInteger
+                row.append(float(inst.call("get", getter, [ref.vr])[0]))
         return row
 
     # --------------------------------------------------------------- stepping
@@ -160,30 +218,29 @@ class Master:
                 raise fmulib.FMUCallError(n, "doStep", exc.status, t, [m for _, m in inst.messages]) from None
             finally:
                 inst.wall_time += time.perf_counter() - t0
+            self._refresh(n)
         return worst
 
     def _save(self):
-        return {n: i.call("getFMUstate", i.slave.getFMUstate) for n, i in self.instances.items()}
+        states = {n: i.call("getFMUstate", i.slave.getFMUstate) for n, i in self.instances.items()}
+        return states, {n: dict(c) for n, c in self._cache.items()}
 
-    def _restore(self, states):
+    def _restore(self, saved):
+        states, cache = saved
         for n, s in states.items():
             inst = self.instances[n]
             inst.call("setFMUstate", inst.slave.setFMUstate, s)
+        self._cache = {n: dict(c) for n, c in cache.items()}
 
-    def _free_states(self, states):
-        for n, s in states.items():
+    def _free_states(self, saved):
+        for n, s in saved[0].items():
             inst = self.instances[n]
             inst.call("freeFMUstate", inst.slave.freeFMUstate, s)
 
     def _outputs(self):
-        """The coupling variables: the connected outputs (Real)."""
-        vals = []
-        for comp, var in dict.fromkeys(c.src for c in self.system.connections):
-            inst = self.instances[comp]
-            v = inst.variables[var]
-            if v.type == "Real":
-                vals.append(inst.get_reals([v.vr])[0])
-        return vals
+        """The coupling variables: the connected outputs (Real), from the cache."""
+        return [self._cache[comp][self.instances[comp].variables[var].vr]
+                for comp, var in dict.fromkeys(c.src for c in self.system.connections)]
 
     # -------------------------------------------------------------------- run
     def run(self, progress=None) -> Result:
@@ -199,6 +256,8 @@ class Master:
             result.times.append(sysm.start)
             result.rows.append(self._row())
             t, h = sysm.start, sysm.step
+            loop0 = time.perf_counter()
+            stats["step_time"] = 0.0
             h_min = sysm.min_step or sysm.step * 1e-4
             h_max = sysm.max_step or sysm.step * 16
             while t < sysm.stop - 1e-12 * max(1.0, abs(sysm.stop)):
@@ -216,6 +275,7 @@ class Master:
                 stats["max_step"] = max(stats["max_step"], h_taken)
                 result.times.append(t)
                 result.rows.append(self._row())
+                stats["step_time"] = time.perf_counter() - loop0
                 if progress:
                     progress(t, sysm.start, sysm.stop)
         except (fmulib.FMUCallError, ScenarioError) as exc:
@@ -276,9 +336,14 @@ class Master:
         # Exit initialization in dependency order, each after its inputs are fed, so the
         # first communication point is consistent; then one full exchange.
         for n in self.order:
+            self._refresh(n)  # outputs known in initialization mode (e.g. a body's initial state)
+        for n in self.order:
+            for src in {p[0] for p in self._plan[n]}:
+                self._refresh(src)
             self._feed(n, s.start, s.start)
             inst = self.instances[n]
             inst.call("exitInitializationMode", inst.slave.exitInitializationMode, time=s.start)
+            self._refresh(n)
         for n in self.order:
             self._feed(n, s.start, s.start)
 

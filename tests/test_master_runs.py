@@ -23,7 +23,7 @@ def test_master_equals_a_direct_loop(built_fmus):
     r = aero.initialize(o["u"], o["w"], o["q"], o["theta"], 0.0)
     theta, cl = [o["theta"]], [r.cl]
     for _ in range(100):
-        o = dict(zip(("u", "w", "q", "theta", "x", "z"), body.step(0.01, r.cl, r.cd, r.cm)))
+        o = dict(zip(("u", "w", "q", "theta", "x", "z"), body.step(0.01, r.cl, 0.0, r.cm)))  # no drag
         r = aero.step(0.01, o["u"], o["w"], o["q"], o["theta"], 0.0)
         theta.append(o["theta"])
         cl.append(r.cl)

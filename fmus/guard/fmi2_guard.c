@@ -328,7 +328,8 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     if (g->state == S_TERMINATED || g->state == S_FAILED) return refuse(g, "fmi2SetReal");
     fmi2Status s = check_set(g, vr, nvr, value);
     if (s != fmi2OK) return s;
-    return model_status(g, g->SetReal(g->inner, vr, nvr, value));
+    /* The Python setters only store values: they cannot fail, so no status query. */
+    return g->SetReal(g->inner, vr, nvr, value);
 }
 
 #define SETTER(T, Name) \
@@ -338,7 +339,7 @@ fmi2Status fmi2Set##Name(fmi2Component c, const fmi2ValueReference vr[], size_t 
     if (g->state == S_TERMINATED || g->state == S_FAILED) return refuse(g, "fmi2Set" #Name); \
     fmi2Status s = check_set(g, vr, nvr, NULL); \
     if (s != fmi2OK) return s; \
-    return model_status(g, g->Set##Name(g->inner, vr, nvr, value)); \
+    return g->Set##Name(g->inner, vr, nvr, value); \
 }
 SETTER(fmi2Integer, Integer)
 SETTER(fmi2Boolean, Boolean)

@@ -1,0 +1,148 @@
+"""Co-simulation benchmark on scenario E1 (trimmed flight, dt = 0.01 s).
+
+Run: ``python benchmarks/cosim.py [--steps N]`` (default 60,000: the paper's
+600 s). Times the same run four ways and prints the ratios:
+
+1. our master (Gauss–Seidel) through the three FMUs;
+2. the direct in-process loop over the airfoil_model objects (same order, step);
+3. a bare hand-written fmpy FMU2Slave loop on the same FMUs (no checks, no recording);
+4. libcosim (libcosimpy, if installed) on the same FMUs.
+
+Goals: E1 through the FMUs <= 60 s; FMU route <= 1.10x the direct loop;
+our master <= 1.05x the bare loop and no slower than libcosim.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from airfoil_model import Airfoil, UnsteadyPanelSolver  # noqa: E402
+from airfoil_model.dynamics import BodyParameters, RigidBody2D  # noqa: E402
+from fmus.build import build_fmus  # noqa: E402
+from orchestrator.master import Master  # noqa: E402
+from tests.factories import scenario_system  # noqa: E402
+from tests.fmu_helpers import OpenFMU  # noqa: E402
+
+
+def direct(system, steps):
+    aero_p = system.components[0].parameters
+    p = system.components[1].parameters
+    body = RigidBody2D(BodyParameters(p["m"], p["I"], p["rho"], p["chord"], p["span"], p["g"]),
+                       p["u0"], p["w0"], p["q0"], p["theta0"], p["x0"], p["h0"])
+    aero = UnsteadyPanelSolver(Airfoil.naca("4415", 100), hinge_x=0.75, x_ref=0.25, chord=1.0, rho=1.0)
+    delta = aero_p["delta"]
+    o = body.outputs()
+    r = aero.initialize(o["u"], o["w"], o["q"], o["theta"], delta)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        u, w, q, theta, _, _ = body.step(0.01, r.cl, 0.0, r.cm)
+        r = aero.step(0.01, u, w, q, theta, delta)
+    return time.perf_counter() - t0, body.outputs()["h"]
+
+
+def bare(system, paths, steps):
+    aero_p = dict(system.components[0].parameters)
+    body_p = dict(system.components[1].parameters)
+    a = OpenFMU(paths["Aerodynamics"], "aero")
+    b = OpenFMU(paths["BodyDynamics"], "body")
+    for f, params in ((a, aero_p), (b, body_p)):
+        f.fmu.setupExperiment(startTime=0.0)
+        f.fmu.enterInitializationMode()
+        f.set(**params)
+    b.fmu.exitInitializationMode()
+    kin = [b.vr[n] for n in ("u", "w", "q", "theta")]
+    a.fmu.setReal([a.vr[n] for n in ("u", "w", "q", "theta")], b.fmu.getReal(kin))
+    a.fmu.exitInitializationMode()
+    loads_out = [a.vr["CL"], a.vr["CM"]]
+    loads_in = [b.vr["CL"], b.vr["CM"]]
+    kin_in = [a.vr[n] for n in ("u", "w", "q", "theta")]
+    t0 = time.perf_counter()
+    for k in range(steps):
+        b.fmu.setReal(loads_in, a.fmu.getReal(loads_out))
+        b.fmu.doStep(k * 0.01, 0.01)
+        a.fmu.setReal(kin_in, b.fmu.getReal(kin))
+        a.fmu.doStep(k * 0.01, 0.01)
+    elapsed = time.perf_counter() - t0
+    h = b.get("h")
+    a.close()
+    b.close()
+    return elapsed, h
+
+
+def libcosim(system, paths, steps):
+    try:
+        from libcosimpy.CosimExecution import CosimExecution
+        from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+        from libcosimpy.CosimObserver import CosimObserver
+        from libcosimpy.CosimSlave import CosimLocalSlave
+    except ImportError:
+        return None
+    from fmpy import read_model_description
+    log_output_level(CosimLogLevel.ERROR)
+    ex = CosimExecution.from_step_size(step_size=int(0.01 * 1e9))
+    idx, vr = {}, {}
+    for c in system.components:
+        model = {"aero": "Aerodynamics", "body": "BodyDynamics"}[c.name]
+        idx[c.name] = ex.add_local_slave(CosimLocalSlave(fmu_path=str(paths[model]), instance_name=c.name))
+        md = read_model_description(str(paths[model]))
+        vr[c.name] = {v.name: (v.valueReference, v.type) for v in md.modelVariables}
+        for name, value in c.parameters.items():
+            ref, typ = vr[c.name][name]
+            {"Real": ex.real_initial_value, "Integer": ex.integer_initial_value,
+             "String": ex.string_initial_value, "Boolean": ex.boolean_initial_value}[typ](idx[c.name], ref, value)
+    for conn in system.connections:
+        ex.connect_real_variables(idx[conn.src[0]], vr[conn.src[0]][conn.src[1]][0],
+                                  idx[conn.dst[0]], vr[conn.dst[0]][conn.dst[1]][0])
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(obs)
+    t0 = time.perf_counter()
+    ex.simulate_until(target_time=int(round(steps * 0.01 * 1e9)))
+    elapsed = time.perf_counter() - t0
+    h = obs.last_real_values(idx["body"], [vr["body"]["h"][0]])[0]
+    _KEEP.append((ex, obs))  # destroying a libcosim execution here can crash (see the FMU tests)
+    return elapsed, h
+
+
+_KEEP = []
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--steps", type=int, default=60000)
+    parser.add_argument("--repeat", type=int, default=3, help="interleaved repeats; medians are printed")
+    args = parser.parse_args()
+    import statistics
+    with tempfile.TemporaryDirectory() as tmp:
+        paths = {p.stem: p for p in build_fmus(tmp)}
+        system, _ = scenario_system("E1", paths, stop=args.steps * 0.01)
+        samples = {"master": [], "total": [], "direct": [], "bare": []}
+        for _ in range(args.repeat):
+            result = Master(system).run()
+            samples["master"].append(result.stats["step_time"])  # the stepping loop, like the others
+            samples["total"].append(result.stats["wall_time"])
+            t, h_direct = direct(system, args.steps)
+            samples["direct"].append(t)
+            t, h_bare = bare(system, paths, args.steps)
+            samples["bare"].append(t)
+        t_master, t_total, t_direct, t_bare = (statistics.median(samples[k])
+                                               for k in ("master", "total", "direct", "bare"))
+        lc = libcosim(system, paths, args.steps)
+        print(f"E1, {args.steps} steps of 0.01 s, NACA 4415, 100 panels; medians of {args.repeat} "
+              "interleaved runs (libcosim: one run)")
+        print(f"our master through the FMUs: {t_master:7.2f} s   stepping ({t_total:.2f} s with loading and "
+              "initialization; goal <= 60 s for 60,000 steps)")
+        print(f"direct in-process loop:      {t_direct:7.2f} s   FMU route / direct = {t_master / t_direct:.3f} (goal <= 1.10)")
+        print(f"bare fmpy loop:              {t_bare:7.2f} s   master / bare = {t_master / t_bare:.3f} (goal <= 1.05)")
+        if lc:
+            print(f"libcosim:                    {lc[0]:7.2f} s   master / libcosim = {t_master / lc[0]:.3f} (goal <= 1)")
+        h_m = result.column("body.h")[-1]
+        print(f"final altitude: master {h_m:.9f}, direct {h_direct:.9f}, bare {h_bare:.9f}"
+              + (f", libcosim {lc[1]:.9f}" if lc else ""))
+
+
+if __name__ == "__main__":
+    main()
