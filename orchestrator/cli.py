@@ -92,6 +92,12 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--algorithm", choices=("gauss-seidel", "jacobi", "adaptive"), default=None)
     run.add_argument("--plot", action="store_true", help="write the paper's figure set as PNG (needs matplotlib)")
     run.add_argument("--fmu-dir", default="build/fmus", help="where the FMUs are built (default build/fmus)")
+    ssp = sub.add_parser("export-ssp", help="export a coupled scenario as an SSP 1.0 archive",
+                         description="Write SystemStructure.ssd, the FMUs and the parameter values of a "
+                                     "coupled scenario into an .ssp archive.")
+    ssp.add_argument("scenario", help="scenario name or .toml path")
+    ssp.add_argument("-o", "--output", default="system.ssp", help="archive to write (default system.ssp)")
+    ssp.add_argument("--fmu-dir", default="build/fmus", help="where the FMUs are built (default build/fmus)")
     build = sub.add_parser("build", help="build Aerodynamics.fmu, BodyDynamics.fmu, Controller.fmu",
                            description="Build the three FMI 2.0 co-simulation FMUs.")
     build.add_argument("--out", default="build/fmus", help="output folder (default build/fmus)")
@@ -279,6 +285,26 @@ def run_scenario(args) -> int:
     return 0
 
 
+def run_export_ssp(args) -> int:
+    """The ``export-ssp`` command."""
+    from .scenario import load
+    from .ssp import export_ssp
+    from .system import ScenarioError
+
+    path = scenario_path(args.scenario)
+    try:
+        system, info = load(path, fmu_resolver(args.fmu_dir))
+        if "sweep" in info:
+            raise ScenarioError("a sweep has no SSP form: export a coupled scenario")
+        out = export_ssp(system, args.output, info["name"])
+    except ScenarioError as exc:
+        raise CliError(f"{path}: {exc}") from None
+    except OSError as exc:
+        raise CliError(f"cannot write {args.output}: {exc.strerror or exc}") from None
+    print(f"wrote {out} ({out.stat().st_size / 1024:.0f} KiB)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``airfoil-cosim`` console script."""
     from airfoil_model import AirfoilError
@@ -292,6 +318,8 @@ def main(argv: list[str] | None = None) -> int:
             return run_build(args)
         if args.command == "run":
             return run_scenario(args)
+        if args.command == "export-ssp":
+            return run_export_ssp(args)
         return run_polar(args)
     except (CliError, AirfoilError) as exc:
         print(f"airfoil-cosim: error: {exc}", file=sys.stderr)
