@@ -83,6 +83,10 @@ class ModelSlave(Fmi2Slave):
                                        getter=lambda: self.fmu_status, setter=None))
         for v in self.VARIABLES:
             self.register_variable(self._make(v))
+        # Fast paths for the hot calls (value reference -> name), Real only.
+        self._real_out = {vr + 1: v.name for vr, v in enumerate(self.VARIABLES) if v.type == "Real"}
+        self._real_in = {vr + 1: v.name for vr, v in enumerate(self.VARIABLES)
+                         if v.type == "Real" and v.kind != "output"}
 
     def _make(self, v: Var):
         causality = {"fixed": Fmi2Causality.parameter, "tunable": Fmi2Causality.parameter,
@@ -109,10 +113,20 @@ class ModelSlave(Fmi2Slave):
         self.values[name] = _CONVERT[type_](value)
 
     # The status flag speaks of the call that set it only: every call clears it.
+    def get_real(self, vrs):
+        values, names = self.values, self._real_out
+        try:
+            return [float(values[names[vr]]) for vr in vrs]
+        except KeyError:
+            return super().get_real(vrs)  # raises pythonfmu's own TypeError
+
     def set_real(self, vrs, values):
         self.fmu_status = OK
-        super().set_real(vrs, values)
-        self._preview()
+        names, store = self._real_in, self.values
+        for vr, value in zip(vrs, values):
+            store[names[vr]] = float(value)
+        if self.model is None:
+            self._preview()
 
     def set_integer(self, vrs, values):
         self.fmu_status = OK
