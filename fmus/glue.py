@@ -185,12 +185,13 @@ class ModelSlave(Fmi2Slave):
         if self.model is None:
             self.fmu_status = ERROR
             self.log("doStep without a model: initialization failed", Fmi2Status.error)
-            return True
+            return False
         self._guarded(f"step at t = {current_time:g} s", self.advance, float(current_time),
                       float(step_size))
         if self.fmu_status == OK:
             self.time = current_time + step_size
-        return self.fmu_status != DISCARD
+            return True
+        return False  # the binary reads fmu_status to tell discard from error
 
     # ---------------------------------------------------------- state
     def _get_fmu_state(self):

@@ -168,6 +168,7 @@ static fmi2Status model_status(Guard *g, fmi2Status forwarded)
     if (g->GetInteger(g->inner, &vr, 1, &flag) != fmi2OK) return fmi2Error;
     if (flag >= 2) return fmi2Error;
     if (flag == 1 && forwarded == fmi2OK) return fmi2Discard;
+    if (flag == 0 && forwarded == fmi2Discard) return fmi2Discard;
     return forwarded;
 }
 
@@ -353,7 +354,10 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSet
         logf_(g, fmi2Error, "communication step size %g at t = %g must be finite and > 0", h, t);
         return fmi2Error;
     }
-    return model_status(g, g->DoStep(g->inner, t, h, noSetPrior));
+    /* The model answers fmi2Discard for both discard and error (fmu_status tells which):
+       a successful step needs no status query. */
+    fmi2Status s = g->DoStep(g->inner, t, h, noSetPrior);
+    return s == fmi2OK ? fmi2OK : model_status(g, s);
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c)
