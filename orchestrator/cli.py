@@ -265,7 +265,18 @@ def run_scenario(args) -> int:
             from .sweep import run_sweep
             result = run_sweep(system, info["sweep"])
         else:
-            result = Master(system).run(progress=_progress())
+            import signal
+            master = Master(system)
+
+            def stop(signum, frame):  # finish the current step, then stop: never inside an FMU
+                master.interrupted = True
+                signal.signal(signal.SIGINT, signal.default_int_handler)
+
+            previous = signal.signal(signal.SIGINT, stop)
+            try:
+                result = master.run(progress=_progress())
+            finally:
+                signal.signal(signal.SIGINT, previous)
     except RunError as exc:
         result, failed = exc.result, str(exc)
     except ScenarioError as exc:
@@ -322,7 +333,7 @@ def main(argv: list[str] | None = None) -> int:
             return run_export_ssp(args)
         return run_polar(args)
     except (CliError, AirfoilError) as exc:
-        print(f"airfoil-cosim: error: {exc}", file=sys.stderr)
+        print(f"airfoil-cosim: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return EXIT_INPUT
     except KeyboardInterrupt:
         print("airfoil-cosim: interrupted", file=sys.stderr)

@@ -65,6 +65,7 @@ class Master:
     def __init__(self, system: System):
         self.system = system
         self.instances: dict[str, fmulib.Instance] = {}
+        self.interrupted = False  # set (e.g. by a SIGINT handler) to stop after the current step
 
     # ------------------------------------------------------------------ setup
     def _load(self):
@@ -278,6 +279,8 @@ class Master:
                 stats["step_time"] = time.perf_counter() - loop0
                 if progress:
                     progress(t, sysm.start, sysm.stop)
+                if self.interrupted:
+                    raise KeyboardInterrupt
         except (fmulib.FMUCallError, ScenarioError) as exc:
             result.failure = str(exc)
             self._finish(result, stats, wall0)

@@ -82,3 +82,23 @@ def test_cli_failure_writes_results_and_exits_non_zero(built_fmus, tmp_path, cap
     assert err.count("\n") == 1 and "stopped" in err and "aero" in err
     csv = (tmp_path / "out" / "fail.csv").read_text().splitlines()
     assert csv[0].startswith('"time",') and 45 < len(csv) < 55
+
+
+def test_ctrl_c_writes_the_results_so_far(built_fmus, tmp_path):
+    """SIGINT during a long run: the CLI writes the results so far, says so in one line, exits 1."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+    fmu_dir = Path(built_fmus["Aerodynamics"]).parent
+    proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", "E1", "--fmu-dir", str(fmu_dir),
+                             "--out", str(tmp_path / "out")], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, cwd=Path(__file__).resolve().parents[1])
+    time.sleep(4.0)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 1, err
+    assert "interrupted" in err and err.strip().count("\n") == 0
+    rows = (tmp_path / "out" / "E1.csv").read_text().splitlines()
+    assert 10 < len(rows) < 60001
