@@ -83,6 +83,14 @@ class Aerodynamics(ModelSlave):
 
     def _publish(self, r, u, w):
         v = self.values
+        if r is not None and r.iterations:  # a step: the fast path
+            qs = 0.5 * v["rho"] * (u * u + w * w) * v["chord"] * v["span"]
+            cli = r.cl_impulse
+            v["CL"], v["CD"], v["CM"], v["alpha"], v["V"], v["Gamma"] = \
+                r.cl, r.cd, r.cm, r.alpha, r.speed, r.gamma_bound
+            v["CL_impulse"] = cli if cli == cli else r.cl
+            v["L"], v["D"], v["M"], v["n_wake"] = qs * r.cl, qs * r.cd, qs * v["chord"] * r.cm, r.n_wake
+            return
         if r is None:  # impulsive start: no flow yet at t = 0
             v.update(CL=0.0, CD=0.0, CM=0.0, CL_impulse=0.0, Gamma=0.0, L=0.0, D=0.0, M=0.0,
                      alpha=math.atan2(w, u), V=math.hypot(u, w), n_wake=0)

@@ -25,6 +25,10 @@ from pythonfmu.variables import Boolean, Integer, Real, String
 OK, DISCARD, ERROR = 0, 1, 2
 
 
+def _text(what) -> str:
+    return what() if callable(what) else what
+
+
 class StepDiscard(Exception):
     """Raised by an adapter when a step should be reported as fmi2Discard."""
 
@@ -162,15 +166,16 @@ class ModelSlave(Fmi2Slave):
         self.log(message, Fmi2Status.error if status == ERROR else Fmi2Status.discard)
 
     def _guarded(self, what, fn, *args):
+        """Run fn(*args); on failure log ``what`` (a string, or a callable making one) and the reason."""
         self.fmu_status = OK
         try:
             return fn(*args)
         except StepDiscard as exc:
-            self.fail(f"{what}: {exc}", DISCARD)
+            self.fail(f"{_text(what)}: {exc}", DISCARD)
         except (ValueError, ArithmeticError) as exc:  # AirfoilError is a ValueError
-            self.fail(f"{what}: {exc}")
+            self.fail(f"{_text(what)}: {exc}")
         except Exception as exc:  # noqa: BLE001 - never let it reach pythonfmu
-            self.fail(f"{what}: internal error {type(exc).__name__}: {exc}")
+            self.fail(f"{_text(what)}: internal error {type(exc).__name__}: {exc}")
         return None
 
     # ------------------------------------------------------------- FMI
@@ -186,7 +191,7 @@ class ModelSlave(Fmi2Slave):
             self.fmu_status = ERROR
             self.log("doStep without a model: initialization failed", Fmi2Status.error)
             return False
-        self._guarded(f"step at t = {current_time:g} s", self.advance, float(current_time),
+        self._guarded(lambda: f"step at t = {current_time:g} s", self.advance, float(current_time),
                       float(step_size))
         if self.fmu_status == OK:
             self.time = current_time + step_size

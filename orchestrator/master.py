@@ -144,13 +144,8 @@ class Master:
         return order
 
     def _record_list(self):
-        """Every Real output, every connected input, every signal and the requested variables."""
+        """Every connected variable, every signal and the requested variables."""
         seen, out = set(), []
-        for c in self.system.components:
-            for name, v in self.instances[c.name].variables.items():
-                if v.causality == "output" and v.type == "Real":
-                    seen.add((c.name, name))
-                    out.append((c.name, name))
         for conn in self.system.connections:
             for comp, var in (conn.src, conn.dst):
                 if (comp, var) not in seen:

@@ -20,6 +20,7 @@ def run_sweep(system, sweep: dict) -> Result:
         for delta in sweep["delta"]:
             point = copy.deepcopy(system)
             point.stop = point.start + point.step
+            point.record = list(point.record) + [(comp, "CL"), (comp, "CM")]
             for c in point.components:
                 if c.name == comp:
                     c.parameters.update(u=sweep["speed"] * math.cos(alpha), w=sweep["speed"] * math.sin(alpha),
