@@ -95,7 +95,7 @@ def test_ctrl_c_writes_the_results_so_far(built_fmus, tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", "E1", "--fmu-dir", str(fmu_dir),
                              "--out", str(tmp_path / "out")], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, cwd=Path(__file__).resolve().parents[1])
-    time.sleep(4.0)
+    time.sleep(8.0)  # well into the 47 s run, past start-up on a slow machine
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 1, err
