@@ -142,6 +142,8 @@ def check(system: System, variables: dict[str, dict]) -> None:
             raise ScenarioError(f"connection {conn}: unit mismatch ({src.unit} -> {dst.unit})")
         if src.type != dst.type:
             raise ScenarioError(f"connection {conn}: type mismatch ({src.type} -> {dst.type})")
+        if src.type != "Real":
+            raise ScenarioError(f"connection {conn}: only Real variables can be connected ({src.type})")
         if conn.dst in fed:
             raise ScenarioError(f"connection {conn}: input already fed by {fed[conn.dst]}")
         fed[conn.dst] = conn
@@ -149,6 +151,8 @@ def check(system: System, variables: dict[str, dict]) -> None:
         v = var(comp, name, f"signal {comp}.{name}")
         if v.causality != "input":
             raise ScenarioError(f"signal {comp}.{name}: {name!r} is an {v.causality}, not an input")
+        if v.type != "Real":
+            raise ScenarioError(f"signal {comp}.{name}: only Real inputs take signals ({v.type})")
         if (comp, name) in fed:
             raise ScenarioError(f"signal {comp}.{name}: the input is already connected")
     for c in system.components:
