@@ -24,6 +24,31 @@ def built_fmus(tmp_path_factory):
     return {p.stem: p for p in build_fmus(out)}
 
 
+def _opened(built_fmus, model):
+    from tests.fmu_helpers import OpenFMU
+    f = OpenFMU(built_fmus[model])
+    yield f
+    f.close()
+
+
+@pytest.fixture
+def aero(built_fmus):
+    """A fresh Aerodynamics instance (closed after the test)."""
+    yield from _opened(built_fmus, "Aerodynamics")
+
+
+@pytest.fixture
+def body(built_fmus):
+    """A fresh BodyDynamics instance (closed after the test)."""
+    yield from _opened(built_fmus, "BodyDynamics")
+
+
+@pytest.fixture
+def controller(built_fmus):
+    """A fresh Controller instance (closed after the test)."""
+    yield from _opened(built_fmus, "Controller")
+
+
 def pytest_sessionfinish(session, exitstatus):
     _STATUS["code"] = int(exitstatus)
 

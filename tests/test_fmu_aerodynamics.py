@@ -6,7 +6,6 @@ import pytest
 from fmpy import simulate_fmu
 
 from airfoil_model import Airfoil, SteadyPanelSolver, UnsteadyPanelSolver
-from tests.fmu_helpers import OpenFMU
 from tests.reference.unsteady_theory import wagner
 
 V, A = 10.0, math.radians(1.0)
@@ -19,12 +18,6 @@ def library_wagner(steps, dt):
                                  start="impulsive", wake="prescribed")
     return [solver.step(dt, V * math.cos(A), V * math.sin(A), 0.0, 0.0).cl for _ in range(steps)]
 
-
-@pytest.fixture
-def aero(built_fmus):
-    f = OpenFMU(built_fmus["Aerodynamics"])
-    yield f
-    f.close()
 
 
 def test_wagner_step_equals_library_to_round_off(aero):

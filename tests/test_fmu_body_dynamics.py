@@ -5,14 +5,7 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from tests.fmu_helpers import OpenFMU
 
-
-@pytest.fixture
-def body(built_fmus):
-    f = OpenFMU(built_fmus["BodyDynamics"])
-    yield f
-    f.close()
 
 
 def test_zero_loads_follow_the_ballistic_parabola(body):

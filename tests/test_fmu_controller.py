@@ -4,16 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from tests.fmu_helpers import OpenFMU
 
 D = math.radians
 
-
-@pytest.fixture
-def controller(built_fmus):
-    f = OpenFMU(built_fmus["Controller"])
-    yield f
-    f.close()
 
 
 @pytest.mark.parametrize("theta_deg, expected_deg", [(-5.0, 12.0), (0.999, 12.0), (1.0, 8.8),

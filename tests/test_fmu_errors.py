@@ -20,12 +20,6 @@ def status_of(call, *args):
     return 0 if result is None else result
 
 
-@pytest.fixture
-def aero(built_fmus):
-    f = OpenFMU(built_fmus["Aerodynamics"])
-    yield f
-    f.close()
-
 
 def test_nan_input_is_an_error_naming_the_variable(aero):
     """Setting u = NaN returns fmi2Error and logs the name and value."""
