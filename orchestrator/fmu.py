@@ -88,9 +88,6 @@ class Instance:
             conv = {"Real": float, "Integer": int, "Boolean": bool, "String": str}[type_]
             self.call(f"set{type_}", setters[type_], vrs, [conv(x) for x in vals])
 
-    def get_reals(self, vrs: list[int]) -> list[float]:
-        return self.call("getReal", self.slave.getReal, vrs)
-
 
 _clock = time.perf_counter
 

@@ -94,8 +94,9 @@ class Master:
                         vrs.append(vr)
             self._out_vrs[n] = vrs
         self._cache = {n: {} for n in self.instances}
-        self._plan = {n: [(dst_vr_src[1], self.instances[n].variables[dst_vr_src[0]].vr, dst_vr_src[2])
-                          for dst_vr_src in self._inputs[n]] for n in self.instances}
+        # Per destination: (source component, destination vr, source vr).
+        self._plan = {n: [(src, self.instances[n].variables[dst].vr, src_vr)
+                          for dst, src, src_vr in self._inputs[n]] for n in self.instances}
         self._signals = {n: [(var, self.instances[n].variables[var].vr, sig, var in self._feedthrough[n])
                              for (comp, var), sig in self.system.signals.items() if comp == n]
                          for n in self.instances}
