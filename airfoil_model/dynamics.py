@@ -191,9 +191,10 @@ class RigidBody2D:
 
     def outputs(self) -> dict[str, float]:
         """All outputs: u, w, q, theta, x, z, h, h_dot, alpha, V (SI, rad)."""
-        u, w, q, theta, x, z = (float(v) for v in self.state)
+        u, w, q, theta, x, z = self.state.tolist()  # Python floats: one conversion
         return {"u": u, "w": w, "q": q, "theta": theta, "x": x, "z": z, "h": -z,
-                "h_dot": self.climb_rate, "alpha": self.alpha, "V": self.airspeed}
+                "h_dot": u * math.sin(theta) - w * math.cos(theta), "alpha": math.atan2(w, u),
+                "V": math.hypot(u, w)}
 
     def get_state(self) -> np.ndarray:
         """Everything needed to resume exactly: [time, u, w, q, theta, x_e, z_e]."""

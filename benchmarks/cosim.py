@@ -4,7 +4,9 @@ Run: ``python benchmarks/cosim.py [--steps N]`` (default 60,000: the paper's
 600 s). Times the same run four ways and prints the ratios:
 
 1. our master (Gauss–Seidel) through the three FMUs;
-2. the direct in-process loop over the airfoil_model objects (same order, step);
+2. the direct in-process loop over the airfoil_model objects (same order, step),
+   recording the same quantities at every step as the master does (u, w, q,
+   theta, CL, CM and E1's requested h, x, V, alpha, h_dot): the same run;
 3. a bare hand-written fmpy FMU2Slave loop on the same FMUs (no checks, no recording);
 4. libcosim (libcosimpy, if installed) on the same FMUs.
 
@@ -37,11 +39,17 @@ def direct(system, steps):
     delta = aero_p["delta"]
     o = body.outputs()
     r = aero.initialize(o["u"], o["w"], o["q"], o["theta"], delta)
+    times, rows = [], []
     t0 = time.perf_counter()
-    for _ in range(steps):
-        u, w, q, theta, _, _ = body.step(0.01, r.cl, 0.0, r.cm)
-        r = aero.step(0.01, u, w, q, theta, delta)
-    return time.perf_counter() - t0, body.outputs()["h"]
+    for k in range(steps):
+        body.step(0.01, r.cl, 0.0, r.cm)
+        o = body.outputs()
+        r = aero.step(0.01, o["u"], o["w"], o["q"], o["theta"], delta)
+        # The same results as the master records (each distinct quantity once).
+        times.append((k + 1) * 0.01)
+        rows.append([o["u"], o["w"], o["q"], o["theta"], r.cl, r.cm, o["h"], o["x"], o["V"], o["alpha"],
+                     o["h_dot"]])
+    return time.perf_counter() - t0, rows[-1][6]
 
 
 def bare(system, paths, steps):

@@ -52,8 +52,7 @@ class Aerodynamics(ModelSlave):
     description = "Unsteady Hess-Smith panel aerodynamics with a shed wake and a moving flap"
 
     def _inputs(self):
-        v = self.values
-        return v["u"], v["w"], v["q"], v["theta"], v["delta"]
+        return self.inputs()  # u, w, q, theta, delta
 
     def build(self):
         v = self.values
@@ -83,19 +82,14 @@ class Aerodynamics(ModelSlave):
 
     def _publish(self, r, u, w):
         v = self.values
-        if r is not None and r.iterations:  # a step: the fast path
-            qs = 0.5 * v["rho"] * (u * u + w * w) * v["chord"] * v["span"]
-            cli = r.cl_impulse
-            v["CL"], v["CD"], v["CM"], v["alpha"], v["V"], v["Gamma"] = \
-                r.cl, r.cd, r.cm, r.alpha, r.speed, r.gamma_bound
-            v["CL_impulse"] = cli if cli == cli else r.cl
-            v["L"], v["D"], v["M"], v["n_wake"] = qs * r.cl, qs * r.cd, qs * v["chord"] * r.cm, r.n_wake
-            return
         if r is None:  # impulsive start: no flow yet at t = 0
-            v.update(CL=0.0, CD=0.0, CM=0.0, CL_impulse=0.0, Gamma=0.0, L=0.0, D=0.0, M=0.0,
-                     alpha=math.atan2(w, u), V=math.hypot(u, w), n_wake=0)
+            self.publish((0.0, 0.0, 0.0, 0.0, math.atan2(w, u), math.hypot(u, w), 0.0, 0.0, 0.0, 0.0))
+            v["n_wake"] = 0
             return
-        qs = 0.5 * v["rho"] * (u * u + w * w) * v["chord"] * v["span"]
-        v.update(CL=r.cl, CD=r.cd, CM=r.cm, alpha=r.alpha, V=r.speed, Gamma=r.gamma_bound,
-                 CL_impulse=r.cl_impulse if math.isfinite(r.cl_impulse) else r.cl,
-                 L=qs * r.cl, D=qs * r.cd, M=qs * v["chord"] * r.cm, n_wake=r.n_wake)
+        chord = v["chord"]
+        qs = 0.5 * v["rho"] * (u * u + w * w) * chord * v["span"]
+        cli = r.cl_impulse if math.isfinite(r.cl_impulse) else r.cl
+        # Declaration order: CL, CD, CM, CL_impulse, alpha, V, L, D, M, Gamma.
+        self.publish((r.cl, r.cd, r.cm, cli, r.alpha, r.speed, qs * r.cl, qs * r.cd, qs * chord * r.cm,
+                      r.gamma_bound))
+        v["n_wake"] = r.n_wake

@@ -61,6 +61,6 @@ class BodyDynamics(ModelSlave):
                  V=math.hypot(u, w))
 
     def advance(self, t, h):
-        v = self.values
-        self.model.step(h, v["CL"], v["CD"], v["CM"])
-        v.update(self.model.outputs())
+        self.model.step(h, *self.inputs())  # CL, CD, CM
+        # outputs() lists u, w, q, theta, x, z, h, h_dot, alpha, V: the declaration order
+        self.publish(self.model.outputs().values())

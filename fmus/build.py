@@ -53,29 +53,38 @@ def source_hash() -> str:
     return h.hexdigest()[:12]
 
 
-def _guard_binary(workdir: Path) -> Path:
-    """Compile the guard (fmus/guard/fmi2_guard.c) against fmpy's FMI 2.0 headers."""
-    import fmpy
-    headers = Path(fmpy.__file__).parent / "c-code"
-    out = workdir / "guard.so"
+def _compile(workdir: Path, source: str, out_name: str, includes: list[str], libs: list[str]) -> Path:
+    out = workdir / out_name
     cc = os.environ.get("CC", "gcc")
-    cmd = [cc, "-shared", "-fPIC", "-O2", "-I", str(headers), "-o", str(out),
-           str(HERE / "guard" / "fmi2_guard.c"), "-ldl", "-lm"]
+    cmd = [cc, "-shared", "-fPIC", "-O2"] + [f"-I{d}" for d in includes] + [
+        "-o", str(out), str(HERE / "guard" / source)] + libs
     try:
         subprocess.run(cmd, check=True, capture_output=True, text=True)
     except FileNotFoundError:
         raise BuildError(f"no C compiler '{cc}' to build the FMU binary (install gcc)") from None
     except subprocess.CalledProcessError as exc:
-        raise BuildError(f"compiling the FMU binary failed: {exc.stderr.strip()[:500]}") from None
+        raise BuildError(f"compiling {source} failed: {exc.stderr.strip()[:500]}") from None
     return out
 
 
-SCRIPT = '''"""pythonfmu slave script of {model} (airfoil-cosim build {digest}): generated."""
-# pythonfmu 0.7.0 releases a borrowed reference to this module's globals at
-# every instantiation (findClass: Py_DECREF(PyModule_GetDict(module))): after
-# a few instances the dict is freed and the class vanishes. Hold a reserve of
-# references so that a process can instantiate this FMU 10^6 times.
-_PYTHONFMU_REFCOUNT_RESERVE = [globals()] * 1000000
+def _binaries(workdir: Path) -> tuple[Path, Path]:
+    """Compile the FMU binary (fmi2_guard.c, against fmpy's FMI 2.0 headers) and the Python
+    bridge (python_bridge.c, against this interpreter's headers, limited API, not linked
+    with libpython)."""
+    import fmpy
+    import sysconfig
+    guard_dir = str(HERE / "guard")
+    python_h = Path(sysconfig.get_paths()["include"]) / "Python.h"
+    if not python_h.exists():
+        raise BuildError(f"the Python headers are missing ({python_h}): install the python3-dev package "
+                         "of this interpreter")
+    guard = _compile(workdir, "fmi2_guard.c", "guard.so",
+                     [str(Path(fmpy.__file__).parent / "c-code"), guard_dir], ["-ldl", "-lm"])
+    bridge = _compile(workdir, "python_bridge.c", "afc_python.so", [str(python_h.parent), guard_dir], [])
+    return guard, bridge
+
+
+SCRIPT = '''"""Slave script of {model} (airfoil-cosim build {digest}): generated."""
 try:
     from {package}.fmus.{module} import {model}
 except ImportError as _exc:  # report a missing numpy/scipy by name through the logger
@@ -96,7 +105,7 @@ except ImportError as _exc:  # report a missing numpy/scipy by name through the 
             self.log(_REASON, Fmi2Status.error)
 
         def do_step(self, current_time, step_size):
-            return True
+            return False
 '''
 
 
@@ -182,9 +191,9 @@ def _model_description(model: str, cls, guid: str, digest: str) -> bytes:
 
 
 def _guard_table(cls) -> str:
-    lines = ["0 local fmu_status"]
+    lines = ["0 local Integer fmu_status"]
     for vr, v in enumerate(cls.VARIABLES, start=1):
-        lines.append(f"{vr} {v.kind} {v.name}")
+        lines.append(f"{vr} {v.kind} {v.type} {v.name}")
     return "\n".join(lines) + "\n"
 
 
@@ -227,7 +236,7 @@ def _build_here(out_dir) -> list[Path]:
     built = []
     with tempfile.TemporaryDirectory(prefix="afc_build_") as tmpd:
         tmp = Path(tmpd)
-        guard = _guard_binary(tmp)
+        binaries = _binaries(tmp)
         for model, module in MODELS.items():
             work = tmp / model
             work.mkdir()
@@ -241,7 +250,7 @@ def _build_here(out_dir) -> list[Path]:
             finally:
                 sys.path.remove(str(work))
             target = out / f"{model}.fmu"
-            _repack(fmu, target, model, cls, guard, digest)
+            _repack(fmu, target, model, cls, binaries, digest, script.stem)
             built.append(target)
             for name in [m for m in sys.modules if m.startswith(package) or m == script.stem]:
                 del sys.modules[name]
@@ -249,20 +258,21 @@ def _build_here(out_dir) -> list[Path]:
 
 
 
-def _repack(src: Path, dst: Path, model: str, cls, guard: Path, digest: str) -> None:
-    """Our modelDescription.xml and binary; pythonfmu's library moves to resources/."""
+def _repack(src: Path, dst: Path, model: str, cls, binaries, digest: str, module: str) -> None:
+    """Our modelDescription.xml, FMU binary and Python bridge in place of pythonfmu's."""
     guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"airfoil-cosim/{model}/{digest}")) + "}"
+    guard, bridge = binaries
     tmp_dst = dst.with_suffix(".fmu.part")
     with zipfile.ZipFile(src) as zin, zipfile.ZipFile(tmp_dst, "w", zipfile.ZIP_DEFLATED) as zout:
         for item in zin.infolist():
             name = item.filename
-            if name == "modelDescription.xml" or name.startswith("binaries/"):
+            if name in ("modelDescription.xml", "resources/slavemodule.txt") or name.startswith("binaries/"):
                 continue
             zout.writestr(item, zin.read(name))
-        zout.writestr("resources/pythonfmu_export.so",
-                      zin.read(f"binaries/linux64/{model}.so"))
         zout.write(guard, f"binaries/linux64/{model}.so")
+        zout.write(bridge, "binaries/linux64/afc_python.so")
         zout.writestr("resources/guard.txt", _guard_table(cls))
+        zout.writestr("resources/afc_slave.txt", f"{module} {model}\n")
         zout.writestr("modelDescription.xml", _model_description(model, cls, guid, digest))
     os.replace(tmp_dst, dst)
 

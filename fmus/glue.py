@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import pickle
+from array import array
 from dataclasses import dataclass
 
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
@@ -27,6 +28,10 @@ OK, DISCARD, ERROR = 0, 1, 2
 
 def _text(what) -> str:
     return what() if callable(what) else what
+
+
+def _reraise(exc):
+    raise exc
 
 
 class StepDiscard(Exception):
@@ -68,17 +73,63 @@ _TYPES = {"Real": Real, "Integer": Integer, "String": String, "Boolean": Boolean
 _CONVERT = {"Real": float, "Integer": int, "String": str, "Boolean": bool}
 
 
+class Values:
+    """Every variable's value by name: Reals in the shared buffer, the others in a dict."""
+
+    __slots__ = ("real", "index", "other")
+
+    def __init__(self, real, index: dict[str, int], other: dict):
+        self.real, self.index, self.other = real, index, other
+
+    def __getitem__(self, name):
+        i = self.index.get(name)
+        return self.other[name] if i is None else self.real[i]
+
+    def __setitem__(self, name, value):
+        i = self.index.get(name)
+        if i is None:
+            self.other[name] = value
+        else:
+            self.real[i] = value
+
+    def __contains__(self, name):
+        return name in self.index or name in self.other
+
+    def update(self, values=(), **more):
+        for name, value in dict(values, **more).items():
+            self[name] = value
+
+
 class ModelSlave(Fmi2Slave):
-    """Base of the adapters (see the module docstring)."""
+    """Base of the adapters (see the module docstring).
+
+    The Real values live in ``real_buffer``, a writable memoryview of
+    doubles indexed by value reference that the FMU binary shares (its
+    fmi2GetReal/fmi2SetReal read and write it without entering Python); a
+    slave made in Python without one gets its own.
+    """
 
     VARIABLES: tuple[Var, ...] = ()
     author = "airfoil-cosim"
     license = "MIT"
 
     def __init__(self, **kwargs):
+        buffer = kwargs.pop("real_buffer", None)
         super().__init__(**kwargs)
+        n = len(self.VARIABLES) + 1
+        if buffer is None:
+            buffer = memoryview(array("d", bytes(8 * n)))
+        if buffer.format != "d" or len(buffer) != n:
+            raise ValueError(f"real_buffer holds {len(buffer)} values of format {buffer.format!r}, "
+                             f"expected {n} doubles")
         self.fmu_status = OK
-        self.values = {v.name: _CONVERT[v.type](v.start) for v in self.VARIABLES}
+        self._real = buffer
+        index = {v.name: vr for vr, v in enumerate(self.VARIABLES, start=1) if v.type == "Real"}
+        self.values = Values(buffer, index,
+                             {v.name: _CONVERT[v.type](v.start) for v in self.VARIABLES if v.type != "Real"})
+        for v in self.VARIABLES:
+            if v.type == "Real":
+                self.values[v.name] = float(v.start)
         self.model = None
         self.time = 0.0
         self.register_variable(Integer("fmu_status", causality=Fmi2Causality.local,
@@ -87,10 +138,23 @@ class ModelSlave(Fmi2Slave):
                                        getter=lambda: self.fmu_status, setter=None))
         for v in self.VARIABLES:
             self.register_variable(self._make(v))
-        # Fast paths for the hot calls (value reference -> name), Real only.
-        self._real_out = {vr + 1: v.name for vr, v in enumerate(self.VARIABLES) if v.type == "Real"}
-        self._real_in = {vr + 1: v.name for vr, v in enumerate(self.VARIABLES)
-                         if v.type == "Real" and v.kind != "output"}
+        # The hot path: Real inputs and outputs (declaration order) as slices of the buffer.
+        self._in = self._span([vr for vr, v in enumerate(self.VARIABLES, 1) if v.type == "Real" and v.kind == "input"])
+        self._out = self._span([vr for vr, v in enumerate(self.VARIABLES, 1) if v.type == "Real" and v.kind == "output"])
+
+    @staticmethod
+    def _span(vrs):
+        if vrs and vrs != list(range(vrs[0], vrs[0] + len(vrs))):
+            raise TypeError(f"Real inputs and outputs must be declared contiguously (value references {vrs})")
+        return slice(vrs[0], vrs[0] + len(vrs)) if vrs else slice(0, 0)
+
+    def inputs(self) -> list[float]:
+        """The Real inputs in declaration order (SI units)."""
+        return self._real[self._in].tolist()
+
+    def publish(self, values) -> None:
+        """Set the Real outputs, all of them, in declaration order (SI units)."""
+        self._real[self._out] = array("d", values)
 
     def _make(self, v: Var):
         causality = {"fixed": Fmi2Causality.parameter, "tunable": Fmi2Causality.parameter,
@@ -117,18 +181,23 @@ class ModelSlave(Fmi2Slave):
         self.values[name] = _CONVERT[type_](value)
 
     # The status flag speaks of the call that set it only: every call clears it.
+    # Reals: the FMU binary reads and writes the buffer itself; these serve Python callers.
     def get_real(self, vrs):
-        values, names = self.values, self._real_out
-        try:
-            return [float(values[names[vr]]) for vr in vrs]
-        except KeyError:
-            return super().get_real(vrs)  # raises pythonfmu's own TypeError
+        real, index = self._real, self.values.index
+        names = {vr: n for n, vr in index.items()}
+        bad = [vr for vr in vrs if vr not in names]
+        if bad:
+            raise TypeError(f"value references {bad} are not Real variables")
+        return [real[vr] for vr in vrs]
 
     def set_real(self, vrs, values):
         self.fmu_status = OK
-        names, store = self._real_in, self.values
-        for vr, value in zip(vrs, values):
-            store[names[vr]] = float(value)
+        super().set_real(vrs, values)
+        self.reals_set()
+
+    def reals_set(self):
+        """Called by the FMU binary after Real values were set before the model exists."""
+        self.fmu_status = OK
         if self.model is None:
             self._preview()
 
@@ -191,8 +260,11 @@ class ModelSlave(Fmi2Slave):
             self.fmu_status = ERROR
             self.log("doStep without a model: initialization failed", Fmi2Status.error)
             return False
-        self._guarded(lambda: f"step at t = {current_time:g} s", self.advance, float(current_time),
-                      float(step_size))
+        self.fmu_status = OK
+        try:  # _guarded inlined: this is the hot path
+            self.advance(current_time, step_size)
+        except Exception as exc:  # noqa: BLE001 - never let it reach pythonfmu
+            self._guarded(f"step at t = {current_time:g} s", _reraise, exc)
         if self.fmu_status == OK:
             self.time = current_time + step_size
             return True
@@ -200,12 +272,13 @@ class ModelSlave(Fmi2Slave):
 
     # ---------------------------------------------------------- state
     def _get_fmu_state(self):
-        return {"values": dict(self.values), "time": self.time,
+        return {"real": self._real.tobytes(), "other": dict(self.values.other), "time": self.time,
                 "model": None if self.model is None else self.save_model()}
 
     def _set_fmu_state(self, state):
         self.fmu_status = OK
-        self.values = dict(state["values"])
+        self._real[:] = memoryview(state["real"]).cast("d")
+        self.values.other.update(state["other"])
         self.time = state["time"]
         if state["model"] is not None:
             self._guarded("set FMU state", self.restore_model, state["model"])

@@ -25,6 +25,8 @@ import math
 import time
 from dataclasses import dataclass, field
 
+from fmpy.fmi2 import fmi2Real, fmi2ValueReference
+
 from . import fmu as fmulib
 from .system import ScenarioError, System, check
 
@@ -59,6 +61,29 @@ class Result:
         return np.array(self.times)
 
 
+class _Port:
+    """One instance's hot FMI calls (fmpy's loaded functions) and preallocated value arrays.
+
+    ``out`` holds the Real outputs read after each step (value references
+    ``out_vr``, position ``pos[vr]``); ``inp`` the inputs set before it.
+    """
+
+    def __init__(self, inst: fmulib.Instance, out_vrs: list[int], in_vrs: list[int]):
+        dll = inst.slave.dll
+        self.inst, self.name, self.c = inst, inst.name, inst.slave.component
+        self.wall = 0.0  # seconds in doStep
+        self.get, self.set, self.step = dll.fmi2GetReal, dll.fmi2SetReal, dll.fmi2DoStep
+        self.n_out, self.n_in = len(out_vrs), len(in_vrs)
+        self.out_vr = (fmi2ValueReference * self.n_out)(*out_vrs)
+        self.out = (fmi2Real * self.n_out)()
+        self.pos = {vr: i for i, vr in enumerate(out_vrs)}
+        self.in_vr = (fmi2ValueReference * self.n_in)(*in_vrs)
+        self.inp = (fmi2Real * self.n_in)()
+        self.in_pos = {vr: i for i, vr in enumerate(in_vrs)}
+        self.copies: list = []  # (input position, source output array, source position)
+        self.signals: list = []  # (input position, signal, has feedthrough)
+
+
 class Master:
     """Run a :class:`System` (FMU paths in ``Component.fmu``)."""
 
@@ -81,51 +106,56 @@ class Master:
             self._inputs[conn.dst[0]].append((conn.dst[1], conn.src[0], src.vr))
         self._feedthrough = {n: i.feedthrough_inputs for n, i in self.instances.items()}
         self.record = self._record_list()
-        # One getReal per instance and step: the Real outputs that are recorded or
-        # connected, cached; feeds and rows read the cache.
-        self._out_vrs = {}
+        # The adaptive step rolls back to states before the current point.
+        self._no_prior = 0 if self.system.algorithm == "adaptive" else 1
+        # The hot path: per instance one getReal of its Real outputs that are recorded
+        # or connected into a preallocated array (the cache that feeds and rows read),
+        # one setReal of its connected inputs and signals, and doStep, all called
+        # through fmpy's loaded functions without per-call allocation.
+        self._ports = {}
         for n, inst in self.instances.items():
-            vrs = [inst.variables[v].vr for c, v in self.record
-                   if c == n and inst.variables[v].causality == "output" and inst.variables[v].type == "Real"]
+            out_vrs = [inst.variables[v].vr for c, v in self.record
+                       if c == n and inst.variables[v].causality == "output" and inst.variables[v].type == "Real"]
             for conn in self.system.connections:
                 if conn.src[0] == n:
                     vr = inst.variables[conn.src[1]].vr
-                    if vr not in vrs:
-                        vrs.append(vr)
-            self._out_vrs[n] = vrs
-        self._cache = {n: {} for n in self.instances}
-        # Per destination: (source component, destination vr, source vr).
-        self._plan = {n: [(src, self.instances[n].variables[dst].vr, src_vr)
-                          for dst, src, src_vr in self._inputs[n]] for n in self.instances}
-        self._signals = {n: [(var, self.instances[n].variables[var].vr, sig, var in self._feedthrough[n])
-                             for (comp, var), sig in self.system.signals.items() if comp == n]
-                         for n in self.instances}
-        self._last_set = {}
+                    if vr not in out_vrs:
+                        out_vrs.append(vr)
+            in_vrs = [inst.variables[dst].vr for dst, _, _ in self._inputs[n]]
+            in_vrs += [inst.variables[var].vr for (comp, var) in self.system.signals if comp == n]
+            self._ports[n] = _Port(inst, out_vrs, in_vrs)
+        for n, port in self._ports.items():
+            port.copies = [(k, self._ports[src].out, self._ports[src].pos[src_vr])
+                           for k, (dst, src, src_vr) in enumerate(self._inputs[n])]
+            k0 = len(port.copies)
+            port.signals = [(k0 + k, sig, var in self._feedthrough[n])
+                            for k, ((comp, var), sig) in enumerate(
+                                [(key, sig) for key, sig in self.system.signals.items() if key[0] == n])]
+        self._seq = [self._ports[n] for n in self.order]
         self._row_src = []
         src_of = {conn.dst: conn.src for conn in self.system.connections}
         for comp, var in self.record:
             v = self.instances[comp].variables[var]
+            port = self._ports[comp]
             if v.causality == "output" and v.type == "Real":
-                self._row_src.append(("cache", comp, v.vr))
+                self._row_src.append((port.out, port.pos[v.vr]))
             elif (comp, var) in src_of:
                 sc, sv = src_of[(comp, var)]
-                self._row_src.append(("cache", sc, self.instances[sc].variables[sv].vr))
+                src = self._ports[sc]
+                self._row_src.append((src.out, src.pos[self.instances[sc].variables[sv].vr]))
             elif (comp, var) in self.system.signals:
-                self._row_src.append(("signal", comp, v.vr))
+                self._row_src.append((port.inp, port.in_pos[v.vr]))
             else:
-                self._row_src.append(("read", comp, v))
-        self._row_fast = [(c, r) for k, c, r in self._row_src] \
-            if all(k == "cache" for k, _, _ in self._row_src) else None
+                self._row_src.append((comp, v))
+        self._row_fast = self._row_src if all(not isinstance(a, str) for a, _ in self._row_src) else None
 
     def _refresh(self, name):
-        vrs = self._out_vrs[name]
-        if vrs:  # hot path: the slave directly (fmpy raises FMICallException on errors)
-            try:
-                self._cache[name] = dict(zip(vrs, self.instances[name].slave.getReal(vrs)))
-            except fmulib.FMICallException as exc:
+        port = self._ports[name]
+        if port.n_out:
+            status = port.get(port.c, port.out_vr, port.n_out, port.out)
+            if status > 1:
                 inst = self.instances[name]
-                raise fmulib.FMUCallError(name, "getReal", exc.status, None,
-                                          [m for _, m in inst.messages]) from None
+                raise fmulib.FMUCallError(name, "getReal", status, None, [m for _, m in inst.messages])
 
     def _order(self) -> list[str]:
         names = [c.name for c in self.system.components]
@@ -160,74 +190,80 @@ class Master:
 
     # -------------------------------------------------------------- exchange
     def _feed(self, name: str, t_signal_nf: float, t_signal_ft: float):
-        inst = self.instances[name]
-        vrs, vals = [], []
-        for src_comp, dst_vr, src_vr in self._plan[name]:
-            vrs.append(dst_vr)
-            vals.append(self._cache[src_comp][src_vr])
-        for var, vr, signal, ft in self._signals[name]:
-            value = signal(t_signal_ft if ft else t_signal_nf)
-            vrs.append(vr)
-            vals.append(value)
-            self._last_set[(name, vr)] = value
-        if vrs:
-            try:
-                inst.slave.setReal(vrs, vals)
-            except fmulib.FMICallException as exc:
-                raise fmulib.FMUCallError(name, "setReal", exc.status, None,
-                                          [m for _, m in inst.messages]) from None
+        port = self._ports[name]
+        if not port.n_in:
+            return
+        inp = port.inp
+        for k, src, j in port.copies:
+            inp[k] = src[j]
+        for k, signal, ft in port.signals:
+            inp[k] = signal(t_signal_ft if ft else t_signal_nf)
+        status = port.set(port.c, port.in_vr, port.n_in, inp)
+        if status > 1:
+            inst = self.instances[name]
+            raise fmulib.FMUCallError(name, "setReal", status, None, [m for _, m in inst.messages])
 
     def _row(self):
         if self._row_fast is not None:
-            cache = self._cache
-            return [cache[c][r] for c, r in self._row_fast]
+            return [a[j] for a, j in self._row_fast]
         row = []
-        for kind, comp, ref in self._row_src:
-            if kind == "cache":
-                row.append(self._cache[comp][ref])
-            elif kind == "signal":
-                row.append(self._last_set.get((comp, ref), math.nan))
+        for a, j in self._row_src:
+            if isinstance(a, str):
+                inst = self.instances[a]
+                getter = inst.slave.getReal if j.type == "Real" else inst.slave.getInteger
+                row.append(float(inst.call("get", getter, [j.vr])[0]))
             else:
-                inst = self.instances[comp]
-                getter = inst.slave.getReal if ref.type == "Real" else inst.slave.getInteger
-                row.append(float(inst.call("get", getter, [ref.vr])[0]))
+                row.append(a[j])
         return row
 
     # --------------------------------------------------------------- stepping
     def _step_all(self, t: float, h: float, algorithm: str):
-        """One macro step from t; returns the worst FMI status (0 ok, 2 discard)."""
-        names = self.order
-        if algorithm == "jacobi":
-            for n in names:
+        """One macro step from t; returns the worst FMI status (0 ok, 2 discard).
+
+        The hot loop of a run: the exchange of :meth:`_feed` and :meth:`_refresh`
+        written out, one pass over the ports in order.
+        """
+        jacobi = algorithm == "jacobi"
+        if jacobi:
+            for n in self.order:
                 self._feed(n, t, t)
         worst = 0
-        for n in names:
-            if algorithm != "jacobi":
-                self._feed(n, t, t + h)
-            inst = self.instances[n]
-            t0 = time.perf_counter()
-            try:
-                inst.slave.doStep(t, h)
-            except fmulib.FMICallException as exc:
-                if exc.status == 2:
-                    worst = max(worst, 2)
+        clock = time.perf_counter
+        no_prior = self._no_prior
+        t_ft = t if jacobi else t + h
+        for port in self._seq:
+            if port.n_in and not jacobi:
+                inp = port.inp
+                for k, src, j in port.copies:
+                    inp[k] = src[j]
+                for k, signal, ft in port.signals:
+                    inp[k] = signal(t_ft if ft else t)
+                if port.set(port.c, port.in_vr, port.n_in, inp) > 1:
+                    self._feed(port.name, t, t_ft)  # raises with the FMU's messages
+            t0 = clock()
+            status = port.step(port.c, t, h, no_prior)
+            port.wall += clock() - t0
+            if status > 1:
+                if status == 2:
+                    worst = 2
                     continue
-                raise fmulib.FMUCallError(n, "doStep", exc.status, t, [m for _, m in inst.messages]) from None
-            finally:
-                inst.wall_time += time.perf_counter() - t0
-            self._refresh(n)
+                inst = port.inst
+                raise fmulib.FMUCallError(port.name, "doStep", status, t, [m for _, m in inst.messages])
+            if port.n_out and port.get(port.c, port.out_vr, port.n_out, port.out) > 1:
+                self._refresh(port.name)  # raises with the FMU's messages
         return worst
 
     def _save(self):
         states = {n: i.call("getFMUstate", i.slave.getFMUstate) for n, i in self.instances.items()}
-        return states, {n: dict(c) for n, c in self._cache.items()}
+        return states, {n: list(p.out) for n, p in self._ports.items()}
 
     def _restore(self, saved):
         states, cache = saved
         for n, s in states.items():
             inst = self.instances[n]
             inst.call("setFMUstate", inst.slave.setFMUstate, s)
-        self._cache = {n: dict(c) for n, c in cache.items()}
+        for n, values in cache.items():
+            self._ports[n].out[:] = values
 
     def _free_states(self, saved):
         for n, s in saved[0].items():
@@ -236,8 +272,11 @@ class Master:
 
     def _outputs(self):
         """The coupling variables: the connected outputs (Real), from the cache."""
-        return [self._cache[comp][self.instances[comp].variables[var].vr]
-                for comp, var in dict.fromkeys(c.src for c in self.system.connections)]
+        out = []
+        for comp, var in dict.fromkeys(c.src for c in self.system.connections):
+            port = self._ports[comp]
+            out.append(port.out[port.pos[self.instances[comp].variables[var].vr]])
+        return out
 
     # -------------------------------------------------------------------- run
     def run(self, progress=None) -> Result:
@@ -257,26 +296,33 @@ class Master:
             stats["step_time"] = 0.0
             h_min = sysm.min_step or sysm.step * 1e-4
             h_max = sysm.max_step or sysm.step * 16
-            while t < sysm.stop - 1e-12 * max(1.0, abs(sysm.stop)):
-                h = min(h, sysm.stop - t)
-                if sysm.algorithm == "adaptive":
-                    h_taken, h = self._adaptive_step(t, h, h_min, h_max, stats)
-                else:
-                    if self._step_all(t, h, sysm.algorithm) == 2:
-                        raise fmulib.FMUCallError(self._discarding(), "doStep", 2, t,
-                                                  self._last_messages())
-                    h_taken = h
-                t += h_taken
-                stats["accepted"] += 1
-                stats["min_step"] = min(stats["min_step"], h_taken)
-                stats["max_step"] = max(stats["max_step"], h_taken)
-                result.times.append(t)
-                result.rows.append(self._row())
+            t_end = sysm.stop - 1e-12 * max(1.0, abs(sysm.stop))
+            adaptive, algorithm = sysm.algorithm == "adaptive", sysm.algorithm
+            times, rows, row_fast = result.times, result.rows, self._row_fast
+            try:
+                while t < t_end:
+                    h = min(h, sysm.stop - t)
+                    if adaptive:
+                        h_taken, h = self._adaptive_step(t, h, h_min, h_max, stats)
+                    else:
+                        if self._step_all(t, h, algorithm) == 2:
+                            raise fmulib.FMUCallError(self._discarding(), "doStep", 2, t,
+                                                      self._last_messages())
+                        h_taken = h
+                    t += h_taken
+                    stats["accepted"] += 1
+                    if h_taken < stats["min_step"]:
+                        stats["min_step"] = h_taken
+                    if h_taken > stats["max_step"]:
+                        stats["max_step"] = h_taken
+                    times.append(t)
+                    rows.append([a[j] for a, j in row_fast] if row_fast is not None else self._row())
+                    if progress:
+                        progress(t, sysm.start, sysm.stop)
+                    if self.interrupted:
+                        raise KeyboardInterrupt
+            finally:
                 stats["step_time"] = time.perf_counter() - loop0
-                if progress:
-                    progress(t, sysm.start, sysm.stop)
-                if self.interrupted:
-                    raise KeyboardInterrupt
         except (fmulib.FMUCallError, ScenarioError) as exc:
             result.failure = str(exc)
             self._finish(result, stats, wall0)
@@ -302,6 +348,9 @@ class Master:
 
     def _finish(self, result, stats, wall0):
         stats["wall_time"] = time.perf_counter() - wall0
+        for n, port in getattr(self, "_ports", {}).items():
+            self.instances[n].wall_time += port.wall
+            port.wall = 0.0
         stats["wall_time_per_fmu"] = {n: i.wall_time for n, i in self.instances.items()}
         if stats["min_step"] == math.inf:
             stats["min_step"] = None
@@ -337,7 +386,7 @@ class Master:
         for n in self.order:
             self._refresh(n)  # outputs known in initialization mode (e.g. a body's initial state)
         for n in self.order:
-            for src in {p[0] for p in self._plan[n]}:
+            for src in dict.fromkeys(src for _, src, _ in self._inputs[n]):
                 self._refresh(src)
             self._feed(n, s.start, s.start)
             inst = self.instances[n]

@@ -56,7 +56,7 @@ def test_code_is_vendored_under_a_build_hash(built_fmus):
     assert len(packages) == 1
     package = packages.pop()
     assert f"resources/{package}/airfoil_model/panel_unsteady.py" in names
-    assert guard.startswith("0 local fmu_status")
+    assert guard.startswith("0 local Integer fmu_status")
     f = OpenFMU(built_fmus["Aerodynamics"]).initialize()
     try:
         assert f"{package}.airfoil_model.panel_unsteady" in sys.modules

@@ -1,19 +1,21 @@
 /*
- * FMI 2.0 co-simulation guard around the pythonfmu export library.
+ * The FMU binary of an airfoil-cosim FMU: FMI 2.0 co-simulation entry points.
  *
- * pythonfmu turns any Python exception into fmi2Fatal and destroys the
- * instance, does not enforce the FMI state machine, and its library may
- * crash the process at exit when it is unloaded. This guard is the FMU's
- * binary: it loads the pythonfmu library from the FMU's resources (never
- * unloading it), refuses calls that the FMI 2.0 state machine forbids with
- * fmi2Error, refuses non-finite Real inputs and parameters with fmi2Error,
- * and turns the model's own error flag (Integer variable 0, "fmu_status",
- * set by the Python glue instead of raising) into fmi2Error. Every refusal
- * is logged with the variable's name and value.
+ * It enforces the FMI 2.0 state machine (illegal calls are refused with
+ * fmi2Error), refuses non-finite Real inputs and parameters, unknown value
+ * references and writes to outputs, and logs every refusal with the
+ * variable's name and value. The FMU's Real values live here, in C memory
+ * shared with the Python slave, so fmi2GetReal and fmi2SetReal never enter
+ * Python; everything else is passed to the Python bridge (afc_python.so
+ * beside this library, see python_bridge.c), which runs the slave in the
+ * host's interpreter. This library itself needs no Python: loaded by a host
+ * without one, it says so instead of failing to load.
  *
  * The variable table comes from resources/guard.txt, one line per variable:
- *   <valueReference> <kind> <name>
- * kind: fixed (fixed parameter), tunable, input, output, local.
+ *   <valueReference> <kind> <type> <name>
+ * kind: fixed (fixed parameter), tunable, input, output, local;
+ * type: Real, Integer, Boolean, String. resources/afc_slave.txt names the
+ * slave's module and class.
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -24,46 +26,28 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+#include "afc_bridge.h"
 
 enum { S_INSTANTIATED, S_INIT, S_STEP, S_TERMINATED, S_FAILED };
-enum { K_FIXED, K_TUNABLE, K_INPUT, K_OUTPUT, K_LOCAL };
+enum { K_FIXED, K_TUNABLE, K_INPUT, K_OUTPUT, K_LOCAL, K_NONE };
+enum { T_REAL, T_INTEGER, T_BOOLEAN, T_STRING, T_NONE };
 
 typedef struct {
     fmi2CallbackFunctions cb;
     char name[256];
     int state;
-    fmi2Component inner;
     int n_vars;
     int *kind;
+    int *type;
     char (*names)[64];
-    /* the inner library's entry points */
-    fmi2InstantiateTYPE *Instantiate;
-    fmi2FreeInstanceTYPE *FreeInstance;
-    fmi2SetDebugLoggingTYPE *SetDebugLogging;
-    fmi2SetupExperimentTYPE *SetupExperiment;
-    fmi2EnterInitializationModeTYPE *EnterInitializationMode;
-    fmi2ExitInitializationModeTYPE *ExitInitializationMode;
-    fmi2TerminateTYPE *Terminate;
-    fmi2ResetTYPE *Reset;
-    fmi2GetRealTYPE *GetReal;
-    fmi2GetIntegerTYPE *GetInteger;
-    fmi2GetBooleanTYPE *GetBoolean;
-    fmi2GetStringTYPE *GetString;
-    fmi2SetRealTYPE *SetReal;
-    fmi2SetIntegerTYPE *SetInteger;
-    fmi2SetBooleanTYPE *SetBoolean;
-    fmi2SetStringTYPE *SetString;
-    fmi2GetFMUstateTYPE *GetFMUstate;
-    fmi2SetFMUstateTYPE *SetFMUstate;
-    fmi2FreeFMUstateTYPE *FreeFMUstate;
-    fmi2SerializedFMUstateSizeTYPE *SerializedFMUstateSize;
-    fmi2SerializeFMUstateTYPE *SerializeFMUstate;
-    fmi2DeSerializeFMUstateTYPE *DeSerializeFMUstate;
-    fmi2DoStepTYPE *DoStep;
+    double *real;  /* Real values by value reference, shared with the Python slave */
+    const AfcBridge *py;
+    AfcSlave *slave;
 } Guard;
 
 static const char *STATE_NAMES[] = {"instantiated", "initialization mode", "step mode",
                                     "terminated", "failed"};
+static const char *TYPE_NAMES[] = {"Real", "Integer", "Boolean", "String", "?"};
 
 static void logf_(Guard *g, fmi2Status status, const char *fmt, ...)
 {
@@ -75,6 +59,14 @@ static void logf_(Guard *g, fmi2Status status, const char *fmt, ...)
     if (g->cb.logger)
         g->cb.logger(g->cb.componentEnvironment, g->name, status,
                      status == fmi2OK ? "logAll" : "logStatusError", "%s", msg);
+}
+
+/* The bridge's messages (the Python slave's log, exceptions). */
+static void bridge_log(void *ctx, int status, const char *category, const char *message)
+{
+    Guard *g = ctx;
+    if (g->cb.logger)
+        g->cb.logger(g->cb.componentEnvironment, g->name, (fmi2Status)status, category, "%s", message);
 }
 
 static int uri_to_path(const char *uri, char *out, size_t n)
@@ -106,70 +98,81 @@ static int load_table(Guard *g, const char *resources)
     char path[4096];
     snprintf(path, sizeof path, "%s/guard.txt", resources);
     FILE *f = fopen(path, "r");
-    if (!f) return 0;
+    if (!f) {
+        logf_(g, fmi2Error, "cannot read %s", path);
+        return 0;
+    }
     int cap = 64, n = 0;
-    g->kind = calloc(cap, sizeof(int));
+    g->kind = malloc(sizeof(int) * cap);
+    g->type = malloc(sizeof(int) * cap);
     g->names = calloc(cap, sizeof(*g->names));
+    for (int i = 0; i < cap; ++i) { g->kind[i] = K_NONE; g->type[i] = T_NONE; }
     int vr;
-    char kind[32], name[64];
-    while (fscanf(f, "%d %31s %63s", &vr, kind, name) == 3) {
-        if (vr < 0) continue;
+    char kind[32], type[32], name[64];
+    while (fscanf(f, "%d %31s %31s %63s", &vr, kind, type, name) == 4) {
+        if (vr < 0 || vr > 1000000) continue;
         if (vr >= cap) {
             int old = cap;
             while (vr >= cap) cap *= 2;
             g->kind = realloc(g->kind, sizeof(int) * cap);
+            g->type = realloc(g->type, sizeof(int) * cap);
             g->names = realloc(g->names, sizeof(*g->names) * cap);
-            for (int i = old; i < cap; ++i) { g->kind[i] = K_LOCAL; g->names[i][0] = 0; }
+            for (int i = old; i < cap; ++i) { g->kind[i] = K_NONE; g->type[i] = T_NONE; g->names[i][0] = 0; }
         }
-        int k = !strcmp(kind, "fixed") ? K_FIXED : !strcmp(kind, "tunable") ? K_TUNABLE
-              : !strcmp(kind, "input") ? K_INPUT : !strcmp(kind, "output") ? K_OUTPUT : K_LOCAL;
-        g->kind[vr] = k;
+        g->kind[vr] = !strcmp(kind, "fixed") ? K_FIXED : !strcmp(kind, "tunable") ? K_TUNABLE
+                    : !strcmp(kind, "input") ? K_INPUT : !strcmp(kind, "output") ? K_OUTPUT : K_LOCAL;
+        g->type[vr] = !strcmp(type, "Real") ? T_REAL : !strcmp(type, "Integer") ? T_INTEGER
+                    : !strcmp(type, "Boolean") ? T_BOOLEAN : T_STRING;
         snprintf(g->names[vr], sizeof g->names[vr], "%s", name);
         if (vr + 1 > n) n = vr + 1;
     }
     fclose(f);
     g->n_vars = n;
+    g->real = calloc(n > 0 ? n : 1, sizeof(double));
+    if (n == 0) logf_(g, fmi2Error, "%s lists no variables", path);
     return n > 0;
 }
 
-#define LOAD(sym) \
-    if (!(g->sym = (fmi2##sym##TYPE *)dlsym(lib, "fmi2" #sym))) { \
-        logf_(g, fmi2Error, "pythonfmu library lacks fmi2" #sym); return 0; }
-
-static int load_inner(Guard *g, const char *resources)
+/* dlopen the bridge that lies beside this library (it stays loaded for the life of the process). */
+static int load_bridge(Guard *g)
 {
-    char path[4096];
-    snprintf(path, sizeof path, "%s/pythonfmu_export.so", resources);
-    /* RTLD_NODELETE: the library stays loaded for the life of the process
-       (unloading it may corrupt the heap at exit). */
-    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
-    if (!lib) {
-        logf_(g, fmi2Error, "cannot load %s: %s", path, dlerror());
+    Dl_info info;
+    if (!dladdr((void *)load_bridge, &info) || !info.dli_fname) {
+        logf_(g, fmi2Error, "cannot locate the FMU binary");
         return 0;
     }
-    LOAD(Instantiate) LOAD(FreeInstance) LOAD(SetDebugLogging) LOAD(SetupExperiment)
-    LOAD(EnterInitializationMode) LOAD(ExitInitializationMode) LOAD(Terminate) LOAD(Reset)
-    LOAD(GetReal) LOAD(GetInteger) LOAD(GetBoolean) LOAD(GetString) LOAD(SetReal)
-    LOAD(SetInteger) LOAD(SetBoolean) LOAD(SetString) LOAD(GetFMUstate) LOAD(SetFMUstate)
-    LOAD(FreeFMUstate) LOAD(SerializedFMUstateSize) LOAD(SerializeFMUstate)
-    LOAD(DeSerializeFMUstate) LOAD(DoStep)
+    char path[4096];
+    snprintf(path, sizeof path, "%s", info.dli_fname);
+    char *slash = strrchr(path, '/');
+    snprintf(slash ? slash + 1 : path, sizeof path - (slash ? (size_t)(slash + 1 - path) : 0),
+             "afc_python.so");
+    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
+    if (!lib) {
+        const char *err = dlerror();
+        if (err && strstr(err, "undefined symbol: Py"))
+            logf_(g, fmi2Error, "this FMU runs inside a Python host process (needsExecutionTool: the "
+                                "Python model needs the host's interpreter, e.g. fmpy or libcosimpy): %s", err);
+        else
+            logf_(g, fmi2Error, "cannot load %s: %s", path, err ? err : "?");
+        return 0;
+    }
+    const AfcBridge *(*entry)(void) = (const AfcBridge *(*)(void))dlsym(lib, "afc_bridge");
+    if (!entry || !(g->py = entry()) || g->py->version != AFC_BRIDGE_VERSION) {
+        logf_(g, fmi2Error, "%s is not a matching airfoil-cosim bridge", path);
+        return 0;
+    }
     return 1;
 }
 
-/* The model's own verdict: Integer 0 is 0 (ok), 1 (discard) or 2 (error). */
-static fmi2Status model_status(Guard *g, fmi2Status forwarded)
+static int read_slave_name(Guard *g, const char *resources, char *module, char *cls)
 {
-    if (forwarded == fmi2Fatal) {
-        g->state = S_FAILED;
-        return fmi2Fatal;
-    }
-    fmi2ValueReference vr = 0;
-    fmi2Integer flag = 0;
-    if (g->GetInteger(g->inner, &vr, 1, &flag) != fmi2OK) return fmi2Error;
-    if (flag >= 2) return fmi2Error;
-    if (flag == 1 && forwarded == fmi2OK) return fmi2Discard;
-    if (flag == 0 && forwarded == fmi2Discard) return fmi2Discard;
-    return forwarded;
+    char path[4096];
+    snprintf(path, sizeof path, "%s/afc_slave.txt", resources);
+    FILE *f = fopen(path, "r");
+    int ok = f && fscanf(f, "%255s %255s", module, cls) == 2;
+    if (f) fclose(f);
+    if (!ok) logf_(g, fmi2Error, "cannot read the slave's module and class from %s", path);
+    return ok;
 }
 
 static fmi2Status refuse(Guard *g, const char *what)
@@ -179,13 +182,28 @@ static fmi2Status refuse(Guard *g, const char *what)
     return fmi2Error;
 }
 
-static fmi2Status check_set(Guard *g, const fmi2ValueReference vr[], size_t nvr, const fmi2Real *values)
+/* Value references exist and have the type of the call. */
+static fmi2Status check_refs(Guard *g, const fmi2ValueReference vr[], size_t nvr, int type)
 {
     for (size_t i = 0; i < nvr; ++i) {
-        if ((int)vr[i] >= g->n_vars) {
+        if ((int)vr[i] >= g->n_vars || g->type[vr[i]] == T_NONE) {
             logf_(g, fmi2Error, "unknown value reference %u", vr[i]);
             return fmi2Error;
         }
+        if (g->type[vr[i]] != type) {
+            logf_(g, fmi2Error, "variable %s (value reference %u) is %s, not %s", g->names[vr[i]], vr[i],
+                  TYPE_NAMES[g->type[vr[i]]], TYPE_NAMES[type]);
+            return fmi2Error;
+        }
+    }
+    return fmi2OK;
+}
+
+static fmi2Status check_set(Guard *g, const fmi2ValueReference vr[], size_t nvr, const fmi2Real *values,
+                            int type)
+{
+    if (check_refs(g, vr, nvr, type) != fmi2OK) return fmi2Error;
+    for (size_t i = 0; i < nvr; ++i) {
         int k = g->kind[vr[i]];
         const char *name = g->names[vr[i]];
         if (k == K_OUTPUT || k == K_LOCAL) {
@@ -204,6 +222,15 @@ static fmi2Status check_set(Guard *g, const fmi2ValueReference vr[], size_t nvr,
     return fmi2OK;
 }
 
+static void free_guard(Guard *g)
+{
+    free(g->kind);
+    free(g->type);
+    free(g->names);
+    free(g->real);
+    free(g);
+}
+
 /* ------------------------------------------------------------------ API */
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
@@ -212,38 +239,32 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean loggingOn)
 {
+    (void)fmuGUID;
+    (void)loggingOn;  /* the model logs only warnings and errors: they are always passed on */
     Guard *g = calloc(1, sizeof(Guard));
-    if (!g || !functions) return NULL;
+    if (!g || !functions) { free(g); return NULL; }
     g->cb = *functions;
     snprintf(g->name, sizeof g->name, "%s", instanceName ? instanceName : "?");
     if (fmuType != fmi2CoSimulation) {
         logf_(g, fmi2Error, "only co-simulation is supported");
-        free(g);
+        free_guard(g);
         return NULL;
     }
-    char resources[4096];
+    char resources[4096], module[256], cls[256];
     if (!fmuResourceLocation || !uri_to_path(fmuResourceLocation, resources, sizeof resources)) {
         logf_(g, fmi2Error, "no resource location given");
-        free(g);
+        free_guard(g);
         return NULL;
     }
-    if (!load_table(g, resources) || !load_inner(g, resources)) {
-        logf_(g, fmi2Error, "cannot read the FMU's resources in %s", resources);
-        free(g);
+    if (!load_table(g, resources) || !read_slave_name(g, resources, module, cls) || !load_bridge(g)) {
+        free_guard(g);
         return NULL;
     }
-    /* The Python model logs only warnings and errors: let them all through. */
-    g->inner = g->Instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, functions,
-                              visible, fmi2True);
-    if (!g->inner) {
+    g->slave = g->py->instantiate(resources, module, cls, g->name, visible, g->real, (size_t)g->n_vars,
+                                  bridge_log, g);
+    if (!g->slave) {
         logf_(g, fmi2Error, "the Python model failed to instantiate (see the messages above)");
-        free(g);
-        return NULL;
-    }
-    if (model_status(g, fmi2OK) != fmi2OK) {
-        logf_(g, fmi2Error, "the Python model reported an error at instantiation");
-        g->FreeInstance(g->inner);
-        free(g);
+        free_guard(g);
         return NULL;
     }
     g->state = S_INSTANTIATED;
@@ -254,17 +275,14 @@ void fmi2FreeInstance(fmi2Component c)
 {
     Guard *g = c;
     if (!g) return;
-    if (g->inner) g->FreeInstance(g->inner);
-    free(g->kind);
-    free(g->names);
-    free(g);
+    if (g->slave) g->py->free_slave(g->slave);
+    free_guard(g);
 }
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cats[])
 {
-    Guard *g = c;
-    (void)on;  /* the model's warnings and errors are always passed on */
-    return g->SetDebugLogging(g->inner, fmi2True, n, cats);
+    (void)c; (void)on; (void)n; (void)cats;  /* warnings and errors are always passed on */
+    return fmi2OK;
 }
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDef, fmi2Real tol, fmi2Real start,
@@ -272,14 +290,19 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDef, fmi2Real tol
 {
     Guard *g = c;
     if (g->state != S_INSTANTIATED) return refuse(g, "fmi2SetupExperiment");
-    return model_status(g, g->SetupExperiment(g->inner, tolDef, tol, start, stopDef, stop));
+    if (!isfinite(start) || (stopDef && !(stop >= start)) || (tolDef && !(tol > 0))) {
+        logf_(g, fmi2Error, "setup experiment: start %g, stop %g (defined %d), tolerance %g (defined %d) "
+              "must be finite with stop >= start and tolerance > 0", start, stop, stopDef, tol, tolDef);
+        return fmi2Error;
+    }
+    return (fmi2Status)g->py->setup_experiment(g->slave, tolDef, tol, start, stopDef, stop);
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 {
     Guard *g = c;
     if (g->state != S_INSTANTIATED) return refuse(g, "fmi2EnterInitializationMode");
-    fmi2Status s = model_status(g, g->EnterInitializationMode(g->inner));
+    fmi2Status s = (fmi2Status)g->py->enter_initialization(g->slave);
     if (s == fmi2OK) g->state = S_INIT;
     return s;
 }
@@ -288,7 +311,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 {
     Guard *g = c;
     if (g->state != S_INIT) return refuse(g, "fmi2ExitInitializationMode");
-    fmi2Status s = model_status(g, g->ExitInitializationMode(g->inner));
+    fmi2Status s = (fmi2Status)g->py->exit_initialization(g->slave);
     if (s == fmi2OK) g->state = S_STEP;
     return s;
 }
@@ -297,7 +320,7 @@ fmi2Status fmi2Terminate(fmi2Component c)
 {
     Guard *g = c;
     if (g->state != S_STEP && g->state != S_INIT) return refuse(g, "fmi2Terminate");
-    fmi2Status s = g->Terminate(g->inner);
+    fmi2Status s = (fmi2Status)g->py->terminate(g->slave);
     g->state = S_TERMINATED;
     return s;
 }
@@ -309,55 +332,60 @@ fmi2Status fmi2Reset(fmi2Component c)
     return fmi2Error;
 }
 
-#define GETTER(T, Name) \
-fmi2Status fmi2Get##Name(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, T value[]) \
-{ \
-    Guard *g = c; \
-    if (g->state == S_FAILED) return refuse(g, "fmi2Get" #Name); \
-    for (size_t i = 0; i < nvr; ++i) \
-        if ((int)vr[i] >= g->n_vars) { logf_(g, fmi2Error, "unknown value reference %u", vr[i]); return fmi2Error; } \
-    return g->Get##Name(g->inner, vr, nvr, value); \
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
+{
+    Guard *g = c;
+    if (g->state == S_FAILED) return refuse(g, "fmi2GetReal");
+    if (check_refs(g, vr, nvr, T_REAL) != fmi2OK) return fmi2Error;
+    for (size_t i = 0; i < nvr; ++i) value[i] = g->real[vr[i]];
+    return fmi2OK;
 }
-GETTER(fmi2Real, Real)
-GETTER(fmi2Integer, Integer)
-GETTER(fmi2Boolean, Boolean)
-GETTER(fmi2String, String)
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
 {
     Guard *g = c;
     if (g->state == S_TERMINATED || g->state == S_FAILED) return refuse(g, "fmi2SetReal");
-    fmi2Status s = check_set(g, vr, nvr, value);
-    if (s != fmi2OK) return s;
-    /* The Python setters only store values: they cannot fail, so no status query. */
-    return g->SetReal(g->inner, vr, nvr, value);
+    if (check_set(g, vr, nvr, value, T_REAL) != fmi2OK) return fmi2Error;
+    for (size_t i = 0; i < nvr; ++i) g->real[vr[i]] = value[i];
+    /* Before the model exists, outputs may follow from parameters (a body's initial state). */
+    if (g->state == S_INSTANTIATED || g->state == S_INIT) return (fmi2Status)g->py->reals_set(g->slave);
+    return fmi2OK;
 }
 
-#define SETTER(T, Name) \
+#define GETTER(T, Name, TYPE, fn) \
+fmi2Status fmi2Get##Name(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, T value[]) \
+{ \
+    Guard *g = c; \
+    if (g->state == S_FAILED) return refuse(g, "fmi2Get" #Name); \
+    if (check_refs(g, vr, nvr, TYPE) != fmi2OK) return fmi2Error; \
+    return (fmi2Status)g->py->fn(g->slave, vr, nvr, value); \
+}
+GETTER(fmi2Integer, Integer, T_INTEGER, get_ints)
+GETTER(fmi2Boolean, Boolean, T_BOOLEAN, get_bools)
+GETTER(fmi2String, String, T_STRING, get_strings)
+
+#define SETTER(T, Name, TYPE, fn) \
 fmi2Status fmi2Set##Name(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const T value[]) \
 { \
     Guard *g = c; \
     if (g->state == S_TERMINATED || g->state == S_FAILED) return refuse(g, "fmi2Set" #Name); \
-    fmi2Status s = check_set(g, vr, nvr, NULL); \
-    if (s != fmi2OK) return s; \
-    return g->Set##Name(g->inner, vr, nvr, value); \
+    if (check_set(g, vr, nvr, NULL, TYPE) != fmi2OK) return fmi2Error; \
+    return (fmi2Status)g->py->fn(g->slave, vr, nvr, value); \
 }
-SETTER(fmi2Integer, Integer)
-SETTER(fmi2Boolean, Boolean)
-SETTER(fmi2String, String)
+SETTER(fmi2Integer, Integer, T_INTEGER, set_ints)
+SETTER(fmi2Boolean, Boolean, T_BOOLEAN, set_bools)
+SETTER(fmi2String, String, T_STRING, set_strings)
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetPrior)
 {
     Guard *g = c;
+    (void)noSetPrior;
     if (g->state != S_STEP) return refuse(g, "fmi2DoStep");
     if (!(h > 0.0) || !isfinite(h) || !isfinite(t)) {
         logf_(g, fmi2Error, "communication step size %g at t = %g must be finite and > 0", h, t);
         return fmi2Error;
     }
-    /* The model answers fmi2Discard for both discard and error (fmu_status tells which):
-       a successful step needs no status query. */
-    fmi2Status s = g->DoStep(g->inner, t, h, noSetPrior);
-    return s == fmi2OK ? fmi2OK : model_status(g, s);
+    return (fmi2Status)g->py->do_step(g->slave, t, h);
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c)
@@ -371,38 +399,44 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
 {
     Guard *g = c;
     if (g->state == S_FAILED) return refuse(g, "fmi2GetFMUstate");
-    return g->GetFMUstate(g->inner, state);
+    if (!state) { logf_(g, fmi2Error, "fmi2GetFMUstate: no state pointer given"); return fmi2Error; }
+    return (fmi2Status)g->py->get_state(g->slave, state);
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
 {
     Guard *g = c;
     if (g->state == S_FAILED || g->state == S_TERMINATED) return refuse(g, "fmi2SetFMUstate");
-    return model_status(g, g->SetFMUstate(g->inner, state));
+    return (fmi2Status)g->py->set_state(g->slave, state);
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
 {
     Guard *g = c;
-    return g->FreeFMUstate(g->inner, state);
+    if (state && *state) {
+        g->py->free_state(*state);
+        *state = NULL;
+    }
+    return fmi2OK;
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size)
 {
     Guard *g = c;
-    return g->SerializedFMUstateSize(g->inner, state, size);
+    return (fmi2Status)g->py->serialized_size(g->slave, state, size);
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size)
 {
     Guard *g = c;
-    return g->SerializeFMUstate(g->inner, state, bytes, size);
+    return (fmi2Status)g->py->serialize(g->slave, state, bytes, size);
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state)
 {
     Guard *g = c;
-    return g->DeSerializeFMUstate(g->inner, bytes, size, state);
+    if (!state) { logf_(g, fmi2Error, "fmi2DeSerializeFMUstate: no state pointer given"); return fmi2Error; }
+    return (fmi2Status)g->py->deserialize(g->slave, bytes, size, state);
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,

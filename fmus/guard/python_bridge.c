@@ -1,0 +1,421 @@
+/*
+ * The Python side of an airfoil-cosim FMU: runs the slave object (a
+ * fmus.glue.ModelSlave) inside the host process's own Python interpreter.
+ *
+ * It replaces pythonfmu's export library, which turns every Python exception
+ * into fmi2Fatal, releases a borrowed reference at each instantiation, frees
+ * its static state twice when unloaded, and enters Python for every get and
+ * set. Here:
+ * - the FMU's Real values live in C memory owned by the FMU binary and
+ *   shared with the slave as a memoryview, so fmi2GetReal/fmi2SetReal never
+ *   enter Python; fmi2DoStep is one Python call;
+ * - an uncaught Python exception becomes fmi2Error with its traceback logged;
+ * - the slave's status flag (attribute fmu_status: 0 ok, 1 discard, 2 error)
+ *   and its queued log messages are read after every call;
+ * - every object is held by a strong reference, nothing static is freed.
+ *
+ * Built against the limited C API (Python >= 3.10) and not linked with
+ * libpython: the symbols come from the interpreter of the host process.
+ */
+#define Py_LIMITED_API 0x030A0000
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "afc_bridge.h"
+
+enum { OK = 0, WARNING = 1, DISCARD = 2, ERROR = 3 };
+
+struct AfcSlave {
+    PyObject *obj;      /* the slave instance */
+    PyObject *do_step;  /* its bound do_step */
+    PyObject *strings;  /* the last get_string result: keeps the returned char* alive */
+    afc_log_fn log;
+    void *log_ctx;
+};
+
+static void say(AfcSlave *s, int status, const char *message)
+{
+    if (s->log)
+        s->log(s->log_ctx, status, status >= ERROR ? "logStatusError"
+                                   : status == DISCARD ? "logStatusDiscard" : "logAll", message);
+}
+
+/* Forward the slave's queued log messages (pythonfmu's Fmi2Slave.log_queue). */
+static void drain(AfcSlave *s)
+{
+    PyObject *q = PyObject_GetAttrString(s->obj, "log_queue");
+    if (!q) { PyErr_Clear(); return; }
+    Py_ssize_t n = PyList_Check(q) ? PyList_Size(q) : 0;
+    for (Py_ssize_t i = 0; i < n; ++i) {
+        PyObject *item = PyList_GetItem(q, i);  /* borrowed */
+        PyObject *st = PyObject_GetAttrString(item, "status");
+        PyObject *cat = PyObject_GetAttrString(item, "category");
+        PyObject *msg = PyObject_GetAttrString(item, "msg");
+        long status = st ? PyLong_AsLong(st) : 0;
+        const char *c = cat ? PyUnicode_AsUTF8AndSize(cat, NULL) : NULL;
+        PyObject *text = msg ? PyObject_Str(msg) : NULL;
+        const char *m = text ? PyUnicode_AsUTF8AndSize(text, NULL) : NULL;
+        if (PyErr_Occurred()) PyErr_Clear();
+        if (s->log) s->log(s->log_ctx, (int)(status < 0 ? 0 : status), c ? c : "logAll", m ? m : "?");
+        Py_XDECREF(st); Py_XDECREF(cat); Py_XDECREF(msg); Py_XDECREF(text);
+    }
+    if (n > 0) PySequence_DelSlice(q, 0, n);
+    Py_DECREF(q);
+}
+
+/* Log the pending Python exception with its traceback, and clear it. */
+static void report_exception(AfcSlave *s, const char *what)
+{
+    PyObject *type, *value, *tb;
+    PyErr_Fetch(&type, &value, &tb);
+    PyErr_NormalizeException(&type, &value, &tb);
+    PyObject *text = NULL;
+    PyObject *mod = PyImport_ImportModule("traceback");
+    if (mod) {
+        PyObject *lines = PyObject_CallMethod(mod, "format_exception", "OOO", type ? type : Py_None,
+                                              value ? value : Py_None, tb ? tb : Py_None);
+        if (lines) {
+            PyObject *empty = PyUnicode_FromString("");
+            text = PyUnicode_Join(empty, lines);
+            Py_DECREF(empty);
+            Py_DECREF(lines);
+        }
+        Py_DECREF(mod);
+    }
+    if (!text && value) text = PyObject_Str(value);
+    if (PyErr_Occurred()) PyErr_Clear();
+    const char *m = text ? PyUnicode_AsUTF8AndSize(text, NULL) : NULL;
+    if (PyErr_Occurred()) PyErr_Clear();
+    char buf[8192];
+    snprintf(buf, sizeof buf, "%s: Python exception\n%s", what, m ? m : "(no description)");
+    say(s, ERROR, buf);
+    Py_XDECREF(text); Py_XDECREF(type); Py_XDECREF(value); Py_XDECREF(tb);
+}
+
+/* The status of a call that returned res (a new reference, or NULL on an exception). */
+static int finish(AfcSlave *s, PyObject *res, const char *what, int is_step)
+{
+    drain(s);
+    if (!res) {
+        report_exception(s, what);
+        return ERROR;
+    }
+    int status = OK;
+    PyObject *flag = PyObject_GetAttrString(s->obj, "fmu_status");
+    long f = flag ? PyLong_AsLong(flag) : 0;
+    if (PyErr_Occurred()) { PyErr_Clear(); f = 0; }
+    Py_XDECREF(flag);
+    if (f >= 2) status = ERROR;
+    else if (f == 1) status = DISCARD;
+    else if (is_step && res == Py_False) status = DISCARD;
+    Py_DECREF(res);
+    return status;
+}
+
+static PyObject *vr_list(const unsigned int *vr, size_t n)
+{
+    PyObject *list = PyList_New((Py_ssize_t)n);
+    if (!list) return NULL;
+    for (size_t i = 0; i < n; ++i) PyList_SetItem(list, (Py_ssize_t)i, PyLong_FromUnsignedLong(vr[i]));
+    return list;
+}
+
+/* ------------------------------------------------------------------ API */
+static void free_slave(AfcSlave *s);
+
+static AfcSlave *instantiate(const char *resources, const char *module, const char *cls,
+                             const char *instance, int visible, double *real, size_t n_real,
+                             afc_log_fn log, void *log_ctx)
+{
+    AfcSlave *s = calloc(1, sizeof *s);
+    if (!s) return NULL;
+    s->log = log;
+    s->log_ctx = log_ctx;
+    if (!Py_IsInitialized()) {
+        say(s, ERROR, "no Python interpreter in this process: the FMU runs inside a Python host "
+                      "(needsExecutionTool), e.g. fmpy or libcosimpy");
+        free(s);
+        return NULL;
+    }
+    PyGILState_STATE gil = PyGILState_Ensure();
+    PyObject *mod = NULL, *klass = NULL, *kwargs = NULL, *args = NULL, *mv = NULL, *view = NULL;
+    PyObject *path = PySys_GetObject("path");  /* borrowed */
+    PyObject *res = PyUnicode_FromString(resources);
+    if (path && res && PySequence_Contains(path, res) == 0) PyList_Insert(path, 0, res);
+    Py_XDECREF(res);
+    if (PyErr_Occurred()) goto fail;
+    if (!(mod = PyImport_ImportModule(module))) goto fail;
+    if (!(klass = PyObject_GetAttrString(mod, cls))) goto fail;
+    if (!(mv = PyMemoryView_FromMemory((char *)real, (Py_ssize_t)(n_real * sizeof(double)), 0x200)))
+        goto fail;  /* 0x200: PyBUF_WRITE */
+    if (!(view = PyObject_CallMethod(mv, "cast", "s", "d"))) goto fail;
+    kwargs = Py_BuildValue("{s:s,s:s,s:O,s:O}", "instance_name", instance, "resources", resources,
+                           "visible", visible ? Py_True : Py_False, "real_buffer", view);
+    args = PyTuple_New(0);
+    if (!kwargs || !args) goto fail;
+    if (!(s->obj = PyObject_Call(klass, args, kwargs))) goto fail;
+    if (!(s->do_step = PyObject_GetAttrString(s->obj, "do_step"))) goto fail;
+    Py_DECREF(mod); Py_DECREF(klass); Py_DECREF(mv); Py_DECREF(view); Py_DECREF(kwargs); Py_DECREF(args);
+    Py_INCREF(Py_None);
+    int status = finish(s, Py_None, "instantiation", 0);
+    PyGILState_Release(gil);
+    if (status >= ERROR) {
+        free_slave(s);
+        return NULL;
+    }
+    return s;
+fail:
+    report_exception(s, "instantiation");
+    if (s->obj) drain(s);
+    Py_XDECREF(mod); Py_XDECREF(klass); Py_XDECREF(mv); Py_XDECREF(view); Py_XDECREF(kwargs);
+    Py_XDECREF(args); Py_XDECREF(s->obj); Py_XDECREF(s->do_step);
+    PyGILState_Release(gil);
+    free(s);
+    return NULL;
+}
+
+static void free_slave(AfcSlave *s)
+{
+    if (!s) return;
+    if (Py_IsInitialized()) {
+        PyGILState_STATE gil = PyGILState_Ensure();
+        Py_XDECREF(s->do_step);
+        Py_XDECREF(s->strings);
+        Py_XDECREF(s->obj);
+        PyGILState_Release(gil);
+    }
+    free(s);
+}
+
+#define CALL(what, is_step, expr)                          \
+    PyGILState_STATE gil = PyGILState_Ensure();            \
+    int status = finish(s, (expr), what, is_step);         \
+    PyGILState_Release(gil);                               \
+    return status;
+
+static int setup_experiment(AfcSlave *s, int tol_defined, double tol, double start, int stop_defined,
+                            double stop)
+{
+    PyGILState_STATE gil = PyGILState_Ensure();
+    PyObject *a = PyFloat_FromDouble(start);
+    PyObject *b = stop_defined ? PyFloat_FromDouble(stop) : (Py_INCREF(Py_None), Py_None);
+    PyObject *c = tol_defined ? PyFloat_FromDouble(tol) : (Py_INCREF(Py_None), Py_None);
+    PyObject *res = PyObject_CallMethod(s->obj, "setup_experiment", "OOO", a, b, c);
+    Py_XDECREF(a); Py_XDECREF(b); Py_XDECREF(c);
+    int status = finish(s, res, "setup experiment", 0);
+    PyGILState_Release(gil);
+    return status;
+}
+
+static int enter_initialization(AfcSlave *s) { CALL("enter initialization", 0,
+    PyObject_CallMethod(s->obj, "enter_initialization_mode", NULL)) }
+static int exit_initialization(AfcSlave *s) { CALL("exit initialization", 0,
+    PyObject_CallMethod(s->obj, "exit_initialization_mode", NULL)) }
+static int terminate(AfcSlave *s) { CALL("terminate", 0, PyObject_CallMethod(s->obj, "terminate", NULL)) }
+static int reals_set(AfcSlave *s) { CALL("set values", 0, PyObject_CallMethod(s->obj, "reals_set", NULL)) }
+
+static int do_step(AfcSlave *s, double t, double h)
+{
+    PyGILState_STATE gil = PyGILState_Ensure();
+    PyObject *a = PyFloat_FromDouble(t), *b = PyFloat_FromDouble(h);
+    PyObject *res = (a && b) ? PyObject_CallFunctionObjArgs(s->do_step, a, b, NULL) : NULL;
+    Py_XDECREF(a); Py_XDECREF(b);
+    int status = finish(s, res, "doStep", 1);
+    PyGILState_Release(gil);
+    return status;
+}
+
+/* get_integer / get_boolean / get_string: a list of value references in, a list out. */
+static PyObject *get_list(AfcSlave *s, const char *method, const unsigned int *vr, size_t n)
+{
+    PyObject *vrs = vr_list(vr, n);
+    if (!vrs) return NULL;
+    PyObject *res = PyObject_CallMethod(s->obj, method, "O", vrs);
+    Py_DECREF(vrs);
+    if (res && (!PyList_Check(res) || PyList_Size(res) != (Py_ssize_t)n)) {
+        Py_DECREF(res);
+        PyErr_Format(PyExc_TypeError, "%s returned %zu values expected", method, n);
+        return NULL;
+    }
+    return res;
+}
+
+static int get_ints_(AfcSlave *s, const char *method, const unsigned int *vr, size_t n, int *value,
+                     int as_bool)
+{
+    PyGILState_STATE gil = PyGILState_Ensure();
+    PyObject *res = get_list(s, method, vr, n);
+    if (res) {
+        for (size_t i = 0; i < n; ++i) {
+            PyObject *item = PyList_GetItem(res, (Py_ssize_t)i);
+            value[i] = as_bool ? PyObject_IsTrue(item) : (int)PyLong_AsLong(item);
+        }
+        if (PyErr_Occurred()) { Py_DECREF(res); res = NULL; }
+        else { Py_DECREF(res); Py_INCREF(Py_None); res = Py_None; }
+    }
+    int status = finish(s, res, method, 0);
+    PyGILState_Release(gil);
+    return status;
+}
+
+static int get_ints(AfcSlave *s, const unsigned int *vr, size_t n, int *value)
+{ return get_ints_(s, "get_integer", vr, n, value, 0); }
+static int get_bools(AfcSlave *s, const unsigned int *vr, size_t n, int *value)
+{ return get_ints_(s, "get_boolean", vr, n, value, 1); }
+
+static int get_strings(AfcSlave *s, const unsigned int *vr, size_t n, const char **value)
+{
+    PyGILState_STATE gil = PyGILState_Ensure();
+    PyObject *res = get_list(s, "get_string", vr, n);
+    if (res) {
+        for (size_t i = 0; i < n; ++i) {
+            PyObject *item = PyList_GetItem(res, (Py_ssize_t)i);
+            value[i] = PyUnicode_Check(item) ? PyUnicode_AsUTF8AndSize(item, NULL) : "";
+        }
+        Py_XDECREF(s->strings);
+        s->strings = res;  /* the char* stay valid until the next call */
+        res = (Py_INCREF(Py_None), Py_None);
+    }
+    int status = finish(s, res, "get_string", 0);
+    PyGILState_Release(gil);
+    return status;
+}
+
+static int set_list(AfcSlave *s, const char *method, const unsigned int *vr, size_t n, PyObject *values)
+{
+    PyObject *vrs = vr_list(vr, n);
+    PyObject *res = (vrs && values) ? PyObject_CallMethod(s->obj, method, "OO", vrs, values) : NULL;
+    Py_XDECREF(vrs); Py_XDECREF(values);
+    return finish(s, res, method, 0);
+}
+
+static int set_ints(AfcSlave *s, const unsigned int *vr, size_t n, const int *value)
+{
+    PyGILState_STATE gil = PyGILState_Ensure();
+    PyObject *values = PyList_New((Py_ssize_t)n);
+    for (size_t i = 0; values && i < n; ++i) PyList_SetItem(values, (Py_ssize_t)i, PyLong_FromLong(value[i]));
+    int status = set_list(s, "set_integer", vr, n, values);
+    PyGILState_Release(gil);
+    return status;
+}
+
+static int set_bools(AfcSlave *s, const unsigned int *vr, size_t n, const int *value)
+{
+    PyGILState_STATE gil = PyGILState_Ensure();
+    PyObject *values = PyList_New((Py_ssize_t)n);
+    for (size_t i = 0; values && i < n; ++i) PyList_SetItem(values, (Py_ssize_t)i, PyBool_FromLong(value[i]));
+    int status = set_list(s, "set_boolean", vr, n, values);
+    PyGILState_Release(gil);
+    return status;
+}
+
+static int set_strings(AfcSlave *s, const unsigned int *vr, size_t n, const char *const *value)
+{
+    PyGILState_STATE gil = PyGILState_Ensure();
+    PyObject *values = PyList_New((Py_ssize_t)n);
+    for (size_t i = 0; values && i < n; ++i)
+        PyList_SetItem(values, (Py_ssize_t)i, PyUnicode_FromString(value[i] ? value[i] : ""));
+    int status = set_list(s, "set_string", vr, n, values);
+    PyGILState_Release(gil);
+    return status;
+}
+
+/* An FMU state is the Python object returned by the slave's _get_fmu_state. */
+static int get_state(AfcSlave *s, void **state)
+{
+    PyGILState_STATE gil = PyGILState_Ensure();
+    PyObject *res = PyObject_CallMethod(s->obj, "_get_fmu_state", NULL);
+    if (res) {
+        if (*state) Py_DECREF((PyObject *)*state);  /* FMI: overwrite a given state */
+        *state = res;
+        Py_INCREF(res);
+    }
+    int status = finish(s, res, "get FMU state", 0);
+    PyGILState_Release(gil);
+    return status;
+}
+
+static int set_state(AfcSlave *s, void *state)
+{
+    if (!state) { say(s, ERROR, "set FMU state: no state given"); return ERROR; }
+    CALL("set FMU state", 0, PyObject_CallMethod(s->obj, "_set_fmu_state", "O", (PyObject *)state))
+}
+
+static void free_state(void *state)
+{
+    if (!state || !Py_IsInitialized()) return;
+    PyGILState_STATE gil = PyGILState_Ensure();
+    Py_DECREF((PyObject *)state);
+    PyGILState_Release(gil);
+}
+
+static PyObject *to_bytes(AfcSlave *s, void *state)
+{
+    PyObject *b = PyObject_CallMethod(s->obj, "_fmu_state_to_bytes", "O", (PyObject *)state);
+    if (b && !PyBytes_Check(b)) {
+        Py_DECREF(b);
+        PyErr_SetString(PyExc_TypeError, "_fmu_state_to_bytes did not return bytes");
+        return NULL;
+    }
+    return b;
+}
+
+static int serialized_size(AfcSlave *s, void *state, size_t *size)
+{
+    if (!state) { say(s, ERROR, "serialize FMU state: no state given"); return ERROR; }
+    PyGILState_STATE gil = PyGILState_Ensure();
+    PyObject *b = to_bytes(s, state);
+    if (b) { *size = (size_t)PyBytes_Size(b); Py_DECREF(b); b = (Py_INCREF(Py_None), Py_None); }
+    int status = finish(s, b, "serialized FMU state size", 0);
+    PyGILState_Release(gil);
+    return status;
+}
+
+static int serialize(AfcSlave *s, void *state, char *bytes, size_t size)
+{
+    if (!state) { say(s, ERROR, "serialize FMU state: no state given"); return ERROR; }
+    PyGILState_STATE gil = PyGILState_Ensure();
+    PyObject *b = to_bytes(s, state);
+    if (b) {
+        char *data;
+        Py_ssize_t n;
+        PyBytes_AsStringAndSize(b, &data, &n);
+        Py_DECREF(b);
+        if ((size_t)n > size) {
+            PyErr_Format(PyExc_ValueError, "the state needs %zd bytes, %zu given", n, size);
+            b = NULL;
+        } else {
+            memcpy(bytes, data, (size_t)n);
+            b = (Py_INCREF(Py_None), Py_None);
+        }
+    }
+    int status = finish(s, b, "serialize FMU state", 0);
+    PyGILState_Release(gil);
+    return status;
+}
+
+static int deserialize(AfcSlave *s, const char *bytes, size_t size, void **state)
+{
+    PyGILState_STATE gil = PyGILState_Ensure();
+    PyObject *b = PyBytes_FromStringAndSize(bytes, (Py_ssize_t)size);
+    PyObject *res = b ? PyObject_CallMethod(s->obj, "_fmu_state_from_bytes", "O", b) : NULL;
+    Py_XDECREF(b);
+    if (res) {
+        if (*state) Py_DECREF((PyObject *)*state);
+        *state = res;
+        Py_INCREF(res);
+    }
+    int status = finish(s, res, "deserialize FMU state", 0);
+    PyGILState_Release(gil);
+    return status;
+}
+
+static const AfcBridge BRIDGE = {
+    AFC_BRIDGE_VERSION, instantiate, free_slave, setup_experiment, enter_initialization,
+    exit_initialization, terminate, reals_set, do_step, get_ints, set_ints, get_bools, set_bools,
+    get_strings, set_strings, get_state, set_state, free_state, serialized_size, serialize, deserialize,
+};
+
+const AfcBridge *afc_bridge(void) { return &BRIDGE; }
