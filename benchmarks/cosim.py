@@ -138,15 +138,20 @@ def main() -> None:
             samples["bare"].append(t)
         t_master, t_total, t_direct, t_bare = (statistics.median(samples[k])
                                                for k in ("master", "total", "direct", "bare"))
+        # Ratios per interleaved repeat, then their median: drifts of a shared machine cancel.
+        r_direct = statistics.median(m / d for m, d in zip(samples["master"], samples["direct"]))
+        r_bare = statistics.median(m / b for m, b in zip(samples["master"], samples["bare"]))
         lc = libcosim(system, paths, args.steps)
         print(f"E1, {args.steps} steps of 0.01 s, NACA 4415, 100 panels; medians of {args.repeat} "
-              "interleaved runs (libcosim: one run)")
+              "interleaved repeats (ratios: median of the per-repeat ratios; libcosim: one run)")
         print(f"our master through the FMUs: {t_master:7.2f} s   stepping ({t_total:.2f} s with loading and "
               "initialization; goal <= 60 s for 60,000 steps)")
-        print(f"direct in-process loop:      {t_direct:7.2f} s   FMU route / direct = {t_master / t_direct:.3f} (goal <= 1.10)")
-        print(f"bare fmpy loop:              {t_bare:7.2f} s   master / bare = {t_master / t_bare:.3f} (goal <= 1.05)")
+        print(f"direct in-process loop:      {t_direct:7.2f} s   FMU route / direct = {r_direct:.3f} (goal <= 1.10)")
+        print(f"bare fmpy loop:              {t_bare:7.2f} s   master / bare = {r_bare:.3f} (goal <= 1.05)")
         if lc:
             print(f"libcosim:                    {lc[0]:7.2f} s   master / libcosim = {t_master / lc[0]:.3f} (goal <= 1)")
+        print("per step: master %.1f us, direct %.1f us, bare %.1f us"
+              % tuple(1e6 * x / args.steps for x in (t_master, t_direct, t_bare)))
         h_m = result.column("body.h")[-1]
         print(f"final altitude: master {h_m:.9f}, direct {h_direct:.9f}, bare {h_bare:.9f}"
               + (f", libcosim {lc[1]:.9f}" if lc else ""))

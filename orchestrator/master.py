@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import math
 import time
+from array import array
+from ctypes import CFUNCTYPE, c_double, c_int, c_size_t, c_void_p, cast
 from dataclasses import dataclass, field
 
 from fmpy.fmi2 import fmi2Real, fmi2ValueReference
@@ -41,24 +43,49 @@ class RunError(RuntimeError):
 
 @dataclass
 class Result:
-    """Recorded time series and statistics of a run."""
+    """Recorded time series and statistics of a run.
+
+    ``values`` holds the table row after row (one value per name at each
+    time), flat: a long run keeps 8 bytes a value and no Python object each.
+    """
 
     names: list[str]
     times: list[float] = field(default_factory=list)
-    rows: list[list[float]] = field(default_factory=list)
+    values: array = field(default_factory=lambda: array("d"))
     stats: dict = field(default_factory=dict)
     settings: dict = field(default_factory=dict)
     failure: str | None = None
 
-    def column(self, name: str):
+    def add(self, t: float, row) -> None:
+        """Append one communication point: time [s] and a value per name (SI units)."""
+        if len(row) != len(self.names):
+            raise ValueError(f"row of {len(row)} values for {len(self.names)} names")
+        self.times.append(t)
+        self.values.extend(row)
+
+    def table(self):
+        """The values as a (times, names) numpy array."""
         import numpy as np
-        k = self.names.index(name)
-        return np.array([r[k] for r in self.rows])
+        return np.frombuffer(self.values, dtype=float).reshape(len(self.times), len(self.names))
+
+    @property
+    def rows(self) -> list[list[float]]:
+        """The table as a list of rows (a copy)."""
+        return self.table().tolist()
+
+    def column(self, name: str):
+        """One recorded variable over time (a numpy array, SI units)."""
+        return self.table()[:, self.names.index(name)].copy()
 
     @property
     def time(self):
         import numpy as np
         return np.array(self.times)
+
+
+# fmi2GetReal/fmi2SetReal(component, vr[], nvr, value[]) and fmi2DoStep(component, t, h, noSetPrior).
+_ARRAY_CALL = CFUNCTYPE(c_int, c_void_p, c_void_p, c_size_t, c_void_p)
+_STEP_CALL = CFUNCTYPE(c_int, c_void_p, c_double, c_double, c_int)
 
 
 class _Port:
@@ -70,9 +97,14 @@ class _Port:
 
     def __init__(self, inst: fmulib.Instance, out_vrs: list[int], in_vrs: list[int]):
         dll = inst.slave.dll
-        self.inst, self.name, self.c = inst, inst.name, inst.slave.component
+        self.inst, self.name = inst, inst.name
         self.wall = 0.0  # seconds in doStep
-        self.get, self.set, self.step = dll.fmi2GetReal, dll.fmi2SetReal, dll.fmi2DoStep
+        # The functions fmpy loaded, called through plain prototypes with prebuilt
+        # arguments (about half of the per-call cost of fmpy's checked ones).
+        self.c = c_void_p(inst.slave.component)
+        self.get = _ARRAY_CALL(cast(dll.fmi2GetReal, c_void_p).value)
+        self.set = _ARRAY_CALL(cast(dll.fmi2SetReal, c_void_p).value)
+        self.step = _STEP_CALL(cast(dll.fmi2DoStep, c_void_p).value)
         self.n_out, self.n_in = len(out_vrs), len(in_vrs)
         self.out_vr = (fmi2ValueReference * self.n_out)(*out_vrs)
         self.out = (fmi2Real * self.n_out)()
@@ -289,8 +321,7 @@ class Master:
             self._load()
             result.names = [f"{c}.{v}" for c, v in self.record]
             self._initialize()
-            result.times.append(sysm.start)
-            result.rows.append(self._row())
+            result.add(sysm.start, self._row())
             t, h = sysm.start, sysm.step
             loop0 = time.perf_counter()
             stats["step_time"] = 0.0
@@ -298,7 +329,7 @@ class Master:
             h_max = sysm.max_step or sysm.step * 16
             t_end = sysm.stop - 1e-12 * max(1.0, abs(sysm.stop))
             adaptive, algorithm = sysm.algorithm == "adaptive", sysm.algorithm
-            times, rows, row_fast = result.times, result.rows, self._row_fast
+            times, values, row_fast = result.times, result.values, self._row_fast
             try:
                 while t < t_end:
                     h = min(h, sysm.stop - t)
@@ -315,8 +346,8 @@ class Master:
                         stats["min_step"] = h_taken
                     if h_taken > stats["max_step"]:
                         stats["max_step"] = h_taken
+                    values.extend([a[j] for a, j in row_fast] if row_fast is not None else self._row())
                     times.append(t)
-                    rows.append([a[j] for a, j in row_fast] if row_fast is not None else self._row())
                     if progress:
                         progress(t, sysm.start, sysm.stop)
                     if self.interrupted:

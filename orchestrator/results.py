@@ -15,7 +15,7 @@ def write_csv(result, path: str | os.PathLike) -> Path:
     with open(path, "w", encoding="utf-8") as fh:
         fh.write(",".join(f'"{n}"' for n in ["time"] + result.names) + "\n")
         for t, row in zip(result.times, result.rows):
-            fh.write(",".join(repr(float(x)) for x in [t] + row) + "\n")
+            fh.write(",".join(map(repr, [float(t)] + row)) + "\n")
     return path
 
 
@@ -24,8 +24,9 @@ def write_mat(result, path: str | os.PathLike) -> Path:
     from scipy.io import savemat
     path = Path(path)
     data = {"time": np.asarray(result.times)}
+    table = result.table()
     for k, name in enumerate(result.names):
-        data[name.replace(".", "_")] = np.asarray([r[k] for r in result.rows])
+        data[name.replace(".", "_")] = table[:, k].copy()
     savemat(path, data, do_compression=True)
     return path
 
@@ -43,7 +44,7 @@ def _clean(obj):
 def write_summary(result, path: str | os.PathLike, extra: dict | None = None) -> Path:
     """Settings, statistics, wall times, final values and the failure, if any."""
     path = Path(path)
-    final = dict(zip(result.names, result.rows[-1])) if result.rows else {}
+    final = dict(zip(result.names, result.table()[-1].tolist())) if result.times else {}
     doc = {"settings": result.settings, "statistics": result.stats, "failure": result.failure,
            "points": len(result.times), "end_time": result.times[-1] if result.times else None,
            "final": final}

@@ -26,9 +26,8 @@ def run_sweep(system, sweep: dict) -> Result:
                     c.parameters.update(u=sweep["speed"] * math.cos(alpha), w=sweep["speed"] * math.sin(alpha),
                                         q=0.0, theta=0.0, delta=delta, start_mode="steady")
             r = Master(point).run()
-            result.times.append(float(len(result.times)))
-            result.rows.append([math.degrees(alpha), math.degrees(delta), r.column(f"{comp}.CL")[0],
-                                r.column(f"{comp}.CM")[0]])
+            result.add(float(len(result.times)), [math.degrees(alpha), math.degrees(delta),
+                                                  r.column(f"{comp}.CL")[0], r.column(f"{comp}.CM")[0]])
             stats["points"] += 1
             stats["wall_time"] += r.stats["wall_time"]
     result.stats = stats

@@ -133,3 +133,79 @@ def test_missing_numpy_is_reported_by_name(built_fmus):
     """)
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
     assert "failed:" in done.stdout and "'numpy'" in done.stdout, done.stdout + done.stderr
+
+
+def test_python_exception_is_an_error_with_its_traceback(built_fmus):
+    """An exception inside the Python model (garbage state bytes) is fmi2Error with the traceback
+    logged, and the instance goes on working."""
+    f = OpenFMU(built_fmus["BodyDynamics"]).initialize()
+    try:
+        assert status_of(f.fmu.deSerializeFMUstate, b"certainly not a pickle") == 3
+        text = "\n".join(f.errors())
+        assert "deserialize FMU state: Python exception" in text
+        assert "Traceback" in text and "pickle" in text.lower()
+        f.fmu.doStep(0.0, 0.01)
+        assert f.get("h") == pytest.approx(1000.0, abs=1.0)
+    finally:
+        f.close()
+
+
+def test_value_reference_of_another_type_is_refused(built_fmus):
+    """getReal of an Integer variable, or getInteger of a Real one, is fmi2Error naming both types."""
+    f = OpenFMU(built_fmus["Aerodynamics"]).initialize(n_panels=40)
+    try:
+        assert status_of(f.fmu.getReal, [f.vr["n_wake"]]) == 3
+        assert status_of(f.fmu.getInteger, [f.vr["CL"]]) == 3
+        assert any("n_wake" in m and "Integer, not Real" in m for m in f.errors())
+        assert any("CL" in m and "Real, not Integer" in m for m in f.errors())
+        assert status_of(f.fmu.getReal, [9999]) == 3
+        assert any("unknown value reference 9999" in m for m in f.errors())
+    finally:
+        f.close()
+
+
+HOST_WITHOUT_PYTHON = r"""
+#include <dlfcn.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include "fmi2Functions.h"
+
+static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
+                   fmi2String category, fmi2String message, ...)
+{
+    va_list ap;
+    va_start(ap, message);
+    vprintf(message, ap);
+    va_end(ap);
+    printf("\n");
+}
+
+int main(int argc, char **argv)
+{
+    void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
+    if (!lib) { printf("dlopen failed: %s\n", dlerror()); return 2; }
+    fmi2InstantiateTYPE *instantiate = (fmi2InstantiateTYPE *)dlsym(lib, "fmi2Instantiate");
+    fmi2CallbackFunctions cb = {logger, NULL, NULL, NULL, NULL};
+    fmi2Component c = instantiate("plain", fmi2CoSimulation, "", argv[2], &cb, fmi2False, fmi2False);
+    printf("component %s\n", c ? "made" : "NULL");
+    return 0;
+}
+"""
+
+
+def test_host_without_python_is_told_so(built_fmus, tmp_path):
+    """A plain C host (no Python in the process) loads the FMU binary and gets a clear message,
+    not a crash or an unresolved-symbol failure at load."""
+    import fmpy
+    from fmpy import extract
+    src = tmp_path / "host.c"
+    src.write_text(HOST_WITHOUT_PYTHON)
+    exe = tmp_path / "host"
+    subprocess.run(["gcc", "-o", str(exe), str(src), f"-I{Path(fmpy.__file__).parent / 'c-code'}", "-ldl"],
+                   check=True)
+    unzipped = Path(extract(str(built_fmus["Controller"]), str(tmp_path / "fmu")))
+    done = subprocess.run([str(exe), str(unzipped / "binaries" / "linux64" / "Controller.so"),
+                           (unzipped / "resources").as_uri()], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "component NULL" in done.stdout
+    assert "runs inside a Python host process" in done.stdout, done.stdout

@@ -31,6 +31,7 @@ struct AfcSlave {
     PyObject *obj;      /* the slave instance */
     PyObject *do_step;  /* its bound do_step */
     PyObject *strings;  /* the last get_string result: keeps the returned char* alive */
+    PyObject *queue;    /* its log_queue list (pythonfmu's Fmi2Slave keeps the same list) */
     afc_log_fn log;
     void *log_ctx;
 };
@@ -45,9 +46,9 @@ static void say(AfcSlave *s, int status, const char *message)
 /* Forward the slave's queued log messages (pythonfmu's Fmi2Slave.log_queue). */
 static void drain(AfcSlave *s)
 {
-    PyObject *q = PyObject_GetAttrString(s->obj, "log_queue");
-    if (!q) { PyErr_Clear(); return; }
-    Py_ssize_t n = PyList_Check(q) ? PyList_Size(q) : 0;
+    PyObject *q = s->queue;
+    Py_ssize_t n = q ? PyList_Size(q) : 0;
+    if (n <= 0) return;
     for (Py_ssize_t i = 0; i < n; ++i) {
         PyObject *item = PyList_GetItem(q, i);  /* borrowed */
         PyObject *st = PyObject_GetAttrString(item, "status");
@@ -61,8 +62,8 @@ static void drain(AfcSlave *s)
         if (s->log) s->log(s->log_ctx, (int)(status < 0 ? 0 : status), c ? c : "logAll", m ? m : "?");
         Py_XDECREF(st); Py_XDECREF(cat); Py_XDECREF(msg); Py_XDECREF(text);
     }
-    if (n > 0) PySequence_DelSlice(q, 0, n);
-    Py_DECREF(q);
+    PySequence_DelSlice(q, 0, n);
+    if (PyErr_Occurred()) PyErr_Clear();
 }
 
 /* Log the pending Python exception with its traceback, and clear it. */
@@ -101,6 +102,10 @@ static int finish(AfcSlave *s, PyObject *res, const char *what, int is_step)
     if (!res) {
         report_exception(s, what);
         return ERROR;
+    }
+    if (is_step && res == Py_True) {  /* ModelSlave.do_step: True only when fmu_status is 0 */
+        Py_DECREF(res);
+        return OK;
     }
     int status = OK;
     PyObject *flag = PyObject_GetAttrString(s->obj, "fmu_status");
@@ -157,6 +162,9 @@ static AfcSlave *instantiate(const char *resources, const char *module, const ch
     if (!kwargs || !args) goto fail;
     if (!(s->obj = PyObject_Call(klass, args, kwargs))) goto fail;
     if (!(s->do_step = PyObject_GetAttrString(s->obj, "do_step"))) goto fail;
+    s->queue = PyObject_GetAttrString(s->obj, "log_queue");
+    if (s->queue && !PyList_Check(s->queue)) Py_CLEAR(s->queue);
+    if (!s->queue) PyErr_Clear();
     Py_DECREF(mod); Py_DECREF(klass); Py_DECREF(mv); Py_DECREF(view); Py_DECREF(kwargs); Py_DECREF(args);
     Py_INCREF(Py_None);
     int status = finish(s, Py_None, "instantiation", 0);
@@ -170,7 +178,7 @@ fail:
     report_exception(s, "instantiation");
     if (s->obj) drain(s);
     Py_XDECREF(mod); Py_XDECREF(klass); Py_XDECREF(mv); Py_XDECREF(view); Py_XDECREF(kwargs);
-    Py_XDECREF(args); Py_XDECREF(s->obj); Py_XDECREF(s->do_step);
+    Py_XDECREF(args); Py_XDECREF(s->obj); Py_XDECREF(s->do_step); Py_XDECREF(s->queue);
     PyGILState_Release(gil);
     free(s);
     return NULL;
@@ -183,6 +191,7 @@ static void free_slave(AfcSlave *s)
         PyGILState_STATE gil = PyGILState_Ensure();
         Py_XDECREF(s->do_step);
         Py_XDECREF(s->strings);
+        Py_XDECREF(s->queue);
         Py_XDECREF(s->obj);
         PyGILState_Release(gil);
     }
@@ -382,13 +391,14 @@ static int serialize(AfcSlave *s, void *state, char *bytes, size_t size)
         char *data;
         Py_ssize_t n;
         PyBytes_AsStringAndSize(b, &data, &n);
+        int fits = (size_t)n <= size;
+        if (fits) memcpy(bytes, data, (size_t)n);  /* data lives as long as b */
         Py_DECREF(b);
-        if ((size_t)n > size) {
+        if (fits) {
+            b = (Py_INCREF(Py_None), Py_None);
+        } else {
             PyErr_Format(PyExc_ValueError, "the state needs %zd bytes, %zu given", n, size);
             b = NULL;
-        } else {
-            memcpy(bytes, data, (size_t)n);
-            b = (Py_INCREF(Py_None), Py_None);
         }
     }
     int status = finish(s, b, "serialize FMU state", 0);
