@@ -5,12 +5,14 @@ An adapter subclasses :class:`ModelSlave`, lists its variables in
 parameters, at the end of initialization) and ``advance(t, h)`` (one
 communication step). No physics here: that is ``airfoil_model``.
 
-Errors never raise into pythonfmu (which would turn them into fmi2Fatal and
-destroy the instance). They are logged with the variable and value, and the
-Integer variable ``fmu_status`` (value reference 0) is set: 1 for
-fmi2Discard (the step can be retried, e.g. smaller), 2 for fmi2Error. The
-FMU's binary (``fmus/guard/fmi2_guard.c``) reads it after each call and
-returns that status; it also enforces the FMI 2.0 state machine.
+The FMU's binary (``fmus/guard/fmi2_guard.c``) enforces the FMI 2.0 state
+machine and keeps the Real values, which this slave reads and writes in
+place (``inputs()``, ``publish()``, ``values``); the Python bridge
+(``fmus/guard/python_bridge.c``) calls the slave's methods. Model errors are
+logged with the variable and value, and the Integer ``fmu_status`` (value
+reference 0) is set: 1 for fmi2Discard (the step can be retried, e.g.
+smaller), 2 for fmi2Error; the bridge reads it after every call. An
+exception that escapes anyway becomes fmi2Error with its traceback logged.
 """
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """One FMU instance driven through fmpy's low-level FMI 2.0 API (FMU2Slave).
 
-Extracted FMUs and their libraries stay loaded for the life of the process
-(pythonfmu's export library may corrupt the heap when unloaded).
+Extracted FMUs stay extracted, and the callbacks handed to them alive, for
+the life of the process (an FMU may call its logger until it is freed).
 """
 from __future__ import annotations
 

@@ -1,10 +1,10 @@
 """Shared fixtures, and a guard on the process's exit status.
 
-pythonfmu's export library may corrupt the heap when it is unloaded at
-process exit (shared/notes/toolchain.md): the FMU binaries here keep it
-loaded, and, so that a late abort can never replace pytest's verdict, the
-session ends with os._exit carrying pytest's real exit status after all
-output is flushed.
+Third-party native code in the test process can fail at exit (pythonfmu's
+export library corrupted the heap when unloaded, shared/notes/toolchain.md;
+libcosimpy's executions are kept alive, see test_fmu_libcosim.py): so that a
+late abort can never replace pytest's verdict, the session ends with
+os._exit carrying pytest's real exit status after all output is flushed.
 """
 from __future__ import annotations
 

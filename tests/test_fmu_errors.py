@@ -1,5 +1,6 @@
 """FMUs under bad input: fmi2Error / fmi2Discard with a logged reason, never a dead host."""
 import math
+import os
 import subprocess
 import sys
 import textwrap
@@ -188,14 +189,30 @@ int main(int argc, char **argv)
     fmi2CallbackFunctions cb = {logger, NULL, NULL, NULL, NULL};
     fmi2Component c = instantiate("plain", fmi2CoSimulation, "", argv[2], &cb, fmi2False, fmi2False);
     printf("component %s\n", c ? "made" : "NULL");
+    if (!c) return 0;
+    /* A PID step from theta = -1 deg: delta = kp * 1 deg + kd * 0 (the defaults kp = 3, kd = 20). */
+#define CALL(name, ...) ((name##TYPE *)dlsym(lib, #name))(c, __VA_ARGS__)
+    const fmi2ValueReference mode = 1, theta = 21, delta = 25;
+    const fmi2String pid = "pid";
+    const fmi2Real minus_one_deg = -0.017453292519943295;
+    fmi2Real out = 0.0;
+    int s = CALL(fmi2SetupExperiment, fmi2False, 0.0, 0.0, fmi2False, 0.0);
+    s |= ((fmi2EnterInitializationModeTYPE *)dlsym(lib, "fmi2EnterInitializationMode"))(c);
+    s |= CALL(fmi2SetString, &mode, 1, &pid);
+    s |= CALL(fmi2SetReal, &theta, 1, &minus_one_deg);
+    s |= ((fmi2ExitInitializationModeTYPE *)dlsym(lib, "fmi2ExitInitializationMode"))(c);
+    s |= CALL(fmi2DoStep, 0.0, 0.01, fmi2True);
+    s |= CALL(fmi2GetReal, &delta, 1, &out);
+    printf("status %d delta %.12f\n", s, out);
+    ((fmi2FreeInstanceTYPE *)dlsym(lib, "fmi2FreeInstance"))(c);
     return 0;
 }
 """
 
 
-def test_host_without_python_is_told_so(built_fmus, tmp_path):
-    """A plain C host (no Python in the process) loads the FMU binary and gets a clear message,
-    not a crash or an unresolved-symbol failure at load."""
+@pytest.fixture
+def c_host(built_fmus, tmp_path):
+    """A plain C FMI host (no Python in it) and the unzipped Controller FMU: run(env) -> output."""
     import fmpy
     from fmpy import extract
     src = tmp_path / "host.c"
@@ -204,8 +221,39 @@ def test_host_without_python_is_told_so(built_fmus, tmp_path):
     subprocess.run(["gcc", "-o", str(exe), str(src), f"-I{Path(fmpy.__file__).parent / 'c-code'}", "-ldl"],
                    check=True)
     unzipped = Path(extract(str(built_fmus["Controller"]), str(tmp_path / "fmu")))
-    done = subprocess.run([str(exe), str(unzipped / "binaries" / "linux64" / "Controller.so"),
-                           (unzipped / "resources").as_uri()], capture_output=True, text=True, timeout=60)
-    assert done.returncode == 0, done.stdout + done.stderr
-    assert "component NULL" in done.stdout
-    assert "runs inside a Python host process" in done.stdout, done.stdout
+    md = {v.name: v.valueReference for v in fmpy.read_model_description(str(unzipped)).modelVariables}
+    assert (md["mode"], md["theta"], md["delta"]) == (1, 21, 25)  # as the C host has them
+
+    def run(env=None):
+        done = subprocess.run([str(exe), str(unzipped / "binaries" / "linux64" / "Controller.so"),
+                               (unzipped / "resources").as_uri()], capture_output=True, text=True,
+                              timeout=120, env=env)
+        assert done.returncode == 0, done.stdout + done.stderr
+        return done.stdout
+    return run
+
+
+def test_host_without_python_is_told_so(c_host):
+    """A plain C host (no Python in the process) loads the FMU binary and gets a clear message,
+    not a crash or an unresolved-symbol failure at load."""
+    out = c_host({"PATH": os.environ.get("PATH", "")})
+    assert "component NULL" in out
+    assert "runs inside a Python host process" in out, out
+
+
+def test_c_host_with_libpython_runs_the_fmu(c_host):
+    """A C host with libpython preloaded gets an interpreter started by the FMU and a correct PID
+    step: delta = kp * 1 deg = 3 deg."""
+    import sysconfig
+    libdir = sysconfig.get_config_var("LIBDIR")
+    lib = Path(libdir or "") / (sysconfig.get_config_var("LDLIBRARY") or "")
+    if not lib.is_file() or not str(lib).endswith(".so") and ".so." not in str(lib):
+        pytest.skip(f"this interpreter has no shared libpython ({lib})")
+    site = [p for p in sys.path if p.endswith("site-packages")]
+    env = {"PATH": os.environ.get("PATH", ""), "LD_PRELOAD": str(lib),
+           "PYTHONPATH": os.pathsep.join(site)}  # numpy, scipy: the model code is in the FMU
+    out = c_host(env)
+    assert "component made" in out, out
+    status, delta = out.split("status ")[1].split(" delta ")
+    assert int(status) == 0
+    assert float(delta) == pytest.approx(3 * math.radians(1.0), rel=1e-12)

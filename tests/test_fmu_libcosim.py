@@ -16,10 +16,12 @@ from airfoil_model import Airfoil, UnsteadyPanelSolver  # noqa: E402
 
 log_output_level(CosimLogLevel.ERROR)
 DT = 0.0025
-# Executions are kept alive to the end of the session: destroying a libcosim
-# execution that ran a pythonfmu FMU, then creating another, crashes inside
-# libcosim's teardown here (segmentation fault); the session ends with
-# os._exit (conftest.py), so they are never destroyed.
+# Executions are kept alive to the end of the session: after a libcosim
+# execution was destroyed, the next add_local_slave of a new execution
+# crashes inside libcosimc's cosim_execution_add_slave here (segmentation
+# fault; gdb shows no FMU frame: a libcosimpy 0.0.6 fault, seen with
+# pythonfmu's export library and with ours); the session ends with os._exit
+# (conftest.py), so they are never destroyed.
 _KEEP = []
 
 

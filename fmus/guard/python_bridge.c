@@ -139,10 +139,15 @@ static AfcSlave *instantiate(const char *resources, const char *module, const ch
     s->log = log;
     s->log_ctx = log_ctx;
     if (!Py_IsInitialized()) {
-        say(s, ERROR, "no Python interpreter in this process: the FMU runs inside a Python host "
-                      "(needsExecutionTool), e.g. fmpy or libcosimpy");
-        free(s);
-        return NULL;
+        /* A host that is not Python but has libpython loaded (e.g. LD_PRELOAD): start an
+           interpreter, without signal handlers, and release the GIL it holds. */
+        Py_InitializeEx(0);
+        if (!Py_IsInitialized()) {
+            say(s, ERROR, "no Python interpreter in this process and none could be started");
+            free(s);
+            return NULL;
+        }
+        PyEval_SaveThread();
     }
     PyGILState_STATE gil = PyGILState_Ensure();
     PyObject *mod = NULL, *klass = NULL, *kwargs = NULL, *args = NULL, *mv = NULL, *view = NULL;
