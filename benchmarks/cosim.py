@@ -16,6 +16,7 @@ our master <= 1.05x the bare loop and no slower than libcosim.
 from __future__ import annotations
 
 import argparse
+from array import array
 import os
 import sys
 import tempfile
@@ -39,7 +40,7 @@ def direct(system, steps):
     delta = aero_p["delta"]
     o = body.outputs()
     r = aero.initialize(o["u"], o["w"], o["q"], o["theta"], delta)
-    times, rows = [], []
+    times, values = [], array("d")  # stored as the master stores its results
     t0 = time.perf_counter()
     for k in range(steps):
         body.step(0.01, r.cl, 0.0, r.cm)
@@ -47,9 +48,9 @@ def direct(system, steps):
         r = aero.step(0.01, o["u"], o["w"], o["q"], o["theta"], delta)
         # The same results as the master records (each distinct quantity once).
         times.append((k + 1) * 0.01)
-        rows.append([o["u"], o["w"], o["q"], o["theta"], r.cl, r.cm, o["h"], o["x"], o["V"], o["alpha"],
-                     o["h_dot"]])
-    return time.perf_counter() - t0, rows[-1][6]
+        values.extend([o["u"], o["w"], o["q"], o["theta"], r.cl, r.cm, o["h"], o["x"], o["V"], o["alpha"],
+                       o["h_dot"]])
+    return time.perf_counter() - t0, values[-5]
 
 
 def bare(system, paths, steps):
@@ -139,14 +140,16 @@ def main() -> None:
         t_master, t_total, t_direct, t_bare = (statistics.median(samples[k])
                                                for k in ("master", "total", "direct", "bare"))
         # Ratios per interleaved repeat, then their median: drifts of a shared machine cancel.
-        r_direct = statistics.median(m / d for m, d in zip(samples["master"], samples["direct"]))
+        ratios = sorted(m / d for m, d in zip(samples["master"], samples["direct"]))
+        r_direct = statistics.median(ratios)
         r_bare = statistics.median(m / b for m, b in zip(samples["master"], samples["bare"]))
         lc = libcosim(system, paths, args.steps)
         print(f"E1, {args.steps} steps of 0.01 s, NACA 4415, 100 panels; medians of {args.repeat} "
               "interleaved repeats (ratios: median of the per-repeat ratios; libcosim: one run)")
         print(f"our master through the FMUs: {t_master:7.2f} s   stepping ({t_total:.2f} s with loading and "
               "initialization; goal <= 60 s for 60,000 steps)")
-        print(f"direct in-process loop:      {t_direct:7.2f} s   FMU route / direct = {r_direct:.3f} (goal <= 1.10)")
+        print(f"direct in-process loop:      {t_direct:7.2f} s   FMU route / direct = {r_direct:.3f} (goal <= 1.10; "
+              f"repeats {ratios[0]:.3f}-{ratios[-1]:.3f})")
         print(f"bare fmpy loop:              {t_bare:7.2f} s   master / bare = {r_bare:.3f} (goal <= 1.05)")
         if lc:
             print(f"libcosim:                    {lc[0]:7.2f} s   master / libcosim = {t_master / lc[0]:.3f} (goal <= 1)")

@@ -86,10 +86,10 @@ class Aerodynamics(ModelSlave):
             self.publish((0.0, 0.0, 0.0, 0.0, math.atan2(w, u), math.hypot(u, w), 0.0, 0.0, 0.0, 0.0))
             v["n_wake"] = 0
             return
-        chord = v["chord"]
+        chord = v["chord"]  # fixed parameters: unchanged after initialization
         qs = 0.5 * v["rho"] * (u * u + w * w) * chord * v["span"]
         cli = r.cl_impulse if math.isfinite(r.cl_impulse) else r.cl
         # Declaration order: CL, CD, CM, CL_impulse, alpha, V, L, D, M, Gamma.
         self.publish((r.cl, r.cd, r.cm, cli, r.alpha, r.speed, qs * r.cl, qs * r.cd, qs * chord * r.cm,
                       r.gamma_bound))
-        v["n_wake"] = r.n_wake
+        v.other["n_wake"] = r.n_wake

@@ -45,8 +45,9 @@ class RunError(RuntimeError):
 class Result:
     """Recorded time series and statistics of a run.
 
-    ``values`` holds the table row after row (one value per name at each
-    time), flat: a long run keeps 8 bytes a value and no Python object each.
+    The table is kept flat in ``values``, a raw row of ``width`` values per
+    time (8 bytes a value, no Python object each); ``columns`` gives the raw
+    column of each name (None: one column per name, in order).
     """
 
     names: list[str]
@@ -55,10 +56,12 @@ class Result:
     stats: dict = field(default_factory=dict)
     settings: dict = field(default_factory=dict)
     failure: str | None = None
+    width: int | None = None
+    columns: list[int] | None = None
 
     def add(self, t: float, row) -> None:
         """Append one communication point: time [s] and a value per name (SI units)."""
-        if len(row) != len(self.names):
+        if self.columns is not None or len(row) != len(self.names):
             raise ValueError(f"row of {len(row)} values for {len(self.names)} names")
         self.times.append(t)
         self.values.extend(row)
@@ -66,7 +69,10 @@ class Result:
     def table(self):
         """The values as a (times, names) numpy array."""
         import numpy as np
-        return np.frombuffer(self.values, dtype=float).reshape(len(self.times), len(self.names))
+        width = len(self.names) if self.width is None else self.width
+        raw = np.frombuffer(self.values, dtype=float)[:len(self.times) * width]
+        raw = raw.reshape(len(self.times), width)
+        return raw if self.columns is None else raw[:, self.columns]
 
     @property
     def rows(self) -> list[list[float]]:
@@ -164,22 +170,38 @@ class Master:
                             for k, ((comp, var), sig) in enumerate(
                                 [(key, sig) for key, sig in self.system.signals.items() if key[0] == n])]
         self._seq = [self._ports[n] for n in self.order]
-        self._row_src = []
+        # Recording: each point stores the ports' output arrays (and the input arrays of
+        # components driven by signals) as raw bytes, then any value read one by one;
+        # the result's columns index that raw row.
+        self._rec_bufs, where, width = [], {}, 0
+        for kind in ("out", "in"):
+            for port in self._seq:
+                arr, n = (port.out, port.n_out) if kind == "out" else (port.inp, port.n_in)
+                if n and (kind == "out" or port.signals):
+                    where[(kind, port.name)] = width
+                    self._rec_bufs.append(memoryview(arr).cast("B"))
+                    width += n
+        self._reads, self._columns = [], []
         src_of = {conn.dst: conn.src for conn in self.system.connections}
         for comp, var in self.record:
             v = self.instances[comp].variables[var]
             port = self._ports[comp]
             if v.causality == "output" and v.type == "Real":
-                self._row_src.append((port.out, port.pos[v.vr]))
+                self._columns.append(where[("out", comp)] + port.pos[v.vr])
             elif (comp, var) in src_of:
                 sc, sv = src_of[(comp, var)]
-                src = self._ports[sc]
-                self._row_src.append((src.out, src.pos[self.instances[sc].variables[sv].vr]))
+                src_vr = self.instances[sc].variables[sv].vr
+                self._columns.append(where[("out", sc)] + self._ports[sc].pos[src_vr])
             elif (comp, var) in self.system.signals:
-                self._row_src.append((port.inp, port.in_pos[v.vr]))
+                self._columns.append(where[("in", comp)] + port.in_pos[v.vr])
             else:
-                self._row_src.append((comp, v))
-        self._row_fast = self._row_src if all(not isinstance(a, str) for a, _ in self._row_src) else None
+                self._columns.append(None)
+                self._reads.append((comp, v))
+        self._width = width + len(self._reads)
+        k = width
+        for i, c in enumerate(self._columns):
+            if c is None:
+                self._columns[i], k = k, k + 1
 
     def _refresh(self, name):
         port = self._ports[name]
@@ -235,18 +257,14 @@ class Master:
             inst = self.instances[name]
             raise fmulib.FMUCallError(name, "setReal", status, None, [m for _, m in inst.messages])
 
-    def _row(self):
-        if self._row_fast is not None:
-            return [a[j] for a, j in self._row_fast]
-        row = []
-        for a, j in self._row_src:
-            if isinstance(a, str):
-                inst = self.instances[a]
-                getter = inst.slave.getReal if j.type == "Real" else inst.slave.getInteger
-                row.append(float(inst.call("get", getter, [j.vr])[0]))
-            else:
-                row.append(a[j])
-        return row
+    def _record(self, values: array) -> None:
+        """Append the raw row of the current point to ``values``."""
+        for buf in self._rec_bufs:
+            values.frombytes(buf)
+        for comp, v in self._reads:
+            inst = self.instances[comp]
+            getter = inst.slave.getReal if v.type == "Real" else inst.slave.getInteger
+            values.append(float(inst.call("get", getter, [v.vr])[0]))
 
     # --------------------------------------------------------------- stepping
     def _step_all(self, t: float, h: float, algorithm: str):
@@ -321,7 +339,9 @@ class Master:
             self._load()
             result.names = [f"{c}.{v}" for c, v in self.record]
             self._initialize()
-            result.add(sysm.start, self._row())
+            result.width, result.columns = self._width, self._columns
+            self._record(result.values)
+            result.times.append(sysm.start)
             t, h = sysm.start, sysm.step
             loop0 = time.perf_counter()
             stats["step_time"] = 0.0
@@ -329,7 +349,7 @@ class Master:
             h_max = sysm.max_step or sysm.step * 16
             t_end = sysm.stop - 1e-12 * max(1.0, abs(sysm.stop))
             adaptive, algorithm = sysm.algorithm == "adaptive", sysm.algorithm
-            times, values, row_fast = result.times, result.values, self._row_fast
+            times, values, record = result.times, result.values, self._record
             try:
                 while t < t_end:
                     h = min(h, sysm.stop - t)
@@ -346,7 +366,7 @@ class Master:
                         stats["min_step"] = h_taken
                     if h_taken > stats["max_step"]:
                         stats["max_step"] = h_taken
-                    values.extend([a[j] for a, j in row_fast] if row_fast is not None else self._row())
+                    record(values)
                     times.append(t)
                     if progress:
                         progress(t, sysm.start, sysm.stop)
