@@ -51,9 +51,6 @@ class Aerodynamics(ModelSlave):
     FEEDTHROUGH = True  # the loads after doStep(t, h) follow the kinematics set for t + h
     description = "Unsteady Hess-Smith panel aerodynamics with a shed wake and a moving flap"
 
-    def _inputs(self):
-        return self.inputs()  # u, w, q, theta, delta
-
     def build(self):
         v = self.values
         airfoil = lib.Airfoil.from_spec(v["airfoil"], n_panels=v["n_panels"])
@@ -63,15 +60,17 @@ class Aerodynamics(ModelSlave):
             chord=self.param("chord", positive=True), rho=self.param("rho", positive=True),
             start=v["start_mode"], wake=v["wake_model"], core_radius=self.param("core_radius", positive=True),
             tol=self.param("shed_tol", positive=True), max_iter=v["shed_max_iter"], merge=merge)
-        self.param("span", positive=True)
-        u, w, q, theta, delta = self._inputs()
+        span = self.param("span", positive=True)
+        # Dynamic pressure times reference area, per (m/s)^2, and the chord: fixed after here.
+        self._scale = (0.5 * v["rho"] * v["chord"] * span, v["chord"])
+        u, w, q, theta, delta = self.inputs()
         if math.hypot(u, w) <= 0:
             raise ValueError(f"airspeed is zero at the start (u = {u}, w = {w})")
         result = self.model.initialize(u, w, q, theta, delta)
         self._publish(result, u, w)
 
     def advance(self, t, h):
-        u, w, q, theta, delta = self._inputs()
+        u, w, q, theta, delta = self.inputs()
         if math.hypot(u, w) <= 0:
             raise StepDiscard(f"airspeed is zero (u = {u}, w = {w})")
         try:
@@ -81,15 +80,14 @@ class Aerodynamics(ModelSlave):
         self._publish(result, u, w)
 
     def _publish(self, r, u, w):
-        v = self.values
         if r is None:  # impulsive start: no flow yet at t = 0
             self.publish((0.0, 0.0, 0.0, 0.0, math.atan2(w, u), math.hypot(u, w), 0.0, 0.0, 0.0, 0.0))
-            v["n_wake"] = 0
+            self.values["n_wake"] = 0
             return
-        chord = v["chord"]  # fixed parameters: unchanged after initialization
-        qs = 0.5 * v["rho"] * (u * u + w * w) * chord * v["span"]
+        area_q, chord = self._scale
+        qs = area_q * (u * u + w * w)
         cli = r.cl_impulse if math.isfinite(r.cl_impulse) else r.cl
         # Declaration order: CL, CD, CM, CL_impulse, alpha, V, L, D, M, Gamma.
         self.publish((r.cl, r.cd, r.cm, cli, r.alpha, r.speed, qs * r.cl, qs * r.cd, qs * chord * r.cm,
                       r.gamma_bound))
-        v.other["n_wake"] = r.n_wake
+        self.values.other["n_wake"] = r.n_wake
