@@ -28,10 +28,6 @@ from pythonfmu.variables import Boolean, Integer, Real, String
 OK, DISCARD, ERROR = 0, 1, 2
 
 
-def _text(what) -> str:
-    return what() if callable(what) else what
-
-
 def _reraise(exc):
     raise exc
 
@@ -185,9 +181,8 @@ class ModelSlave(Fmi2Slave):
     # The status flag speaks of the call that set it only: every call clears it.
     # Reals: the FMU binary reads and writes the buffer itself; these serve Python callers.
     def get_real(self, vrs):
-        real, index = self._real, self.values.index
-        names = {vr: n for n, vr in index.items()}
-        bad = [vr for vr in vrs if vr not in names]
+        real, known = self._real, self.values.index.values()
+        bad = [vr for vr in vrs if vr not in known]
         if bad:
             raise TypeError(f"value references {bad} are not Real variables")
         return [real[vr] for vr in vrs]
@@ -237,16 +232,16 @@ class ModelSlave(Fmi2Slave):
         self.log(message, Fmi2Status.error if status == ERROR else Fmi2Status.discard)
 
     def _guarded(self, what, fn, *args):
-        """Run fn(*args); on failure log ``what`` (a string, or a callable making one) and the reason."""
+        """Run fn(*args); on failure log ``what`` and the reason, and set the status."""
         self.fmu_status = OK
         try:
             return fn(*args)
         except StepDiscard as exc:
-            self.fail(f"{_text(what)}: {exc}", DISCARD)
+            self.fail(f"{what}: {exc}", DISCARD)
         except (ValueError, ArithmeticError) as exc:  # AirfoilError is a ValueError
-            self.fail(f"{_text(what)}: {exc}")
-        except Exception as exc:  # noqa: BLE001 - never let it reach pythonfmu
-            self.fail(f"{_text(what)}: internal error {type(exc).__name__}: {exc}")
+            self.fail(f"{what}: {exc}")
+        except Exception as exc:  # noqa: BLE001 - a model bug: still a logged fmi2Error
+            self.fail(f"{what}: internal error {type(exc).__name__}: {exc}")
         return None
 
     # ------------------------------------------------------------- FMI
@@ -265,7 +260,7 @@ class ModelSlave(Fmi2Slave):
         self.fmu_status = OK
         try:  # _guarded inlined: this is the hot path
             self.advance(current_time, step_size)
-        except Exception as exc:  # noqa: BLE001 - never let it reach pythonfmu
+        except Exception as exc:  # noqa: BLE001 - sorted into discard or error there
             self._guarded(f"step at t = {current_time:g} s", _reraise, exc)
         if self.fmu_status == OK:
             self.time = current_time + step_size

@@ -146,10 +146,14 @@ class Master:
         self.record = self._record_list()
         # The adaptive step rolls back to states before the current point.
         self._no_prior = 0 if self.system.algorithm == "adaptive" else 1
-        # The hot path: per instance one getReal of its Real outputs that are recorded
-        # or connected into a preallocated array (the cache that feeds and rows read),
-        # one setReal of its connected inputs and signals, and doStep, all called
-        # through fmpy's loaded functions without per-call allocation.
+        self._make_ports()
+        self._make_recording()
+
+    def _make_ports(self):
+        """The hot path: per instance one getReal of its Real outputs that are recorded
+        or connected into a preallocated array (the cache that feeds and records
+        read), one setReal of its connected inputs and signals, and doStep, all
+        called through fmpy's loaded functions without per-call allocation."""
         self._ports = {}
         for n, inst in self.instances.items():
             out_vrs = [inst.variables[v].vr for c, v in self.record
@@ -170,9 +174,11 @@ class Master:
                             for k, ((comp, var), sig) in enumerate(
                                 [(key, sig) for key, sig in self.system.signals.items() if key[0] == n])]
         self._seq = [self._ports[n] for n in self.order]
-        # Recording: each point stores the ports' output arrays (and the input arrays of
-        # components driven by signals) as raw bytes, then any value read one by one;
-        # the result's columns index that raw row.
+
+    def _make_recording(self):
+        """Each point stores the ports' output arrays (and the input arrays of components
+        driven by signals) as raw bytes, then any value read one by one; the result's
+        columns index that raw row."""
         self._rec_bufs, where, width = [], {}, 0
         for kind in ("out", "in"):
             for port in self._seq:
