@@ -305,25 +305,22 @@ static int set_list(AfcSlave *s, const char *method, const unsigned int *vr, siz
     return finish(s, res, method, 0);
 }
 
-static int set_ints(AfcSlave *s, const unsigned int *vr, size_t n, const int *value)
+static int set_ints_(AfcSlave *s, const char *method, const unsigned int *vr, size_t n, const int *value,
+                     int as_bool)
 {
     PyGILState_STATE gil = PyGILState_Ensure();
     PyObject *values = PyList_New((Py_ssize_t)n);
-    for (size_t i = 0; values && i < n; ++i) PyList_SetItem(values, (Py_ssize_t)i, PyLong_FromLong(value[i]));
-    int status = set_list(s, "set_integer", vr, n, values);
+    for (size_t i = 0; values && i < n; ++i)
+        PyList_SetItem(values, (Py_ssize_t)i, as_bool ? PyBool_FromLong(value[i]) : PyLong_FromLong(value[i]));
+    int status = set_list(s, method, vr, n, values);
     PyGILState_Release(gil);
     return status;
 }
 
+static int set_ints(AfcSlave *s, const unsigned int *vr, size_t n, const int *value)
+{ return set_ints_(s, "set_integer", vr, n, value, 0); }
 static int set_bools(AfcSlave *s, const unsigned int *vr, size_t n, const int *value)
-{
-    PyGILState_STATE gil = PyGILState_Ensure();
-    PyObject *values = PyList_New((Py_ssize_t)n);
-    for (size_t i = 0; values && i < n; ++i) PyList_SetItem(values, (Py_ssize_t)i, PyBool_FromLong(value[i]));
-    int status = set_list(s, "set_boolean", vr, n, values);
-    PyGILState_Release(gil);
-    return status;
-}
+{ return set_ints_(s, "set_boolean", vr, n, value, 1); }
 
 static int set_strings(AfcSlave *s, const unsigned int *vr, size_t n, const char *const *value)
 {
