@@ -43,6 +43,9 @@ typedef struct {
     double *real;  /* Real values by value reference, shared with the Python slave */
     const AfcBridge *py;
     AfcSlave *slave;
+    /* what fmi2Reset needs to make the slave again */
+    char resources[4096], module[256], cls[256];
+    int visible;
 } Guard;
 
 static const char *STATE_NAMES[] = {"instantiated", "initialization mode", "step mode",
@@ -250,18 +253,19 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         free_guard(g);
         return NULL;
     }
-    char resources[4096], module[256], cls[256];
-    if (!fmuResourceLocation || !uri_to_path(fmuResourceLocation, resources, sizeof resources)) {
+    if (!fmuResourceLocation || !uri_to_path(fmuResourceLocation, g->resources, sizeof g->resources)) {
         logf_(g, fmi2Error, "no resource location given");
         free_guard(g);
         return NULL;
     }
-    if (!load_table(g, resources) || !read_slave_name(g, resources, module, cls) || !load_bridge(g)) {
+    if (!load_table(g, g->resources) || !read_slave_name(g, g->resources, g->module, g->cls) ||
+        !load_bridge(g)) {
         free_guard(g);
         return NULL;
     }
-    g->slave = g->py->instantiate(resources, module, cls, g->name, visible, g->real, (size_t)g->n_vars,
-                                  bridge_log, g);
+    g->visible = visible;
+    g->slave = g->py->instantiate(g->resources, g->module, g->cls, g->name, visible, g->real,
+                                  (size_t)g->n_vars, bridge_log, g);
     if (!g->slave) {
         logf_(g, fmi2Error, "the Python model failed to instantiate (see the messages above)");
         free_guard(g);
@@ -325,11 +329,22 @@ fmi2Status fmi2Terminate(fmi2Component c)
     return s;
 }
 
+/* Back to the state after fmi2Instantiate: a fresh Python slave (start values, no model). */
 fmi2Status fmi2Reset(fmi2Component c)
 {
     Guard *g = c;
-    logf_(g, fmi2Error, "fmi2Reset is not supported: free the instance and instantiate again");
-    return fmi2Error;
+    memset(g->real, 0, sizeof(double) * (size_t)g->n_vars);  /* the old slave is idle from here */
+    AfcSlave *fresh = g->py->instantiate(g->resources, g->module, g->cls, g->name, g->visible, g->real,
+                                         (size_t)g->n_vars, bridge_log, g);
+    if (!fresh) {
+        logf_(g, fmi2Error, "fmi2Reset: the Python model failed to instantiate again");
+        g->state = S_FAILED;
+        return fmi2Error;
+    }
+    g->py->free_slave(g->slave);
+    g->slave = fresh;
+    g->state = S_INSTANTIATED;
+    return fmi2OK;
 }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
