@@ -39,6 +39,18 @@ def test_zero_airspeed_discards_the_step(aero):
     assert status_of(aero.fmu.doStep, 0.0, 0.01) == 0
 
 
+def test_after_a_discard_the_status_queries_say_where_the_fmu_stopped(aero):
+    """fmi2LastSuccessfulTime is the end of the last good step; fmi2Terminated is false."""
+    from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
+    aero.initialize(airfoil="NACA0012", n_panels=40, u=10.0)
+    aero.fmu.doStep(0.0, 0.01)
+    aero.fmu.doStep(0.01, 0.01)
+    aero.set(u=0.0, w=0.0)
+    assert status_of(aero.fmu.doStep, 0.02, 0.01) == 2
+    assert aero.fmu.getRealStatus(fmi2LastSuccessfulTime) == pytest.approx(0.02, abs=1e-15)
+    assert aero.fmu.getBooleanStatus(fmi2Terminated) is False
+
+
 def test_flap_beyond_the_geometric_limit(aero):
     """delta = 40 deg is refused with fmi2Error naming delta."""
     aero.initialize(airfoil="NACA0012", n_panels=60, u=10.0)

@@ -42,9 +42,11 @@ typedef struct {
     int (*serialized_size)(AfcSlave *s, void *state, size_t *size);
     int (*serialize)(AfcSlave *s, void *state, char *bytes, size_t size);
     int (*deserialize)(AfcSlave *s, const char *bytes, size_t size, void **state);
+    /* the slave's time: the end of its last successful step [s] */
+    int (*time)(AfcSlave *s, double *t);
 } AfcBridge;
 
-#define AFC_BRIDGE_VERSION 1
+#define AFC_BRIDGE_VERSION 2
 
 /* The bridge library exports this. */
 const AfcBridge *afc_bridge(void);

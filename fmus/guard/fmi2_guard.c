@@ -479,8 +479,38 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
     return fmi2Error;
 }
 
-fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) { return fmi2Discard; }
-fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) { return fmi2Discard; }
-fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) { return fmi2Discard; }
-fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) { return fmi2Discard; }
-fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) { return fmi2Discard; }
+/* Steps are synchronous: nothing is ever pending. After a discarded step a master may ask
+   where the FMU stopped (fmi2LastSuccessfulTime) and whether it wants to end (fmi2Terminated). */
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
+{
+    (void)c; (void)s; (void)value;
+    return fmi2Discard;  /* fmi2DoStepStatus: only defined after fmi2Pending */
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
+{
+    Guard *g = c;
+    if (s != fmi2LastSuccessfulTime || !value) return fmi2Discard;
+    if (g->state != S_STEP && g->state != S_TERMINATED) return refuse(g, "fmi2GetRealStatus");
+    return (fmi2Status)g->py->time(g->slave, value);
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
+{
+    (void)c; (void)s; (void)value;
+    return fmi2Discard;
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
+{
+    (void)c;
+    if (s != fmi2Terminated || !value) return fmi2Discard;
+    *value = fmi2False;  /* the models never ask to end the simulation */
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
+{
+    (void)c; (void)s; (void)value;
+    return fmi2Discard;
+}

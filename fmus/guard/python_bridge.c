@@ -424,10 +424,29 @@ static int deserialize(AfcSlave *s, const char *bytes, size_t size, void **state
     return status;
 }
 
+static int slave_time(AfcSlave *s, double *t)
+{
+    PyGILState_STATE gil = PyGILState_Ensure();
+    PyObject *value = PyObject_GetAttrString(s->obj, "time");
+    if (value) {
+        *t = PyFloat_AsDouble(value);
+        Py_DECREF(value);
+    }
+    /* A query: the status flag of the last call (e.g. a discarded step) does not apply. */
+    int status = OK;
+    if (PyErr_Occurred()) {
+        report_exception(s, "last successful time");
+        status = ERROR;
+    }
+    PyGILState_Release(gil);
+    return status;
+}
+
 static const AfcBridge BRIDGE = {
     AFC_BRIDGE_VERSION, instantiate, free_slave, setup_experiment, enter_initialization,
     exit_initialization, terminate, reals_set, do_step, get_ints, set_ints, get_bools, set_bools,
     get_strings, set_strings, get_state, set_state, free_state, serialized_size, serialize, deserialize,
+    slave_time,
 };
 
 const AfcBridge *afc_bridge(void) { return &BRIDGE; }
