@@ -74,6 +74,20 @@ def test_three_fmus_in_one_process(built_fmus):
         f.close()
 
 
+def test_hundreds_of_instances_in_one_process(built_fmus):
+    """Instantiating and freeing each FMU 200 times leaks no reference that breaks the next one
+    (pythonfmu's own library lost the slave class after a few instances)."""
+    import gc
+    for model, path in built_fmus.items():
+        for k in range(200):
+            f = OpenFMU(path, f"{model}{k}")
+            f.fmu.freeInstance()
+        gc.collect()
+        f = OpenFMU(path, "last").initialize(**({"n_panels": 40} if model == "Aerodynamics" else {}))
+        f.fmu.doStep(0.0, 0.01)
+        f.close()
+
+
 def test_cli_build(tmp_path):
     """`airfoil-cosim build --out DIR` writes the three FMUs and says where."""
     from orchestrator.cli import main
