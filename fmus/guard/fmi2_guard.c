@@ -293,6 +293,7 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDef, fmi2Real tol
                                fmi2Boolean stopDef, fmi2Real stop)
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     if (g->state != S_INSTANTIATED) return refuse(g, "fmi2SetupExperiment");
     if (!isfinite(start) || (stopDef && !(stop >= start)) || (tolDef && !(tol > 0))) {
         logf_(g, fmi2Error, "setup experiment: start %g, stop %g (defined %d), tolerance %g (defined %d) "
@@ -305,6 +306,7 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDef, fmi2Real tol
 fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     if (g->state != S_INSTANTIATED) return refuse(g, "fmi2EnterInitializationMode");
     fmi2Status s = (fmi2Status)g->py->enter_initialization(g->slave);
     if (s == fmi2OK) g->state = S_INIT;
@@ -314,6 +316,7 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     if (g->state != S_INIT) return refuse(g, "fmi2ExitInitializationMode");
     fmi2Status s = (fmi2Status)g->py->exit_initialization(g->slave);
     if (s == fmi2OK) g->state = S_STEP;
@@ -323,6 +326,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 fmi2Status fmi2Terminate(fmi2Component c)
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     if (g->state != S_STEP && g->state != S_INIT) return refuse(g, "fmi2Terminate");
     fmi2Status s = (fmi2Status)g->py->terminate(g->slave);
     g->state = S_TERMINATED;
@@ -333,6 +337,7 @@ fmi2Status fmi2Terminate(fmi2Component c)
 fmi2Status fmi2Reset(fmi2Component c)
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     memset(g->real, 0, sizeof(double) * (size_t)g->n_vars);  /* the old slave is idle from here */
     AfcSlave *fresh = g->py->instantiate(g->resources, g->module, g->cls, g->name, g->visible, g->real,
                                          (size_t)g->n_vars, bridge_log, g);
@@ -350,6 +355,7 @@ fmi2Status fmi2Reset(fmi2Component c)
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     if (g->state == S_FAILED) return refuse(g, "fmi2GetReal");
     if (check_refs(g, vr, nvr, T_REAL) != fmi2OK) return fmi2Error;
     for (size_t i = 0; i < nvr; ++i) value[i] = g->real[vr[i]];
@@ -359,6 +365,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     if (g->state == S_TERMINATED || g->state == S_FAILED) return refuse(g, "fmi2SetReal");
     if (check_set(g, vr, nvr, value, T_REAL) != fmi2OK) return fmi2Error;
     for (size_t i = 0; i < nvr; ++i) g->real[vr[i]] = value[i];
@@ -371,6 +378,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 fmi2Status fmi2Get##Name(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, T value[]) \
 { \
     Guard *g = c; \
+    if (!g) return fmi2Error; \
     if (g->state == S_FAILED) return refuse(g, "fmi2Get" #Name); \
     if (check_refs(g, vr, nvr, TYPE) != fmi2OK) return fmi2Error; \
     return (fmi2Status)g->py->fn(g->slave, vr, nvr, value); \
@@ -383,6 +391,7 @@ GETTER(fmi2String, String, T_STRING, get_strings)
 fmi2Status fmi2Set##Name(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const T value[]) \
 { \
     Guard *g = c; \
+    if (!g) return fmi2Error; \
     if (g->state == S_TERMINATED || g->state == S_FAILED) return refuse(g, "fmi2Set" #Name); \
     if (check_set(g, vr, nvr, NULL, TYPE) != fmi2OK) return fmi2Error; \
     return (fmi2Status)g->py->fn(g->slave, vr, nvr, value); \
@@ -394,6 +403,7 @@ SETTER(fmi2String, String, T_STRING, set_strings)
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetPrior)
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     (void)noSetPrior;
     if (g->state != S_STEP) return refuse(g, "fmi2DoStep");
     if (!(h > 0.0) || !isfinite(h) || !isfinite(t)) {
@@ -406,6 +416,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSet
 fmi2Status fmi2CancelStep(fmi2Component c)
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     logf_(g, fmi2Error, "fmi2CancelStep is not supported (steps are synchronous)");
     return fmi2Error;
 }
@@ -413,6 +424,7 @@ fmi2Status fmi2CancelStep(fmi2Component c)
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     if (g->state == S_FAILED) return refuse(g, "fmi2GetFMUstate");
     if (!state) { logf_(g, fmi2Error, "fmi2GetFMUstate: no state pointer given"); return fmi2Error; }
     return (fmi2Status)g->py->get_state(g->slave, state);
@@ -421,6 +433,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     if (g->state == S_FAILED || g->state == S_TERMINATED) return refuse(g, "fmi2SetFMUstate");
     return (fmi2Status)g->py->set_state(g->slave, state);
 }
@@ -428,6 +441,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     if (state && *state) {
         g->py->free_state(*state);
         *state = NULL;
@@ -438,18 +452,21 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size)
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     return (fmi2Status)g->py->serialized_size(g->slave, state, size);
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size)
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     return (fmi2Status)g->py->serialize(g->slave, state, bytes, size);
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state)
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     if (!state) { logf_(g, fmi2Error, "fmi2DeSerializeFMUstate: no state pointer given"); return fmi2Error; }
     return (fmi2Status)g->py->deserialize(g->slave, bytes, size, state);
 }
@@ -459,6 +476,7 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
                                         fmi2Real dz[])
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     logf_(g, fmi2Error, "fmi2GetDirectionalDerivative is not supported");
     return fmi2Error;
 }
@@ -467,6 +485,7 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
                                        const fmi2Integer order[], const fmi2Real value[])
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     logf_(g, fmi2Error, "fmi2SetRealInputDerivatives is not supported");
     return fmi2Error;
 }
@@ -475,6 +494,7 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
                                         const fmi2Integer order[], fmi2Real value[])
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     logf_(g, fmi2Error, "fmi2GetRealOutputDerivatives is not supported");
     return fmi2Error;
 }
@@ -490,6 +510,7 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
 {
     Guard *g = c;
+    if (!g) return fmi2Error;  /* no instance */
     if (s != fmi2LastSuccessfulTime || !value) return fmi2Discard;
     if (g->state != S_STEP && g->state != S_TERMINATED) return refuse(g, "fmi2GetRealStatus");
     return (fmi2Status)g->py->time(g->slave, value);
