@@ -81,6 +81,9 @@ class Result:
 
     def column(self, name: str):
         """One recorded variable over time (a numpy array, SI units)."""
+        if name not in self.names:
+            raise KeyError(f"{name} was not recorded (recorded: {', '.join(self.names)}); connect it "
+                           "or list it in the system's record")
         return self.table()[:, self.names.index(name)].copy()
 
     @property

@@ -67,6 +67,16 @@ def test_failing_fmu_keeps_the_results_so_far(built_fmus):
     assert "FMU aero" in message and "error" in message and "t = 0.29" in message and "delta" in message
     result = info.value.result
     assert result.failure and 0.28 < result.times[-1] < 0.31 and len(result.rows) == len(result.times)
+    # The signal's values up to the failure are in the table: 0 before t = 0.3 s.
+    np.testing.assert_array_equal(result.column("aero.delta"), 0.0)
+
+
+def test_asking_for_a_variable_not_recorded_names_what_was(built_fmus):
+    """Result.column of an unrecorded name is a KeyError listing the recorded ones."""
+    system, _ = scenario_system("A", built_fmus, stop=0.02)
+    result = Master(system).run()
+    with pytest.raises(KeyError, match="aero.Gamma was not recorded .*aero.CL"):
+        result.column("aero.Gamma")
 
 
 def test_cli_failure_writes_results_and_exits_non_zero(built_fmus, tmp_path, capsys):
