@@ -50,7 +50,7 @@ def direct(system, steps):
         times.append((k + 1) * 0.01)
         values.extend([o["u"], o["w"], o["q"], o["theta"], r.cl, r.cm, o["h"], o["x"], o["V"], o["alpha"],
                        o["h_dot"]])
-    return time.perf_counter() - t0, values[-5]
+    return time.perf_counter() - t0, values[-11 + 6]  # h of the last row
 
 
 def bare(system, paths, steps):

@@ -90,4 +90,4 @@ class Aerodynamics(ModelSlave):
         # Declaration order: CL, CD, CM, CL_impulse, alpha, V, L, D, M, Gamma.
         self.publish((r.cl, r.cd, r.cm, cli, r.alpha, r.speed, qs * r.cl, qs * r.cd, qs * chord * r.cm,
                       r.gamma_bound))
-        self.values.other["n_wake"] = r.n_wake
+        self.values["n_wake"] = r.n_wake

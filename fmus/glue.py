@@ -195,8 +195,7 @@ class ModelSlave(Fmi2Slave):
     def reals_set(self):
         """Called by the FMU binary after Real values were set before the model exists."""
         self.fmu_status = OK
-        if self.model is None:
-            self._preview()
+        self._preview()
 
     def set_integer(self, vrs, values):
         self.fmu_status = OK

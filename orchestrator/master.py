@@ -203,22 +203,20 @@ class Master:
                 self._columns.append(where[("out", sc)] + self._ports[sc].pos[src_vr])
             elif (comp, var) in self.system.signals:
                 self._columns.append(where[("in", comp)] + port.in_pos[v.vr])
-            else:
-                self._columns.append(None)
+            else:  # read one by one after the arrays
+                self._columns.append(width + len(self._reads))
                 self._reads.append((comp, v))
         self._width = width + len(self._reads)
-        k = width
-        for i, c in enumerate(self._columns):
-            if c is None:
-                self._columns[i], k = k, k + 1
 
-    def _refresh(self, name):
-        port = self._ports[name]
+    def _refresh(self, port: _Port) -> None:
+        """Read the port's outputs into its cache array."""
         if port.n_out:
             status = port.get(port.c, port.out_vr, port.n_out, port.out)
             if status > 1:
-                inst = self.instances[name]
-                raise fmulib.FMUCallError(name, "getReal", status, None, [m for _, m in inst.messages])
+                self._call_failed(port, "getReal", status)
+
+    def _call_failed(self, port: _Port, call: str, status: int, t: float | None = None):
+        raise fmulib.FMUCallError(port.name, call, status, t, [m for _, m in port.inst.messages])
 
     def _order(self) -> list[str]:
         names = [c.name for c in self.system.components]
@@ -252,8 +250,8 @@ class Master:
         return [(c, v) for c, v in out if self.instances[c].variables[v].type in ("Real", "Integer")]
 
     # -------------------------------------------------------------- exchange
-    def _feed(self, name: str, t_signal_nf: float, t_signal_ft: float):
-        port = self._ports[name]
+    def _feed(self, port: _Port, t_signal_nf: float, t_signal_ft: float) -> None:
+        """Set the port's inputs: connected outputs from the cache, signals at their time."""
         if not port.n_in:
             return
         inp = port.inp
@@ -263,8 +261,7 @@ class Master:
             inp[k] = signal(t_signal_ft if ft else t_signal_nf)
         status = port.set(port.c, port.in_vr, port.n_in, inp)
         if status > 1:
-            inst = self.instances[name]
-            raise fmulib.FMUCallError(name, "setReal", status, None, [m for _, m in inst.messages])
+            self._call_failed(port, "setReal", status)
 
     def _record(self, values: array) -> None:
         """Append the raw row of the current point to ``values``."""
@@ -277,28 +274,17 @@ class Master:
 
     # --------------------------------------------------------------- stepping
     def _step_all(self, t: float, h: float, algorithm: str):
-        """One macro step from t; returns the worst FMI status (0 ok, 2 discard).
-
-        The hot loop of a run: the exchange of :meth:`_feed` and :meth:`_refresh`
-        written out, one pass over the ports in order.
-        """
+        """One macro step from t; returns the worst FMI status (0 ok, 2 discard)."""
         jacobi = algorithm == "jacobi"
         if jacobi:
-            for n in self.order:
-                self._feed(n, t, t)
+            for port in self._seq:
+                self._feed(port, t, t)
         worst = 0
         clock = time.perf_counter
         no_prior = self._no_prior
-        t_ft = t if jacobi else t + h
         for port in self._seq:
-            if port.n_in and not jacobi:
-                inp = port.inp
-                for k, src, j in port.copies:
-                    inp[k] = src[j]
-                for k, signal, ft in port.signals:
-                    inp[k] = signal(t_ft if ft else t)
-                if port.set(port.c, port.in_vr, port.n_in, inp) > 1:
-                    self._feed(port.name, t, t_ft)  # raises with the FMU's messages
+            if not jacobi:
+                self._feed(port, t, t + h)
             t0 = clock()
             status = port.step(port.c, t, h, no_prior)
             port.wall += clock() - t0
@@ -306,10 +292,8 @@ class Master:
                 if status == 2:
                     worst = 2
                     continue
-                inst = port.inst
-                raise fmulib.FMUCallError(port.name, "doStep", status, t, [m for _, m in inst.messages])
-            if port.n_out and port.get(port.c, port.out_vr, port.n_out, port.out) > 1:
-                self._refresh(port.name)  # raises with the FMU's messages
+                self._call_failed(port, "doStep", status, t)
+            self._refresh(port)
         return worst
 
     def _save(self):
@@ -444,16 +428,16 @@ class Master:
         # Exit initialization in dependency order, each after its inputs are fed, so the
         # first communication point is consistent; then one full exchange.
         for n in self.order:
-            self._refresh(n)  # outputs known in initialization mode (e.g. a body's initial state)
+            self._refresh(self._ports[n])  # outputs known in initialization mode (e.g. a body's initial state)
         for n in self.order:
             for src in dict.fromkeys(src for _, src, _ in self._inputs[n]):
-                self._refresh(src)
-            self._feed(n, s.start, s.start)
+                self._refresh(self._ports[src])
+            self._feed(self._ports[n], s.start, s.start)
             inst = self.instances[n]
             inst.call("exitInitializationMode", inst.slave.exitInitializationMode, time=s.start)
-            self._refresh(n)
+            self._refresh(self._ports[n])
         for n in self.order:
-            self._feed(n, s.start, s.start)
+            self._feed(self._ports[n], s.start, s.start)
 
     def _adaptive_step(self, t, h, h_min, h_max, stats):
         s = self.system
