@@ -683,6 +683,10 @@ class UnsteadyPanelSolver:
     def set_state(self, state: dict) -> None:
         """Restore a state from :meth:`get_state` (bit-identical continuation)."""
         s = _State()
+        fields = set(vars(s)) | set(_State.__dataclass_fields__)
+        if not isinstance(state, dict) or set(state) - fields:
+            unknown = sorted(set(state) - fields) if isinstance(state, dict) else type(state).__name__
+            raise AirfoilError(f"not a state of this solver: unknown fields {unknown}")
         for k, v in state.items():
             setattr(s, k, v.copy() if isinstance(v, np.ndarray) else (list(v) if isinstance(v, list) else v))
         self._s = s

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import math
 
-
 from ._lib import lib
 from .glue import ModelSlave, StepDiscard, Var
 
@@ -45,42 +44,94 @@ VARIABLES = (
 
 
 class Aerodynamics(ModelSlave):
-    """Unsteady panel aerodynamics of an airfoil with a flap (see airfoil_model.panel_unsteady)."""
+    """Unsteady panel aerodynamics of an airfoil with a flap (see airfoil_model.panel_unsteady).
+
+    Zero airspeed before the flow has started is a state of rest: the loads are
+    zero until the airspeed first becomes positive, and the flow then starts
+    (steady or impulsive, per ``start_mode``) from that point. Once the flow
+    runs, a step to zero airspeed is discarded; reversed flow (u < 0) is refused.
+    """
 
     VARIABLES = VARIABLES
     FEEDTHROUGH = True  # the loads after doStep(t, h) follow the kinematics set for t + h
+    # In Initialization Mode the angle and speed follow from u, w alone; the loads also from
+    # q and delta (the starting flow does not depend on the pitch angle).
+    INITIAL_DEPENDENCIES = {"alpha": ("u", "w"), "V": ("u", "w")}
+    INITIAL_INPUTS = ("u", "w", "q", "delta")
     description = "Unsteady Hess-Smith panel aerodynamics with a shed wake and a moving flap"
+
+    _solver_key = None
 
     def build(self):
         v = self.values
-        airfoil = lib.Airfoil.from_spec(v["airfoil"], n_panels=v["n_panels"])
-        merge = lib.panel_unsteady.MergeSettings(enabled=bool(v["wake_merge"]))
-        self.model = lib.UnsteadyPanelSolver(
-            airfoil, hinge_x=self.param("hinge_x", 0.5, 0.95), x_ref=self.param("x_cg", -1.0, 2.0),
-            chord=self.param("chord", positive=True), rho=self.param("rho", positive=True),
-            start=v["start_mode"], wake=v["wake_model"], core_radius=self.param("core_radius", positive=True),
-            tol=self.param("shed_tol", positive=True), max_iter=v["shed_max_iter"], merge=merge)
+        key = (v["airfoil"], v["n_panels"], v["hinge_x"], v["x_cg"], v["chord"], v["rho"], v["start_mode"],
+               v["wake_model"], v["core_radius"], v["wake_merge"], v["shed_tol"], v["shed_max_iter"])
+        if key != self._solver_key:  # a master may iterate in Initialization Mode: geometry once
+            airfoil = lib.Airfoil.from_spec(v["airfoil"], n_panels=v["n_panels"])
+            merge = lib.panel_unsteady.MergeSettings(enabled=bool(v["wake_merge"]))
+            self._solver = lib.UnsteadyPanelSolver(
+                airfoil, hinge_x=self.param("hinge_x", 0.5, 0.95), x_ref=self.param("x_cg", -1.0, 2.0),
+                chord=self.param("chord", positive=True), rho=self.param("rho", positive=True),
+                start=v["start_mode"], wake=v["wake_model"],
+                core_radius=self.param("core_radius", positive=True),
+                tol=self.param("shed_tol", positive=True), max_iter=v["shed_max_iter"], merge=merge)
+            self._solver_key = key
         span = self.param("span", positive=True)
         # Dynamic pressure times reference area, per (m/s)^2, and the chord: fixed after here.
         self._scale = (0.5 * v["rho"] * v["chord"] * span, v["chord"])
-        u, w, q, theta, delta = self.inputs()
-        if math.hypot(u, w) <= 0:
-            raise ValueError(f"airspeed is zero at the start (u = {u}, w = {w})")
-        result = self.model.initialize(u, w, q, theta, delta)
-        self._publish(result, u, w)
+        self._flowing = False
+        inputs = self.inputs()
+        if self._airspeed(*inputs[:2], running=False) > 0:
+            self._start(inputs)
+        else:
+            self._publish(None, *inputs[:2])
+        self.model = self._solver
 
     def advance(self, t, h):
-        u, w, q, theta, delta = self.inputs()
-        if math.hypot(u, w) <= 0:
-            raise StepDiscard(f"airspeed is zero (u = {u}, w = {w})")
+        inputs = self.inputs()
+        u, w = inputs[0], inputs[1]
+        if not self._flowing:
+            if self._airspeed(u, w, running=False) > 0:
+                self._start(inputs, h)
+            else:
+                self._publish(None, u, w)
+            return
+        self._airspeed(u, w, running=True)
         try:
-            result = self.model.step(h, u, w, q, theta, delta)
+            result = self.model.step(h, *inputs)
         except lib.ShedPanelConvergenceError as exc:
             raise StepDiscard(str(exc)) from None
         self._publish(result, u, w)
 
+    @staticmethod
+    def _airspeed(u, w, running):
+        if u < 0:
+            raise ValueError(f"reversed flow (u = {u} m/s, w = {w} m/s): the relative wind must come "
+                             "from ahead of the leading edge (u >= 0)")
+        speed = math.hypot(u, w)
+        if running and speed <= 0:
+            raise StepDiscard(f"airspeed is zero (u = {u}, w = {w}) after the flow has started")
+        return speed
+
+    def _start(self, inputs, h=None):
+        """The flow starts: at the end of this step (steady) or from its beginning (impulsive)."""
+        u, w = inputs[0], inputs[1]
+        result = self._solver.initialize(*inputs)
+        if result is None and h is not None:  # impulsive: the airfoil moves over this step
+            result = self._solver.step(h, *inputs)
+        self._flowing = True
+        self._publish(result, u, w)
+
+    def save_model(self):
+        return {"flowing": self._flowing, "solver": self.model.get_state() if self._flowing else None}
+
+    def restore_model(self, saved):
+        self._flowing = bool(saved["flowing"])
+        if self._flowing:
+            self.model.set_state(saved["solver"])
+
     def _publish(self, r, u, w):
-        if r is None:  # impulsive start: no flow yet at t = 0
+        if r is None:  # at rest, or the impulsive start at t = 0: no flow yet
             self.publish((0.0, 0.0, 0.0, 0.0, math.atan2(w, u), math.hypot(u, w), 0.0, 0.0, 0.0, 0.0))
             self.values["n_wake"] = 0
             return

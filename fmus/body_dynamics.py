@@ -1,9 +1,6 @@
 """BodyDynamics FMU: the airfoil as a rigid body in the vertical plane (RK4)."""
 from __future__ import annotations
 
-import math
-
-
 from ._lib import lib
 from .glue import ModelSlave, Var
 
@@ -42,6 +39,10 @@ class BodyDynamics(ModelSlave):
     """Longitudinal rigid-body equations of motion (see airfoil_model.dynamics)."""
 
     VARIABLES = VARIABLES
+    # In Initialization Mode the outputs are the initial state: the parameters alone.
+    INITIAL_DEPENDENCIES = {
+        "u": ("u0",), "w": ("w0",), "q": ("q0",), "theta": ("theta0",), "x": ("x0",), "z": ("h0",),
+        "h": ("h0",), "h_dot": ("u0", "w0", "theta0"), "alpha": ("u0", "w0"), "V": ("u0", "w0")}
     description = "2-D rigid-body flight dynamics in body axes, classical RK4"
 
     def build(self):
@@ -50,15 +51,7 @@ class BodyDynamics(ModelSlave):
             mass=v["m"], inertia=v["I"], rho=v["rho"], chord=v["chord"], span=v["span"], g=v["g"])
         self.model = lib.dynamics.RigidBody2D(params, v["u0"], v["w0"], v["q0"], v["theta0"], v["x0"],
                                                v["h0"], max_substep=v["max_substep"])
-        self.values.update(self.model.outputs())
-
-    def preview(self):
-        # The outputs during initialization are the initial state.
-        v = self.values
-        u, w, theta = v["u0"], v["w0"], v["theta0"]
-        v.update(u=u, w=w, q=v["q0"], theta=theta, x=v["x0"], z=-v["h0"], h=v["h0"],
-                 h_dot=u * math.sin(theta) - w * math.cos(theta), alpha=math.atan2(w, u),
-                 V=math.hypot(u, w))
+        self.values.update(self.model.outputs())  # the initial state, known in Initialization Mode
 
     def advance(self, t, h):
         self.model.step(h, *self.inputs())  # CL, CD, CM

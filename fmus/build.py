@@ -11,11 +11,13 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import shlex
 import shutil
 import subprocess
 import sys
 import tempfile
 import uuid
+import warnings
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -53,10 +55,16 @@ def source_hash() -> str:
     return h.hexdigest()[:12]
 
 
+CFLAGS = ["-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror"]
+
+
 def _compile(workdir: Path, source: str, out_name: str, includes: list[str], libs: list[str]) -> Path:
+    """Compile one C source of fmus/guard into a shared library (warnings are errors;
+    ``AFC_EXTRA_CFLAGS`` adds flags, e.g. the sanitizers for the tests)."""
     out = workdir / out_name
     cc = os.environ.get("CC", "gcc")
-    cmd = [cc, "-shared", "-fPIC", "-O2"] + [f"-I{d}" for d in includes] + [
+    extra = shlex.split(os.environ.get("AFC_EXTRA_CFLAGS", ""))
+    cmd = [cc, *CFLAGS, *extra] + [f"-I{d}" for d in includes] + [
         "-o", str(out), str(HERE / "guard" / source)] + libs
     try:
         subprocess.run(cmd, check=True, capture_output=True, text=True)
@@ -67,10 +75,11 @@ def _compile(workdir: Path, source: str, out_name: str, includes: list[str], lib
     return out
 
 
-def _binaries(workdir: Path) -> tuple[Path, Path]:
-    """Compile the FMU binary (fmi2_guard.c, against fmpy's FMI 2.0 headers) and the Python
-    bridge (python_bridge.c, against this interpreter's headers, limited API, not linked
-    with libpython)."""
+def _binaries(workdir: Path) -> tuple[Path, Path, Path]:
+    """Compile the FMU binary (fmi2_guard.c, against fmpy's FMI 2.0 headers), the Python
+    bridge (python_bridge.c, limited API) and the embedding library (python_embed.c, full
+    API of this interpreter: it starts one in hosts without Python). None of them is
+    linked with libpython."""
     import fmpy
     import sysconfig
     guard_dir = str(HERE / "guard")
@@ -79,24 +88,49 @@ def _binaries(workdir: Path) -> tuple[Path, Path]:
         raise BuildError(f"the Python headers are missing ({python_h}): install the python3-dev package "
                          "of this interpreter")
     guard = _compile(workdir, "fmi2_guard.c", "guard.so",
-                     [str(Path(fmpy.__file__).parent / "c-code"), guard_dir], ["-ldl", "-lm"])
+                     [str(Path(fmpy.__file__).parent / "c-code"), guard_dir], ["-ldl", "-lm", "-lpthread"])
     bridge = _compile(workdir, "python_bridge.c", "afc_python.so", [str(python_h.parent), guard_dir], [])
-    return guard, bridge
+    embed = _compile(workdir, "python_embed.c", "afc_embed.so", [str(python_h.parent), guard_dir], [])
+    return guard, bridge, embed
+
+
+def python_runtime() -> dict[str, str]:
+    """The Python runtime a host without Python loads to run the FMUs: this interpreter's
+    shared libpython (empty if it has none), its executable as given (a venv's python is
+    not resolved to its base, so the venv's packages are found), version and prefix."""
+    import sysconfig
+    cfg = sysconfig.get_config_var
+    names = [n for n in (cfg("INSTSONAME"), cfg("LDLIBRARY")) if n]
+    folders = [Path(d) for d in (cfg("LIBDIR"), Path(sys.base_prefix) / "lib") if d]
+    library = next((str(d / n) for d in folders for n in names
+                    if ".so" in n and (d / n).is_file()), "")
+    return {"library": library, "executable": sys.executable,
+            "version": f"{sys.version_info.major}.{sys.version_info.minor}", "prefix": sys.prefix}
 
 
 SCRIPT = '''"""Slave script of {model} (airfoil-cosim build {digest}): generated."""
 try:
     from {package}.fmus.{module} import {model}
-except ImportError as _exc:  # report a missing numpy/scipy by name through the logger
+except ImportError as _exc:  # report what is missing through the logger
+    import sys as _sys
     from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
     from pythonfmu.enums import Fmi2Status
     from pythonfmu.variables import Integer
 
-    _REASON = ("{model} needs the Python package %r in the host interpreter (%s); install it "
-               "with pip" % (getattr(_exc, "name", None), _exc))
+    _MISSING = getattr(_exc, "name", None) or ""
+    if isinstance(_exc, ModuleNotFoundError) and _MISSING and not _MISSING.startswith("{package}"):
+        _REASON = ("{model} needs the Python package %r in the interpreter %s (Python %d.%d): install it "
+                   "with %s -m pip install %s" % (_MISSING.split(".")[0], _sys.executable,
+                   _sys.version_info[0], _sys.version_info[1], _sys.executable, _MISSING.split(".")[0]))
+    else:  # installing would not help: the FMU's own code or a broken package
+        _REASON = ("{model} could not import its model code (%s: %s); the FMU's resources folder may be "
+                   "incomplete or deleted, or a package of this interpreter is broken" %
+                   (type(_exc).__name__, _exc))
 
     class {model}(Fmi2Slave):
         def __init__(self, **kwargs):
+            kwargs.pop("real_buffer", None)
+            kwargs.pop("guid", None)
             super().__init__(**kwargs)
             self.fmu_status = 2
             self.register_variable(Integer("fmu_status", causality=Fmi2Causality.local,
@@ -183,9 +217,17 @@ def _model_description(model: str, cls, guid: str, digest: str) -> bytes:
     outs = ET.SubElement(ms, "Outputs")
     for idx in outputs:
         ET.SubElement(outs, "Unknown", {"index": str(idx), "dependencies": deps})
+    # Initialization Mode: what each output is computed from (inputs and parameters).
+    index = {v.name: vr + 1 for vr, v in enumerate(cls.VARIABLES, start=1)}
+    params = [v.name for v in cls.VARIABLES if v.kind in ("fixed", "tunable")]
+    initial_inputs = getattr(cls, "INITIAL_INPUTS", [v.name for v in cls.VARIABLES if v.kind == "input"])
+    special = getattr(cls, "INITIAL_DEPENDENCIES", {})
     init = ET.SubElement(ms, "InitialUnknowns")
-    for idx in outputs:
-        ET.SubElement(init, "Unknown", {"index": str(idx)})
+    for v in cls.VARIABLES:
+        if v.kind == "output":
+            names = special.get(v.name, [*initial_inputs, *params])
+            ET.SubElement(init, "Unknown", {"index": str(index[v.name]),
+                                            "dependencies": " ".join(str(i) for i in sorted(index[n] for n in names))})
     ET.indent(root)
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 
@@ -221,6 +263,9 @@ def build_fmus(out_dir: str | os.PathLike = "build/fmus") -> list[Path]:
     if done.returncode != 0:
         lines = [ln for ln in (done.stderr or done.stdout).strip().splitlines() if ln.strip()]
         raise BuildError(lines[-1] if lines else f"the FMU build failed (exit status {done.returncode})")
+    for line in done.stderr.splitlines():
+        if line.startswith("warning: "):
+            warnings.warn(line[len("warning: "):], stacklevel=2)
     return [out / f"{m}.fmu" for m in MODELS]
 
 
@@ -234,6 +279,10 @@ def _build_here(out_dir) -> list[Path]:
     digest = source_hash()
     package = f"_afc_{digest}"
     built = []
+    if not python_runtime()["library"]:
+        print(f"warning: {sys.executable} has no shared libpython: the FMUs run in Python hosts (fmpy, "
+              "libcosimpy), but C hosts need AFC_PYTHON_LIBRARY set to a CPython "
+              f"{sys.version_info.major}.{sys.version_info.minor} built with --enable-shared", file=sys.stderr)
     with tempfile.TemporaryDirectory(prefix="afc_build_") as tmpd:
         tmp = Path(tmpd)
         binaries = _binaries(tmp)
@@ -250,7 +299,7 @@ def _build_here(out_dir) -> list[Path]:
             finally:
                 sys.path.remove(str(work))
             target = out / f"{model}.fmu"
-            _repack(fmu, target, model, cls, binaries, digest, script.stem)
+            _repack(fmu, target, model, cls, binaries, digest, script.stem, package)
             built.append(target)
             for name in [m for m in sys.modules if m.startswith(package) or m == script.stem]:
                 del sys.modules[name]
@@ -258,10 +307,12 @@ def _build_here(out_dir) -> list[Path]:
 
 
 
-def _repack(src: Path, dst: Path, model: str, cls, binaries, digest: str, module: str) -> None:
-    """Our modelDescription.xml, FMU binary and Python bridge in place of pythonfmu's."""
+def _repack(src: Path, dst: Path, model: str, cls, binaries, digest: str, module: str, package: str) -> None:
+    """Our modelDescription.xml, FMU binary, Python bridge and embedding library in place of
+    pythonfmu's, the variable table, the slave's names and the Python runtime record."""
     guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"airfoil-cosim/{model}/{digest}")) + "}"
-    guard, bridge = binaries
+    guard, bridge, embed = binaries
+    runtime = "".join(f"{k}={v}\n" for k, v in python_runtime().items())
     tmp_dst = dst.with_suffix(".fmu.part")
     with zipfile.ZipFile(src) as zin, zipfile.ZipFile(tmp_dst, "w", zipfile.ZIP_DEFLATED) as zout:
         for item in zin.infolist():
@@ -271,8 +322,10 @@ def _repack(src: Path, dst: Path, model: str, cls, binaries, digest: str, module
             zout.writestr(item, zin.read(name))
         zout.write(guard, f"binaries/linux64/{model}.so")
         zout.write(bridge, "binaries/linux64/afc_python.so")
+        zout.write(embed, "binaries/linux64/afc_embed.so")
         zout.writestr("resources/guard.txt", _guard_table(cls))
-        zout.writestr("resources/afc_slave.txt", f"{module} {model}\n")
+        zout.writestr("resources/afc_slave.txt", f"{module} {package} {model} {guid}\n")
+        zout.writestr("resources/afc_runtime.txt", runtime)
         zout.writestr("modelDescription.xml", _model_description(model, cls, guid, digest))
     os.replace(tmp_dst, dst)
 

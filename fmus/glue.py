@@ -2,8 +2,14 @@
 
 An adapter subclasses :class:`ModelSlave`, lists its variables in
 ``VARIABLES`` and implements ``build()`` (make the model from the
-parameters, at the end of initialization) and ``advance(t, h)`` (one
-communication step). No physics here: that is ``airfoil_model``.
+parameters and inputs set so far and publish its initial outputs) and
+``advance(t, h)`` (one communication step). No physics here: that is
+``airfoil_model``.
+
+Initialization Mode follows FMI 2.0: the binary calls ``initial_outputs()``
+when a master reads an output after values were set, so every output read
+there is the value computed from the parameters and inputs set so far (the
+same the FMU reports after fmi2ExitInitializationMode).
 
 The FMU's binary (``fmus/guard/fmi2_guard.c``) enforces the FMI 2.0 state
 machine and keeps the Real values, which this slave reads and writes in
@@ -17,13 +23,14 @@ exception that escapes anyway becomes fmi2Error with its traceback logged.
 from __future__ import annotations
 
 import math
-import pickle
 from array import array
 from dataclasses import dataclass
 
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
 from pythonfmu.variables import Boolean, Integer, Real, String
+
+from . import state_format
 
 OK, DISCARD, ERROR = 0, 1, 2
 
@@ -102,9 +109,10 @@ class ModelSlave(Fmi2Slave):
     """Base of the adapters (see the module docstring).
 
     The Real values live in ``real_buffer``, a writable memoryview of
-    doubles indexed by value reference that the FMU binary shares (its
-    fmi2GetReal/fmi2SetReal read and write it without entering Python); a
-    slave made in Python without one gets its own.
+    doubles indexed by value reference over memory that Python owns and the
+    FMU binary shares (its fmi2GetReal/fmi2SetReal read and write it without
+    entering Python); a slave made in Python without one gets its own.
+    ``guid`` is the FMU's GUID, written into and checked in serialized states.
     """
 
     VARIABLES: tuple[Var, ...] = ()
@@ -113,6 +121,7 @@ class ModelSlave(Fmi2Slave):
 
     def __init__(self, **kwargs):
         buffer = kwargs.pop("real_buffer", None)
+        self.fmu_guid = str(kwargs.pop("guid", "") or "")  # names the FMU in serialized states
         super().__init__(**kwargs)
         n = len(self.VARIABLES) + 1
         if buffer is None:
@@ -190,39 +199,27 @@ class ModelSlave(Fmi2Slave):
     def set_real(self, vrs, values):
         self.fmu_status = OK
         super().set_real(vrs, values)
-        self.reals_set()
-
-    def reals_set(self):
-        """Called by the FMU binary after Real values were set before the model exists."""
-        self.fmu_status = OK
-        self._preview()
 
     def set_integer(self, vrs, values):
         self.fmu_status = OK
         super().set_integer(vrs, values)
-        self._preview()
 
     def set_boolean(self, vrs, values):
         self.fmu_status = OK
         super().set_boolean(vrs, values)
-        self._preview()
 
     def set_string(self, vrs, values):
         self.fmu_status = OK
         super().set_string(vrs, values)
-        self._preview()
 
     def enter_initialization_mode(self):
         self.fmu_status = OK
-        self._preview()
 
-    def _preview(self):
-        if self.model is None:
-            self._guarded("initial outputs", self.preview)
-
-    def preview(self) -> None:
-        """Outputs known from the parameters alone, before the model exists (for masters
-        that read outputs during initialization); by default none."""
+    def initial_outputs(self):
+        """Make the model from the values set so far and publish its outputs (called by
+        the binary in Initialization Mode, when an output is read after a change)."""
+        self.model = None
+        self._guarded("initialization", self.build)
 
     # ----------------------------------------------------------- reporting
     def fail(self, message: str, status: int = ERROR) -> None:
@@ -249,7 +246,8 @@ class ModelSlave(Fmi2Slave):
         self.time = float(start_time or 0.0)
 
     def exit_initialization_mode(self):
-        self._guarded("initialization", self.build)
+        if self.model is None:  # the binary refreshes first; this covers Python callers
+            self.initial_outputs()
 
     def do_step(self, current_time, step_size):
         if self.model is None:
@@ -279,13 +277,37 @@ class ModelSlave(Fmi2Slave):
         if state["model"] is not None:
             self._guarded("set FMU state", self.restore_model, state["model"])
 
-    @staticmethod
-    def _fmu_state_to_bytes(state) -> bytes:
-        return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
+    def _fmu_state_to_bytes(self, state) -> bytes:
+        return state_format.dumps(state, self.fmu_guid)
 
-    @staticmethod
-    def _fmu_state_from_bytes(data: bytes):
-        return pickle.loads(bytes(data))
+    def _fmu_state_from_bytes(self, data: bytes):
+        """A state read back from bytes, or None with the reason logged (see state_format)."""
+        self.fmu_status = OK
+        try:
+            return self._state_from_bytes(data)
+        except state_format.StateFormatError as exc:
+            self.fail(f"deserialize FMU state: {exc}")
+            return None
+
+    def _state_from_bytes(self, data: bytes):
+        """Only data of this FMU's own shape is a state."""
+        state = state_format.loads(data, self.fmu_guid)
+        if not isinstance(state, dict) or set(state) != {"real", "other", "time", "model"}:
+            raise state_format.StateFormatError("the state does not hold real, other, time and model")
+        real, other = state["real"], state["other"]
+        if not isinstance(real, bytes) or len(real) != len(self._real) * 8:
+            raise state_format.StateFormatError(
+                f"the state holds {len(real) if isinstance(real, bytes) else '?'} bytes of Real values, "
+                f"this FMU has {len(self._real) * 8}")
+        if not isinstance(other, dict) or set(other) != set(self.values.other):
+            raise state_format.StateFormatError("the state's non-Real variables are not this FMU's")
+        for name, value in other.items():
+            if type(value) is not type(self.values.other[name]):
+                raise state_format.StateFormatError(
+                    f"the state's {name} is {type(value).__name__}, not {type(self.values.other[name]).__name__}")
+        if not isinstance(state["time"], float) or not math.isfinite(state["time"]):
+            raise state_format.StateFormatError(f"the state's time {state['time']!r} is not a finite float")
+        return state
 
     # ------------------------------------------------- for the adapters
     def build(self) -> None:  # pragma: no cover - abstract

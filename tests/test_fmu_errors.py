@@ -1,6 +1,5 @@
 """FMUs under bad input: fmi2Error / fmi2Discard with a logged reason, never a dead host."""
 import math
-import os
 import subprocess
 import sys
 import textwrap
@@ -149,16 +148,32 @@ def test_missing_numpy_is_reported_by_name(built_fmus):
 
 
 def test_python_exception_is_an_error_with_its_traceback(built_fmus):
-    """An exception inside the Python model (garbage state bytes) is fmi2Error with the traceback
-    logged, and the instance goes on working."""
-    f = OpenFMU(built_fmus["BodyDynamics"]).initialize()
+    """An exception that escapes the Python slave (here its state copy, made to fail) is
+    fmi2Error with the traceback logged, and the instance goes on working."""
+    import gc
+    f = OpenFMU(built_fmus["BodyDynamics"], instance="exception_probe").initialize()
     try:
-        assert status_of(f.fmu.deSerializeFMUstate, b"certainly not a pickle") == 3
+        slave = next(o for o in gc.get_objects() if type(o).__name__ == "BodyDynamics"
+                     and getattr(o, "instance_name", None) == "exception_probe")
+        slave._get_fmu_state = lambda: 1 / 0
+        assert status_of(f.fmu.getFMUstate) == 3
         text = "\n".join(f.errors())
-        assert "deserialize FMU state: Python exception" in text
-        assert "Traceback" in text and "pickle" in text.lower()
+        assert "get FMU state: Python exception" in text
+        assert "Traceback" in text and "ZeroDivisionError" in text
+        del slave._get_fmu_state
         f.fmu.doStep(0.0, 0.01)
         assert f.get("h") == pytest.approx(1000.0, abs=1.0)
+    finally:
+        f.close()
+
+
+def test_garbage_state_bytes_are_refused_with_a_reason(built_fmus):
+    """Bytes that are not a serialized state are fmi2Error with a one-line reason, not code run."""
+    f = OpenFMU(built_fmus["BodyDynamics"]).initialize()
+    try:
+        assert status_of(f.fmu.deSerializeFMUstate, b"certainly not a state") == 3
+        assert any("not an airfoil-cosim FMU state" in m for m in f.errors()), f.errors()
+        assert not any("Traceback" in m for m in f.errors())
     finally:
         f.close()
 
@@ -175,97 +190,3 @@ def test_value_reference_of_another_type_is_refused(built_fmus):
         assert any("unknown value reference 9999" in m for m in f.errors())
     finally:
         f.close()
-
-
-HOST_WITHOUT_PYTHON = r"""
-#include <dlfcn.h>
-#include <stdarg.h>
-#include <stdio.h>
-#include "fmi2Functions.h"
-
-static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
-                   fmi2String category, fmi2String message, ...)
-{
-    va_list ap;
-    va_start(ap, message);
-    vprintf(message, ap);
-    va_end(ap);
-    printf("\n");
-}
-
-int main(int argc, char **argv)
-{
-    void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
-    if (!lib) { printf("dlopen failed: %s\n", dlerror()); return 2; }
-    fmi2InstantiateTYPE *instantiate = (fmi2InstantiateTYPE *)dlsym(lib, "fmi2Instantiate");
-    fmi2CallbackFunctions cb = {logger, NULL, NULL, NULL, NULL};
-    fmi2Component c = instantiate("plain", fmi2CoSimulation, "", argv[2], &cb, fmi2False, fmi2False);
-    printf("component %s\n", c ? "made" : "NULL");
-    if (!c) return 0;
-    /* A PID step from theta = -1 deg: delta = kp * 1 deg + kd * 0 (the defaults kp = 3, kd = 20). */
-#define CALL(name, ...) ((name##TYPE *)dlsym(lib, #name))(c, __VA_ARGS__)
-    const fmi2ValueReference mode = 1, theta = 21, delta = 25;
-    const fmi2String pid = "pid";
-    const fmi2Real minus_one_deg = -0.017453292519943295;
-    fmi2Real out = 0.0;
-    int s = CALL(fmi2SetupExperiment, fmi2False, 0.0, 0.0, fmi2False, 0.0);
-    s |= ((fmi2EnterInitializationModeTYPE *)dlsym(lib, "fmi2EnterInitializationMode"))(c);
-    s |= CALL(fmi2SetString, &mode, 1, &pid);
-    s |= CALL(fmi2SetReal, &theta, 1, &minus_one_deg);
-    s |= ((fmi2ExitInitializationModeTYPE *)dlsym(lib, "fmi2ExitInitializationMode"))(c);
-    s |= CALL(fmi2DoStep, 0.0, 0.01, fmi2True);
-    s |= CALL(fmi2GetReal, &delta, 1, &out);
-    printf("status %d delta %.12f\n", s, out);
-    ((fmi2FreeInstanceTYPE *)dlsym(lib, "fmi2FreeInstance"))(c);
-    return 0;
-}
-"""
-
-
-@pytest.fixture
-def c_host(built_fmus, tmp_path):
-    """A plain C FMI host (no Python in it) and the unzipped Controller FMU: run(env) -> output."""
-    import fmpy
-    from fmpy import extract
-    src = tmp_path / "host.c"
-    src.write_text(HOST_WITHOUT_PYTHON)
-    exe = tmp_path / "host"
-    subprocess.run(["gcc", "-o", str(exe), str(src), f"-I{Path(fmpy.__file__).parent / 'c-code'}", "-ldl"],
-                   check=True)
-    unzipped = Path(extract(str(built_fmus["Controller"]), str(tmp_path / "fmu")))
-    md = {v.name: v.valueReference for v in fmpy.read_model_description(str(unzipped)).modelVariables}
-    assert (md["mode"], md["theta"], md["delta"]) == (1, 21, 25)  # as the C host has them
-
-    def run(env=None):
-        done = subprocess.run([str(exe), str(unzipped / "binaries" / "linux64" / "Controller.so"),
-                               (unzipped / "resources").as_uri()], capture_output=True, text=True,
-                              timeout=120, env=env)
-        assert done.returncode == 0, done.stdout + done.stderr
-        return done.stdout
-    return run
-
-
-def test_host_without_python_is_told_so(c_host):
-    """A plain C host (no Python in the process) loads the FMU binary and gets a clear message,
-    not a crash or an unresolved-symbol failure at load."""
-    out = c_host({"PATH": os.environ.get("PATH", "")})
-    assert "component NULL" in out
-    assert "runs inside a Python host process" in out, out
-
-
-def test_c_host_with_libpython_runs_the_fmu(c_host):
-    """A C host with libpython preloaded gets an interpreter started by the FMU and a correct PID
-    step: delta = kp * 1 deg = 3 deg."""
-    import sysconfig
-    libdir = sysconfig.get_config_var("LIBDIR")
-    lib = Path(libdir or "") / (sysconfig.get_config_var("LDLIBRARY") or "")
-    if not lib.is_file() or not str(lib).endswith(".so") and ".so." not in str(lib):
-        pytest.skip(f"this interpreter has no shared libpython ({lib})")
-    site = [p for p in sys.path if p.endswith("site-packages")]
-    env = {"PATH": os.environ.get("PATH", ""), "LD_PRELOAD": str(lib),
-           "PYTHONPATH": os.pathsep.join(site)}  # numpy, scipy: the model code is in the FMU
-    out = c_host(env)
-    assert "component made" in out, out
-    status, delta = out.split("status ")[1].split(" delta ")
-    assert int(status) == 0
-    assert float(delta) == pytest.approx(3 * math.radians(1.0), rel=1e-12)

@@ -17,18 +17,20 @@ typedef struct AfcSlave AfcSlave;
 
 typedef struct {
     int version;
-    /* real: the FMU's Real values indexed by value reference (n_real of them),
-       owned by the caller and shared with the Python slave for its lifetime. */
-    AfcSlave *(*instantiate)(const char *resources, const char *module, const char *cls,
-                             const char *instance, int visible, double *real, size_t n_real,
-                             afc_log_fn log, void *log_ctx);
+    /* Import the slave class `cls` of `module` (its code vendored under `package`) from the
+       extraction at `resources` and make the slave. *real receives the FMU's Real values
+       indexed by value reference (n_real of them): memory owned by the slave's Python
+       bytearray, valid until free_slave. */
+    AfcSlave *(*instantiate)(const char *resources, const char *module, const char *package,
+                             const char *cls, const char *instance, const char *guid, int visible,
+                             size_t n_real, double **real, afc_log_fn log, void *log_ctx);
     void (*free_slave)(AfcSlave *s);
     int (*setup_experiment)(AfcSlave *s, int tol_defined, double tol, double start, int stop_defined,
                             double stop);
     int (*enter_initialization)(AfcSlave *s);
     int (*exit_initialization)(AfcSlave *s);
     int (*terminate)(AfcSlave *s);
-    int (*reals_set)(AfcSlave *s);  /* Real values changed before the model exists */
+    int (*initial_outputs)(AfcSlave *s);  /* Initialization Mode: outputs from the values set so far */
     int (*do_step)(AfcSlave *s, double t, double h);
     int (*get_ints)(AfcSlave *s, const unsigned int *vr, size_t n, int *value);
     int (*set_ints)(AfcSlave *s, const unsigned int *vr, size_t n, const int *value);
@@ -46,9 +48,13 @@ typedef struct {
     int (*time)(AfcSlave *s, double *t);
 } AfcBridge;
 
-#define AFC_BRIDGE_VERSION 2
+#define AFC_BRIDGE_VERSION 3
 
 /* The bridge library exports this. */
 const AfcBridge *afc_bridge(void);
+
+/* The embedding library (python_embed.c) exports this: start an interpreter in a process
+   that has libpython loaded but none running; 0 on success, else -1 and a reason in err. */
+int afc_embed_start(const char *executable, char *err, size_t n);
 
 #endif

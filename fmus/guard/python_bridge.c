@@ -12,7 +12,14 @@
  * - an uncaught Python exception becomes fmi2Error with its traceback logged;
  * - the slave's status flag (attribute fmu_status: 0 ok, 1 discard, 2 error)
  *   and its queued log messages are read after every call;
- * - every object is held by a strong reference, nothing static is freed.
+ * - every object is held by a strong reference, nothing static is freed;
+ * - the Real values are a bytearray that Python owns: a view the slave keeps
+ *   can never outlive the memory it reads;
+ * - the slave is imported by a small loader that keeps an FMU's vendored
+ *   package importable while any extraction of it exists (hosts extract each
+ *   FMU into a temporary folder and may delete it while its modules stay in
+ *   sys.modules);
+ * - queries (getters, FMU state copies) report their own status only.
  *
  * Built against the limited C API (Python >= 3.10) and not linked with
  * libpython: the symbols come from the interpreter of the host process.
@@ -29,6 +36,7 @@ enum { OK = 0, WARNING = 1, DISCARD = 2, ERROR = 3 };
 
 struct AfcSlave {
     PyObject *obj;      /* the slave instance */
+    PyObject *buffer;   /* bytearray: the Real values (the binary reads and writes it in place) */
     PyObject *do_step;  /* its bound do_step */
     PyObject *strings;  /* the last get_string result: keeps the returned char* alive */
     PyObject *queue;    /* its log_queue list (pythonfmu's Fmi2Slave keeps the same list) */
@@ -95,15 +103,19 @@ static void report_exception(AfcSlave *s, const char *what)
     Py_XDECREF(text); Py_XDECREF(type); Py_XDECREF(value); Py_XDECREF(tb);
 }
 
+/* How a call's status is made: a query reports only its own failure (an exception); a call
+   also reads the slave's status flag; a step also takes False for a discard. */
+enum { QUERY, CALL_, STEP };
+
 /* The status of a call that returned res (a new reference, or NULL on an exception). */
-static int finish(AfcSlave *s, PyObject *res, const char *what, int is_step)
+static int finish(AfcSlave *s, PyObject *res, const char *what, int mode)
 {
     drain(s);
     if (!res) {
         report_exception(s, what);
         return ERROR;
     }
-    if (is_step && res == Py_True) {  /* ModelSlave.do_step: True only when fmu_status is 0 */
+    if (mode == QUERY || (mode == STEP && res == Py_True)) {  /* do_step: True only when fmu_status is 0 */
         Py_DECREF(res);
         return OK;
     }
@@ -114,7 +126,7 @@ static int finish(AfcSlave *s, PyObject *res, const char *what, int is_step)
     Py_XDECREF(flag);
     if (f >= 2) status = ERROR;
     else if (f == 1) status = DISCARD;
-    else if (is_step && res == Py_False) status = DISCARD;
+    else if (mode == STEP && res == Py_False) status = DISCARD;
     Py_DECREF(res);
     return status;
 }
@@ -123,46 +135,83 @@ static PyObject *vr_list(const unsigned int *vr, size_t n)
 {
     PyObject *list = PyList_New((Py_ssize_t)n);
     if (!list) return NULL;
-    for (size_t i = 0; i < n; ++i) PyList_SetItem(list, (Py_ssize_t)i, PyLong_FromUnsignedLong(vr[i]));
+    for (size_t i = 0; i < n; ++i) {
+        PyObject *item = PyLong_FromUnsignedLong(vr[i]);
+        if (!item) { Py_DECREF(list); return NULL; }
+        PyList_SetItem(list, (Py_ssize_t)i, item);  /* steals item */
+    }
     return list;
+}
+
+/* The loader: imports the slave class of an FMU extracted at `resources`. */
+static const char LOADER[] =
+    "import importlib, os, sys\n"
+    "def load(resources, module, package, cls):\n"
+    "    # Extractions deleted by their host: their folders leave sys.path.\n"
+    "    sys.path[:] = [p for p in sys.path\n"
+    "                   if not (p.endswith('resources') and p != resources and not os.path.isdir(p))]\n"
+    "    if resources not in sys.path:\n"
+    "        sys.path.insert(0, resources)\n"
+    "    # A package of the same build already imported (maybe from a deleted folder): its\n"
+    "    # (sub)packages also search this extraction, so modules not yet imported are found.\n"
+    "    for name, mod in list(sys.modules.items()):\n"
+    "        if name != package and not name.startswith(package + '.'):\n"
+    "            continue\n"
+    "        paths = getattr(mod, '__path__', None)\n"
+    "        if not isinstance(paths, list):\n"
+    "            continue\n"
+    "        here = os.path.join(resources, *name.split('.'))\n"
+    "        live = [p for p in paths if os.path.isdir(p) and p != here]\n"
+    "        paths[:] = ([here] if os.path.isdir(here) else []) + live\n"
+    "    importlib.invalidate_caches()\n"
+    "    return getattr(importlib.import_module(module), cls)\n";
+
+static PyObject *loader(void)
+{
+    static PyObject *load;  /* made once, held for the life of the process */
+    if (load) return load;
+    PyObject *code = Py_CompileString(LOADER, "<airfoil-cosim loader>", Py_file_input);
+    PyObject *globals = code ? PyDict_New() : NULL;
+    if (globals && PyDict_SetItemString(globals, "__builtins__", PyEval_GetBuiltins()) == 0) {
+        PyObject *res = PyEval_EvalCode(code, globals, globals);
+        Py_XDECREF(res);
+        if (res) {
+            load = PyDict_GetItemString(globals, "load");  /* borrowed */
+            Py_XINCREF(load);
+        }
+    }
+    Py_XDECREF(code);
+    Py_XDECREF(globals);
+    return load;
 }
 
 /* ------------------------------------------------------------------ API */
 static void free_slave(AfcSlave *s);
 
-static AfcSlave *instantiate(const char *resources, const char *module, const char *cls,
-                             const char *instance, int visible, double *real, size_t n_real,
-                             afc_log_fn log, void *log_ctx)
+static AfcSlave *instantiate(const char *resources, const char *module, const char *package,
+                             const char *cls, const char *instance, const char *guid, int visible,
+                             size_t n_real, double **real, afc_log_fn log, void *log_ctx)
 {
     AfcSlave *s = calloc(1, sizeof *s);
     if (!s) return NULL;
     s->log = log;
     s->log_ctx = log_ctx;
-    if (!Py_IsInitialized()) {
-        /* A host that is not Python but has libpython loaded (e.g. LD_PRELOAD): start an
-           interpreter, without signal handlers, and release the GIL it holds. */
-        Py_InitializeEx(0);
-        if (!Py_IsInitialized()) {
-            say(s, ERROR, "no Python interpreter in this process and none could be started");
-            free(s);
-            return NULL;
-        }
-        PyEval_SaveThread();
+    if (!Py_IsInitialized()) {  /* the FMU binary starts one first (python_embed.c) */
+        say(s, ERROR, "no Python interpreter is running in this process");
+        free(s);
+        return NULL;
     }
     PyGILState_STATE gil = PyGILState_Ensure();
-    PyObject *mod = NULL, *klass = NULL, *kwargs = NULL, *args = NULL, *mv = NULL, *view = NULL;
-    PyObject *path = PySys_GetObject("path");  /* borrowed */
-    PyObject *res = PyUnicode_FromString(resources);
-    if (path && res && PySequence_Contains(path, res) == 0) PyList_Insert(path, 0, res);
-    Py_XDECREF(res);
-    if (PyErr_Occurred()) goto fail;
-    if (!(mod = PyImport_ImportModule(module))) goto fail;
-    if (!(klass = PyObject_GetAttrString(mod, cls))) goto fail;
-    if (!(mv = PyMemoryView_FromMemory((char *)real, (Py_ssize_t)(n_real * sizeof(double)), 0x200)))
-        goto fail;  /* 0x200: PyBUF_WRITE */
+    PyObject *load = loader(), *klass = NULL, *kwargs = NULL, *args = NULL, *mv = NULL, *view = NULL;
+    if (!load) goto fail;
+    if (!(klass = PyObject_CallFunction(load, "ssss", resources, module, package, cls))) goto fail;
+    if (!(s->buffer = PyByteArray_FromStringAndSize(NULL, (Py_ssize_t)(n_real * sizeof(double)))))
+        goto fail;
+    memset(PyByteArray_AsString(s->buffer), 0, n_real * sizeof(double));
+    if (!(mv = PyMemoryView_FromObject(s->buffer))) goto fail;
     if (!(view = PyObject_CallMethod(mv, "cast", "s", "d"))) goto fail;
-    kwargs = Py_BuildValue("{s:s,s:s,s:O,s:O}", "instance_name", instance, "resources", resources,
-                           "visible", visible ? Py_True : Py_False, "real_buffer", view);
+    kwargs = Py_BuildValue("{s:s,s:s,s:O,s:O,s:s}", "instance_name", instance, "resources", resources,
+                           "visible", visible ? Py_True : Py_False, "real_buffer", view, "guid", guid);
     args = PyTuple_New(0);
     if (!kwargs || !args) goto fail;
     if (!(s->obj = PyObject_Call(klass, args, kwargs))) goto fail;
@@ -170,20 +219,23 @@ static AfcSlave *instantiate(const char *resources, const char *module, const ch
     s->queue = PyObject_GetAttrString(s->obj, "log_queue");
     if (s->queue && !PyList_Check(s->queue)) Py_CLEAR(s->queue);
     if (!s->queue) PyErr_Clear();
-    Py_DECREF(mod); Py_DECREF(klass); Py_DECREF(mv); Py_DECREF(view); Py_DECREF(kwargs); Py_DECREF(args);
+    Py_DECREF(klass); Py_DECREF(mv); Py_DECREF(view); Py_DECREF(kwargs); Py_DECREF(args);
     Py_INCREF(Py_None);
-    int status = finish(s, Py_None, "instantiation", 0);
+    int status = finish(s, Py_None, "instantiation", CALL_);
+    *real = (double *)PyByteArray_AsString(s->buffer);
     PyGILState_Release(gil);
     if (status >= ERROR) {
         free_slave(s);
+        *real = NULL;
         return NULL;
     }
     return s;
 fail:
     report_exception(s, "instantiation");
     if (s->obj) drain(s);
-    Py_XDECREF(mod); Py_XDECREF(klass); Py_XDECREF(mv); Py_XDECREF(view); Py_XDECREF(kwargs);
+    Py_XDECREF(klass); Py_XDECREF(mv); Py_XDECREF(view); Py_XDECREF(kwargs);
     Py_XDECREF(args); Py_XDECREF(s->obj); Py_XDECREF(s->do_step); Py_XDECREF(s->queue);
+    Py_XDECREF(s->buffer);
     PyGILState_Release(gil);
     free(s);
     return NULL;
@@ -198,14 +250,15 @@ static void free_slave(AfcSlave *s)
         Py_XDECREF(s->strings);
         Py_XDECREF(s->queue);
         Py_XDECREF(s->obj);
+        Py_XDECREF(s->buffer);  /* freed when the last view of it goes */
         PyGILState_Release(gil);
     }
     free(s);
 }
 
-#define CALL(what, is_step, expr)                          \
+#define CALL(what, mode, expr)                             \
     PyGILState_STATE gil = PyGILState_Ensure();            \
-    int status = finish(s, (expr), what, is_step);         \
+    int status = finish(s, (expr), what, mode);            \
     PyGILState_Release(gil);                               \
     return status;
 
@@ -218,17 +271,18 @@ static int setup_experiment(AfcSlave *s, int tol_defined, double tol, double sta
     PyObject *c = tol_defined ? PyFloat_FromDouble(tol) : (Py_INCREF(Py_None), Py_None);
     PyObject *res = PyObject_CallMethod(s->obj, "setup_experiment", "OOO", a, b, c);
     Py_XDECREF(a); Py_XDECREF(b); Py_XDECREF(c);
-    int status = finish(s, res, "setup experiment", 0);
+    int status = finish(s, res, "setup experiment", CALL_);
     PyGILState_Release(gil);
     return status;
 }
 
-static int enter_initialization(AfcSlave *s) { CALL("enter initialization", 0,
+static int enter_initialization(AfcSlave *s) { CALL("enter initialization", CALL_,
     PyObject_CallMethod(s->obj, "enter_initialization_mode", NULL)) }
-static int exit_initialization(AfcSlave *s) { CALL("exit initialization", 0,
+static int exit_initialization(AfcSlave *s) { CALL("exit initialization", CALL_,
     PyObject_CallMethod(s->obj, "exit_initialization_mode", NULL)) }
-static int terminate(AfcSlave *s) { CALL("terminate", 0, PyObject_CallMethod(s->obj, "terminate", NULL)) }
-static int reals_set(AfcSlave *s) { CALL("set values", 0, PyObject_CallMethod(s->obj, "reals_set", NULL)) }
+static int terminate(AfcSlave *s) { CALL("terminate", CALL_, PyObject_CallMethod(s->obj, "terminate", NULL)) }
+static int initial_outputs(AfcSlave *s) { CALL("initialization", CALL_,
+    PyObject_CallMethod(s->obj, "initial_outputs", NULL)) }
 
 static int do_step(AfcSlave *s, double t, double h)
 {
@@ -236,7 +290,7 @@ static int do_step(AfcSlave *s, double t, double h)
     PyObject *a = PyFloat_FromDouble(t), *b = PyFloat_FromDouble(h);
     PyObject *res = (a && b) ? PyObject_CallFunctionObjArgs(s->do_step, a, b, NULL) : NULL;
     Py_XDECREF(a); Py_XDECREF(b);
-    int status = finish(s, res, "doStep", 1);
+    int status = finish(s, res, "doStep", STEP);
     PyGILState_Release(gil);
     return status;
 }
@@ -269,7 +323,7 @@ static int get_ints_(AfcSlave *s, const char *method, const unsigned int *vr, si
         if (PyErr_Occurred()) { Py_DECREF(res); res = NULL; }
         else { Py_DECREF(res); Py_INCREF(Py_None); res = Py_None; }
     }
-    int status = finish(s, res, method, 0);
+    int status = finish(s, res, method, QUERY);
     PyGILState_Release(gil);
     return status;
 }
@@ -292,7 +346,7 @@ static int get_strings(AfcSlave *s, const unsigned int *vr, size_t n, const char
         s->strings = res;  /* the char* stay valid until the next call */
         res = (Py_INCREF(Py_None), Py_None);
     }
-    int status = finish(s, res, "get_string", 0);
+    int status = finish(s, res, "get_string", QUERY);
     PyGILState_Release(gil);
     return status;
 }
@@ -302,7 +356,7 @@ static int set_list(AfcSlave *s, const char *method, const unsigned int *vr, siz
     PyObject *vrs = vr_list(vr, n);
     PyObject *res = (vrs && values) ? PyObject_CallMethod(s->obj, method, "OO", vrs, values) : NULL;
     Py_XDECREF(vrs); Py_XDECREF(values);
-    return finish(s, res, method, 0);
+    return finish(s, res, method, CALL_);
 }
 
 static int set_ints_(AfcSlave *s, const char *method, const unsigned int *vr, size_t n, const int *value,
@@ -311,7 +365,7 @@ static int set_ints_(AfcSlave *s, const char *method, const unsigned int *vr, si
     PyGILState_STATE gil = PyGILState_Ensure();
     PyObject *values = PyList_New((Py_ssize_t)n);
     for (size_t i = 0; values && i < n; ++i)
-        PyList_SetItem(values, (Py_ssize_t)i, as_bool ? PyBool_FromLong(value[i]) : PyLong_FromLong(value[i]));
+        PyList_SetItem(values, (Py_ssize_t)i, as_bool ? PyBool_FromLong(value[i] != 0) : PyLong_FromLong(value[i]));
     int status = set_list(s, method, vr, n, values);
     PyGILState_Release(gil);
     return status;
@@ -326,14 +380,18 @@ static int set_strings(AfcSlave *s, const unsigned int *vr, size_t n, const char
 {
     PyGILState_STATE gil = PyGILState_Ensure();
     PyObject *values = PyList_New((Py_ssize_t)n);
-    for (size_t i = 0; values && i < n; ++i)
-        PyList_SetItem(values, (Py_ssize_t)i, PyUnicode_FromString(value[i] ? value[i] : ""));
+    for (size_t i = 0; values && i < n; ++i) {  /* the binary refuses NULL strings */
+        PyObject *text = PyUnicode_DecodeUTF8(value[i], (Py_ssize_t)strlen(value[i]), "replace");
+        if (!text) { Py_CLEAR(values); break; }
+        PyList_SetItem(values, (Py_ssize_t)i, text);
+    }
     int status = set_list(s, "set_string", vr, n, values);
     PyGILState_Release(gil);
     return status;
 }
 
-/* An FMU state is the Python object returned by the slave's _get_fmu_state. */
+/* An FMU state is the Python object returned by the slave's _get_fmu_state; the binary
+   keeps it in a handle of its own. */
 static int get_state(AfcSlave *s, void **state)
 {
     PyGILState_STATE gil = PyGILState_Ensure();
@@ -343,15 +401,14 @@ static int get_state(AfcSlave *s, void **state)
         *state = res;
         Py_INCREF(res);
     }
-    int status = finish(s, res, "get FMU state", 0);
+    int status = finish(s, res, "get FMU state", QUERY);
     PyGILState_Release(gil);
     return status;
 }
 
 static int set_state(AfcSlave *s, void *state)
 {
-    if (!state) { say(s, ERROR, "set FMU state: no state given"); return ERROR; }
-    CALL("set FMU state", 0, PyObject_CallMethod(s->obj, "_set_fmu_state", "O", (PyObject *)state))
+    CALL("set FMU state", CALL_, PyObject_CallMethod(s->obj, "_set_fmu_state", "O", (PyObject *)state))
 }
 
 static void free_state(void *state)
@@ -375,18 +432,16 @@ static PyObject *to_bytes(AfcSlave *s, void *state)
 
 static int serialized_size(AfcSlave *s, void *state, size_t *size)
 {
-    if (!state) { say(s, ERROR, "serialize FMU state: no state given"); return ERROR; }
     PyGILState_STATE gil = PyGILState_Ensure();
     PyObject *b = to_bytes(s, state);
     if (b) { *size = (size_t)PyBytes_Size(b); Py_DECREF(b); b = (Py_INCREF(Py_None), Py_None); }
-    int status = finish(s, b, "serialized FMU state size", 0);
+    int status = finish(s, b, "serialized FMU state size", QUERY);
     PyGILState_Release(gil);
     return status;
 }
 
 static int serialize(AfcSlave *s, void *state, char *bytes, size_t size)
 {
-    if (!state) { say(s, ERROR, "serialize FMU state: no state given"); return ERROR; }
     PyGILState_STATE gil = PyGILState_Ensure();
     PyObject *b = to_bytes(s, state);
     if (b) {
@@ -403,15 +458,19 @@ static int serialize(AfcSlave *s, void *state, char *bytes, size_t size)
             b = NULL;
         }
     }
-    int status = finish(s, b, "serialize FMU state", 0);
+    int status = finish(s, b, "serialize FMU state", QUERY);
     PyGILState_Release(gil);
     return status;
 }
 
 static int deserialize(AfcSlave *s, const char *bytes, size_t size, void **state)
 {
+    if (size > (size_t)PY_SSIZE_T_MAX) {
+        say(s, ERROR, "deserialize FMU state: the size given is larger than any state");
+        return ERROR;
+    }
     PyGILState_STATE gil = PyGILState_Ensure();
-    PyObject *b = PyBytes_FromStringAndSize(bytes, (Py_ssize_t)size);
+    PyObject *b = PyBytes_FromStringAndSize(size ? bytes : "", (Py_ssize_t)size);
     PyObject *res = b ? PyObject_CallMethod(s->obj, "_fmu_state_from_bytes", "O", b) : NULL;
     Py_XDECREF(b);
     if (res) {
@@ -419,7 +478,7 @@ static int deserialize(AfcSlave *s, const char *bytes, size_t size, void **state
         *state = res;
         Py_INCREF(res);
     }
-    int status = finish(s, res, "deserialize FMU state", 0);
+    int status = finish(s, res, "deserialize FMU state", CALL_);  /* a bad state is logged and flagged */
     PyGILState_Release(gil);
     return status;
 }
@@ -444,7 +503,7 @@ static int slave_time(AfcSlave *s, double *t)
 
 static const AfcBridge BRIDGE = {
     AFC_BRIDGE_VERSION, instantiate, free_slave, setup_experiment, enter_initialization,
-    exit_initialization, terminate, reals_set, do_step, get_ints, set_ints, get_bools, set_bools,
+    exit_initialization, terminate, initial_outputs, do_step, get_ints, set_ints, get_bools, set_bools,
     get_strings, set_strings, get_state, set_state, free_state, serialized_size, serialize, deserialize,
     slave_time,
 };

@@ -1,0 +1,114 @@
+"""Fixture factories for running our FMUs in hosts other than fmpy: a plain C host (no Python in
+it, compiled here), its plans, and sanitizer builds."""
+from __future__ import annotations
+
+import subprocess
+import zipfile
+from pathlib import Path
+
+import fmpy
+from fmpy import read_model_description
+
+HOST_SOURCE = Path(__file__).parent / "c_host" / "host.c"
+FMI_HEADERS = Path(fmpy.__file__).parent / "c-code"
+BARE_ENV = {"PATH": "/usr/bin:/bin"}  # what a tool started from a desktop may have: no Python in sight
+
+
+def compile_host(folder: Path, flags: tuple[str, ...] = ()) -> Path:
+    """The plain C host of tests/c_host/host.c, compiled with warnings as errors (dlopen only)."""
+    exe = folder / "host"
+    subprocess.run(["gcc", "-Wall", "-Wextra", "-Werror", *flags, "-o", str(exe), str(HOST_SOURCE),
+                    f"-I{FMI_HEADERS}", "-ldl"], check=True, capture_output=True, text=True)
+    return exe
+
+
+class Plan:
+    """A C-host plan: FMU instances (each extracted into its own folder), start values,
+    connections, recorded variables and runs (see tests/c_host/host.c)."""
+
+    def __init__(self, folder: Path):
+        self.folder = folder
+        self.lines: list[str] = []
+        self.md: dict[str, object] = {}
+
+    def fmu(self, name: str, path, **start) -> Plan:
+        unzipped = self.folder / f"fmu_{name}"
+        with zipfile.ZipFile(path) as z:
+            z.extractall(unzipped)
+        md = read_model_description(str(unzipped))
+        self.md[name] = md
+        binary = unzipped / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+        self.lines.append(f"fmu {name} {binary} {(unzipped / 'resources').as_uri()} {md.guid}")
+        for var, value in start.items():
+            self.start(name, var, value)
+        return self
+
+    def var(self, name: str, var: str):
+        return next(v for v in self.md[name].modelVariables if v.name == var)
+
+    def start(self, name: str, var: str, value) -> Plan:
+        v = self.var(name, var)
+        kind = {"Real": "real", "Integer": "int", "Boolean": "bool", "String": "string"}[v.type]
+        text = {"Real": repr(float(value)) if not isinstance(value, str) else value,
+                "Integer": str(int(value)) if not isinstance(value, str) else value,
+                "Boolean": str(int(bool(value))), "String": str(value)}[v.type]
+        self.lines.append(f"{kind} {name} {v.valueReference} {text}")
+        return self
+
+    def connect(self, src: tuple[str, str], dst: tuple[str, str]) -> Plan:
+        self.lines.append(f"connect {src[0]} {self.var(*src).valueReference} {dst[0]} "
+                          f"{self.var(*dst).valueReference}")
+        return self
+
+    def record(self, name: str, *variables: str) -> Plan:
+        for var in variables:
+            self.lines.append(f"record {name} {self.var(name, var).valueReference}")
+        return self
+
+    def run(self, start: float, step: float, steps: int, repeat: int = 1) -> Plan:
+        self.lines.append(f"run {start!r} {step!r} {steps} {repeat}")
+        return self
+
+    def write(self) -> Path:
+        path = self.folder / "plan.txt"
+        path.write_text("\n".join(self.lines) + "\n")
+        return path
+
+
+def run_host(exe: Path, plan: Plan, env: dict | None = None, timeout: float = 300):
+    """Run the host on the plan; returns (runs: list of rows of floats, status, stderr)."""
+    done = subprocess.run([str(exe), str(plan.write())], capture_output=True, text=True, timeout=timeout,
+                          env=BARE_ENV if env is None else env)
+    runs: list[list[list[float]]] = []
+    status = None
+    for line in done.stdout.splitlines():
+        if line.startswith("run "):
+            runs.append([])
+        elif line.startswith("status "):
+            status = int(line.split()[1])
+        elif line.strip():
+            runs[-1].append([float(x) for x in line.split()])
+    if done.returncode not in (0, 1) or status is None:
+        raise AssertionError(f"the C host died (exit {done.returncode}): {done.stdout[-2000:]}{done.stderr[-4000:]}")
+    return runs, status, done.stderr
+
+
+def sanitizer_env() -> dict:
+    """The environment of a sanitized run: leaks not reported (the interpreter keeps its
+    memory for the life of the process), any error fatal, one line per finding."""
+    env = dict(BARE_ENV, ASAN_OPTIONS="detect_leaks=0:abort_on_error=0:halt_on_error=1",
+               UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1")
+    return env
+
+
+def system_plan(folder: Path, system, record=()) -> Plan:
+    """A plan with the components, parameters and connections of an orchestrator System."""
+    plan = Plan(folder)
+    for c in system.components:
+        plan.fmu(c.name, c.fmu, **c.parameters)
+    for conn in system.connections:
+        plan.connect(conn.src, conn.dst)
+    for comp, var in record:
+        plan.record(comp, var)
+    return plan
+
