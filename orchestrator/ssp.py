@@ -2,9 +2,10 @@
 
 The archive holds ``SystemStructure.ssd`` and the FMUs under ``resources/``.
 Parameter values are bound inline on each component (``ssd:ParameterValues``
-with an ``ssv:ParameterSet``), the step size is given in the Open Simulation
-Platform annotation (``osp:FixedStepMaster``) that libcosim reads, and the
-times in ``ssd:DefaultExperiment``. Prescribed signals have no SSP form and
+with an ``ssv:ParameterSet``); ``ssd:DefaultExperiment`` gives the times and,
+in the Open Simulation Platform's annotation (``osp:Algorithm`` /
+``osp:FixedStepAlgorithm baseStepSize``), the step size, so libcosim's
+``from_ssp_file`` runs the archive without being told the step. Prescribed signals have no SSP form and
 are refused.
 """
 from __future__ import annotations
@@ -79,13 +80,15 @@ def export_ssp(system: System, path: str | os.PathLike, name: str = "system") ->
         ET.SubElement(conns, _q("ssd", "Connection"), {
             "startElement": conn.src[0], "startConnector": conn.src[1],
             "endElement": conn.dst[0], "endConnector": conn.dst[1]})
-    ann = ET.SubElement(sysel, _q("ssd", "Annotations"))
-    a = ET.SubElement(ann, _q("ssc", "Annotation"), {"type": "org.open-simulation-platform"})
-    info = ET.SubElement(a, _q("osp", "SimulationInformation"))
-    ET.SubElement(info, _q("osp", "FixedStepMaster"), {"description": "FixedStepAlgorithm",
-                                                        "stepSize": repr(float(system.step))})
-    ET.SubElement(root, _q("ssd", "DefaultExperiment"), {"startTime": repr(float(system.start)),
-                                                          "stopTime": repr(float(system.stop))})
+    experiment = ET.SubElement(root, _q("ssd", "DefaultExperiment"), {"startTime": repr(float(system.start)),
+                                                                       "stopTime": repr(float(system.stop))})
+    # The step size where libcosim's SSP parser reads it (the Open Simulation Platform's
+    # algorithm annotation of the default experiment); older parsers read stepSize.
+    ann = ET.SubElement(experiment, _q("ssd", "Annotations"))
+    a = ET.SubElement(ann, _q("ssc", "Annotation"), {"type": "com.opensimulationplatform"})
+    algorithm = ET.SubElement(a, _q("osp", "Algorithm"))
+    step = repr(float(system.step))
+    ET.SubElement(algorithm, _q("osp", "FixedStepAlgorithm"), {"baseStepSize": step, "stepSize": step})
     ET.indent(root)
     path = Path(path)
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:

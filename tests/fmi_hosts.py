@@ -33,6 +33,8 @@ class Plan:
 
     def fmu(self, name: str, path, **start) -> Plan:
         unzipped = self.folder / f"fmu_{name}"
+        if unzipped.exists():
+            raise ValueError(f"instance name {name} used twice in one plan")
         with zipfile.ZipFile(path) as z:
             z.extractall(unzipped)
         md = read_model_description(str(unzipped))
@@ -67,6 +69,15 @@ class Plan:
 
     def run(self, start: float, step: float, steps: int, repeat: int = 1) -> Plan:
         self.lines.append(f"run {start!r} {step!r} {steps} {repeat}")
+        return self
+
+    def clear(self) -> Plan:
+        self.lines.append("clear")
+        return self
+
+    def remove(self, name: str) -> Plan:
+        """Delete the extraction of FMU instance ``name`` (its folder), as hosts do after a run."""
+        self.lines.append(f"remove {self.folder / f'fmu_{name}'}")
         return self
 
     def write(self) -> Path:

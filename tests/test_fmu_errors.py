@@ -50,6 +50,23 @@ def test_after_a_discard_the_status_queries_say_where_the_fmu_stopped(aero):
     assert aero.fmu.getBooleanStatus(fmi2Terminated) is False
 
 
+def test_after_a_discard_queries_report_their_own_status(aero):
+    """After a discarded step, getInteger/getBoolean/getString/getFMUstate succeed (the step's
+    verdict is not theirs), and the state taken then can be set and freed."""
+    aero.initialize(airfoil="NACA0012", n_panels=40, u=10.0)
+    aero.fmu.doStep(0.0, 0.01)
+    aero.set(u=0.0, w=0.0)
+    assert status_of(aero.fmu.doStep, 0.01, 0.01) == 2
+    assert aero.fmu.getInteger([aero.vr["n_wake"]]) == [0]  # the first shed panel is not yet a vortex
+    assert aero.fmu.getBoolean([aero.vr["wake_merge"]]) == [True]
+    assert aero.fmu.getString([aero.vr["airfoil"]]) == [b"NACA0012"]
+    state = aero.fmu.getFMUstate()
+    aero.fmu.setFMUstate(state)
+    aero.fmu.freeFMUstate(state)
+    aero.set(u=10.0)
+    assert status_of(aero.fmu.doStep, 0.01, 0.01) == 0
+
+
 def test_flap_beyond_the_geometric_limit(aero):
     """delta = 40 deg is refused with fmi2Error naming delta."""
     aero.initialize(airfoil="NACA0012", n_panels=60, u=10.0)

@@ -31,28 +31,65 @@ def test_signals_are_refused(built_fmus, tmp_path):
         export_ssp(system, tmp_path / "b1.ssp")
 
 
-def test_libcosim_runs_the_archive_like_our_jacobi_master(built_fmus, tmp_path):
-    """libcosim's fixed-step (Jacobi) run of scenario D equals our Jacobi master to 1e-9 relative."""
+def coupled_scenarios():
+    """Every built-in scenario of connected FMUs with no prescribed signal (those have an SSP form)."""
+    from orchestrator.cli import SCENARIO_DIR
+    from orchestrator.scenario import load
+    names = []
+    for path in sorted(SCENARIO_DIR.glob("*.toml")):
+        system, info = load(path, lambda fmu, base: fmu)
+        if system.connections and not system.signals:
+            names.append(info["name"])
+    return names
+
+
+def test_the_coupled_scenarios_are_the_expected_ones():
+    """The parametrization below covers the paper's coupled cases (and any new one)."""
+    assert {"D", "E1", "E2", "F1", "F2"} <= set(coupled_scenarios())
+
+
+RECORD = [("body", "theta"), ("body", "q"), ("body", "h"), ("body", "u"), ("body", "w"), ("ctrl", "delta"),
+          ("aero", "CL"), ("aero", "CM")]
+
+
+@pytest.mark.parametrize("step_given", [False, True], ids=["step-from-archive", "step-given"])
+@pytest.mark.parametrize("name", coupled_scenarios())
+def test_libcosim_runs_the_archive_like_our_jacobi_master(built_fmus, tmp_path, name, step_given):
+    """libcosim's fixed-step run of the exported archive (the step size read from the archive, or
+    given) equals our Jacobi master at every step of the first second to 1e-9 relative.
+
+    One exception, measured: in the trimmed flight E1 the moment coefficient is a zero of
+    roundoff size (~1e-7), and libcosim steps with h = t(n+1) - t(n) computed in floating
+    point (an ulp off 0.01 at some steps), which the wake amplifies in CM to ~2e-8 while the
+    body's state agrees to 1e-15: there CM is compared to 1e-7 absolute."""
     pytest.importorskip("libcosimpy")
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
     from fmpy import read_model_description
     log_output_level(CosimLogLevel.ERROR)
-    system, info = scenario_system("D", built_fmus, stop=1.0, algorithm="jacobi")
+    system, info = scenario_system(name, built_fmus, stop=1.0, algorithm="jacobi")
+    record = [(c, v) for c, v in RECORD if c in {comp.name for comp in system.components}]
+    system.record = record
     ours = Master(system).run()
-    path = export_ssp(system, tmp_path / "d.ssp", info["name"])
-    ex = CosimExecution.from_ssp_file(str(path), step_size=int(round(system.step * 1e9)))
+    path = export_ssp(system, tmp_path / f"{name}.ssp", info["name"])
+    ex = (CosimExecution.from_ssp_file(str(path), step_size=int(round(system.step * 1e9))) if step_given
+          else CosimExecution.from_ssp_file(str(path)))
     index = {s.name.decode(): s.index for s in ex.slave_infos()}
-    vr = {v.name: v.valueReference for v in read_model_description(str(built_fmus["BodyDynamics"])).modelVariables}
+    fmu_of = {c.name: c.fmu for c in system.components}
+    vr = {(c, v): next(x.valueReference for x in read_model_description(str(fmu_of[c])).modelVariables
+                       if x.name == v) for c, v in record}
     obs = CosimObserver.create_last_value()
     ex.add_observer(obs)
     _KEEP.append((ex, obs))
     theirs = []
     for _ in range(len(ours.times) - 1):
-        ex.step()
-        theirs.append(obs.last_real_values(index["body"], [vr["theta"], vr["q"]]))
+        assert ex.step()
+        theirs.append([obs.last_real_values(index[c], [vr[(c, v)]])[0] for c, v in record])
+    assert ex.status().current_time == int(round(system.stop * 1e9))
     theirs = np.array(theirs)
-    mine = np.column_stack([ours.column("body.theta"), ours.column("body.q")])[1:]
-    scale = np.abs(mine).max(axis=0)
-    np.testing.assert_allclose(theirs / scale, mine / scale, rtol=0, atol=1e-9)
+    mine = np.column_stack([ours.column(f"{c}.{v}") for c, v in record])[1:]
+    scale = np.maximum(np.abs(mine).max(axis=0), 1e-6)  # a variable that stays ~0 (trim): 1e-6 SI
+    exact = [k for k, (c, v) in enumerate(record) if not (v == "CM" and scale[k] < 1e-3)]
+    np.testing.assert_allclose(theirs[:, exact] / scale[exact], mine[:, exact] / scale[exact], rtol=0, atol=1e-9)
+    assert (np.abs(theirs - mine) <= 1e-7 + 1e-9 * scale).all()

@@ -6,6 +6,8 @@
  *   connect SRC VR DST VR                  a Real output to a Real input
  *   record NAME VR                         a Real printed at every communication point
  *   run START STEP STEPS REPEAT            simulate: REPEAT times instantiate ... free
+ *   clear                                  forget the FMUs, values and connections so far
+ *   remove FOLDER                          delete a folder (an extraction, as hosts do)
  * and simulates as a Jacobi master: in Initialization Mode, as many exchange passes
  * as there are FMUs (set inputs from the outputs read, read outputs), exit, then at
  * every step set all inputs from the outputs at t and step all FMUs. It prints
@@ -185,6 +187,12 @@ int main(int argc, char **argv)
             conns[n_conns++].dst = find(b);
         } else if (sscanf(line, "record %63s %u", a, &recs[n_recs].vr) == 2) {
             recs[n_recs++].fmu = find(a);
+        } else if (!strcmp(line, "clear")) {
+            n_fmus = n_starts = n_conns = n_recs = 0;  /* the libraries stay loaded, as in most hosts */
+        } else if (sscanf(line, "remove %4095s", c) == 1) {
+            char cmd[4200];
+            snprintf(cmd, sizeof cmd, "rm -rf '%s'", c);
+            if (system(cmd) != 0) { fprintf(stderr, "cannot remove %s\n", c); return 2; }
         } else {
             double start, step;
             long steps;
