@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+MAX_SUBSTEPS = 1_000_000  # RK4 substeps in one step: more is a unit mistake, not a simulation
+
 from .errors import AirfoilError
 
 STATE_NAMES = ("u", "w", "q", "theta", "x_e", "z_e")
@@ -156,6 +158,9 @@ class RigidBody2D:
             if not math.isfinite(value):
                 raise AirfoilError(f"input {name} = {value!r} is not finite")
         n = max(1, math.ceil(dt / self.max_substep - 1e-12))
+        if n > MAX_SUBSTEPS:
+            raise AirfoilError(f"step dt = {dt!r} s needs {n} RK4 substeps of at most max_substep = "
+                               f"{self.max_substep!r} s (limit {MAX_SUBSTEPS})")
         h = dt / n
         f = lambda y: derivatives(y, cl, cd, cm, self.params)
         y = self.state

@@ -22,7 +22,7 @@ VARIABLES = (
     Var("core_radius", "fixed", start=0.02, unit="1", description="vortex core radius / chord", min=1e-6),
     Var("wake_merge", "fixed", "Boolean", True, description="merge far-wake vortices"),
     Var("shed_tol", "fixed", start=1e-9, unit="1", description="shed panel tolerance", min=1e-15),
-    Var("shed_max_iter", "fixed", "Integer", 50, description="shed panel iteration limit", min=1),
+    Var("shed_max_iter", "fixed", "Integer", 50, description="shed panel iteration limit", min=1, max=10000),
     Var("u", "input", start=10.0, unit="m/s", description="body-axis x velocity of the reference point"),
     Var("w", "input", start=0.0, unit="m/s", description="body-axis z velocity (down) of the reference point"),
     Var("q", "input", start=0.0, unit="rad/s", display_unit="deg/s", description="pitch rate, nose up"),

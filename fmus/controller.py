@@ -8,6 +8,7 @@ from ._lib import lib
 from .glue import ModelSlave, Var
 
 R, DEG = "rad", "deg"
+MAX_SAMPLES_PER_STEP = 1_000_000  # more in one communication step is a unit mistake
 VARIABLES = (
     Var("mode", "fixed", "String", "bangbang", description="bangbang | pid | altitude"),
     Var("sample_time", "fixed", start=0.01, unit="s", description="sample period", min=1e-9),
@@ -75,6 +76,9 @@ class Controller(ModelSlave):
         # taken yet, with the inputs held over the step (set at t).
         end = t + h - self._start
         ts = self.model.sample_time
+        if (end - self.model.samples * ts) / ts > MAX_SAMPLES_PER_STEP:
+            raise ValueError(f"step h = {h!r} s from t = {t!r} s spans more than {MAX_SAMPLES_PER_STEP} "
+                             f"samples of sample_time = {ts!r} s")
         while self.model.samples * ts < end - 1e-9 * ts:
             self._sample()
 

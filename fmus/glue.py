@@ -202,6 +202,11 @@ class ModelSlave(Fmi2Slave):
 
     def set_integer(self, vrs, values):
         self.fmu_status = OK
+        for vr, value in zip(vrs, values):  # an Integer sizes arrays and loops: its range is enforced
+            v = self.VARIABLES[vr - 1] if 0 < vr <= len(self.VARIABLES) else None
+            if v is not None and ((v.min is not None and value < v.min) or (v.max is not None and value > v.max)):
+                self.fail(f"parameter {v.name} = {value} is outside [{v.min}, {v.max}]")
+                return
         super().set_integer(vrs, values)
 
     def set_boolean(self, vrs, values):

@@ -156,7 +156,7 @@ int main(int argc, char **argv)
     if (!plan) { perror(argv[1]); return 2; }
     char line[8192];
     while (fgets(line, sizeof line, plan)) {
-        char a[64], b[64], c[4096], d[4096], e[64];
+        char a[64], b[64], c[4096], d[4096], e[128];
         line[strcspn(line, "\n")] = 0;
         if (sscanf(line, "fmu %63s %4095s %4095s %127s", a, c, d, e) == 4) {
             Fmu *f = &fmus[n_fmus++];

@@ -1,0 +1,38 @@
+"""Random FMI calls, legal and illegal, never kill the host and always get an FMI status."""
+import ast
+import subprocess
+import sys
+import zipfile
+
+import pytest
+
+SEEDS = (1, 2, 3)
+CALLS = 3000
+
+
+@pytest.fixture(scope="module")
+def unzipped(built_fmus, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("fuzz")
+    out = []
+    for model, path in sorted(built_fmus.items()):
+        with zipfile.ZipFile(path) as z:
+            z.extractall(folder / model)
+        out.append(str(folder / model))
+    return out
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_random_fmi_calls_never_kill_the_host(unzipped, seed):
+    """A child process drives 3000 random FMI calls into the three FMUs (NULLs, huge and unknown
+    value references, NaN times, negative steps, freed instances, garbage, truncated and foreign
+    states): it lives, ends normally within the time bound, and every status is an FMI status."""
+    done = subprocess.run([sys.executable, "-W", "ignore", "-m", "tests.fuzz_fmi", str(seed), str(CALLS),
+                           *unzipped], capture_output=True, text=True, timeout=240)
+    assert done.returncode == 0, f"the host died (exit {done.returncode}): {done.stderr[-3000:]}"
+    assert done.stdout.rstrip().endswith("done"), done.stdout[-2000:]
+    assert "bad status" not in done.stdout, done.stdout
+    lines = [ln for ln in done.stdout.splitlines() if ln.startswith("fmu ")]
+    assert len(lines) == 3
+    for line in lines:  # each FMU saw successes, discards and refusals
+        statuses = ast.literal_eval(line.split("statuses ", 1)[1])
+        assert {0, 3} <= set(statuses), line
