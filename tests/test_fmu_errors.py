@@ -162,6 +162,31 @@ def test_missing_numpy_is_reported_by_name(built_fmus):
     """)
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
     assert "failed:" in done.stdout and "'numpy'" in done.stdout, done.stdout + done.stderr
+    assert "-m pip install numpy" in done.stdout
+
+
+def test_damaged_fmu_code_is_not_a_pip_problem(built_fmus):
+    """An extraction whose model code is missing says so, and does not tell the user to pip
+    install anything (installing would not help)."""
+    root = Path(__file__).resolve().parents[1]
+    script = textwrap.dedent(f"""
+        import glob, os, sys
+        sys.path.insert(0, {str(root)!r})
+        from fmpy import extract, read_model_description
+        import tests.fmu_helpers as helpers
+        path = {str(built_fmus['Controller'])!r}
+        folder = extract(path)
+        for f in glob.glob(os.path.join(folder, 'resources', '_afc_*', 'fmus', 'controller.py')):
+            os.remove(f)
+        helpers._EXTRACTED[path] = (read_model_description(path), folder)
+        try:
+            helpers.OpenFMU(path)
+        except Exception as exc:
+            print('failed:', exc)
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert "failed:" in done.stdout and "could not import its model code" in done.stdout, done.stdout + done.stderr
+    assert "pip" not in done.stdout
 
 
 def test_python_exception_is_an_error_with_its_traceback(built_fmus):
