@@ -144,49 +144,47 @@ def test_host_survives_and_instances_can_be_made_again(built_fmus):
     g.close()
 
 
-def test_missing_numpy_is_reported_by_name(built_fmus):
-    """A host interpreter without numpy gets a logged message naming numpy, not a crash."""
-    root = Path(__file__).resolve().parents[1]
-    script = textwrap.dedent(f"""
-        import sys
-        sys.path.insert(0, {str(root)!r})
-        from fmpy import extract, read_model_description
-        import tests.fmu_helpers as helpers
-        path = {str(built_fmus['Aerodynamics'])!r}
-        helpers._EXTRACTED[path] = (read_model_description(path), extract(path))
-        sys.modules['numpy'] = None  # fmpy keeps its numpy; the FMU's own import now fails
-        try:
-            helpers.OpenFMU(path)
-        except Exception as exc:
-            print('failed:', exc)
-    """)
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
-    assert "failed:" in done.stdout and "'numpy'" in done.stdout, done.stdout + done.stderr
-    assert "-m pip install numpy" in done.stdout
-
-
-def test_damaged_fmu_code_is_not_a_pip_problem(built_fmus):
-    """An extraction whose model code is missing says so, and does not tell the user to pip
-    install anything (installing would not help)."""
+def instantiate_in_a_fresh_interpreter(path, before: str) -> str:
+    """Extract the FMU, run ``before`` (Python source; ``folder`` is the extraction), instantiate
+    it through fmpy in a new interpreter; returns what it printed ("failed: ..." on failure)."""
     root = Path(__file__).resolve().parents[1]
     script = textwrap.dedent(f"""
         import glob, os, sys
         sys.path.insert(0, {str(root)!r})
         from fmpy import extract, read_model_description
         import tests.fmu_helpers as helpers
-        path = {str(built_fmus['Controller'])!r}
+        path = {str(path)!r}
         folder = extract(path)
-        for f in glob.glob(os.path.join(folder, 'resources', '_afc_*', 'fmus', 'controller.py')):
-            os.remove(f)
         helpers._EXTRACTED[path] = (read_model_description(path), folder)
+    """) + textwrap.dedent(before) + textwrap.dedent("""
         try:
             helpers.OpenFMU(path)
         except Exception as exc:
             print('failed:', exc)
     """)
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
-    assert "failed:" in done.stdout and "could not import its model code" in done.stdout, done.stdout + done.stderr
-    assert "pip" not in done.stdout
+    return done.stdout + done.stderr
+
+
+def test_missing_numpy_is_reported_by_name(built_fmus):
+    """A host interpreter without numpy gets a logged message naming numpy and the pip command
+    for that interpreter, not a crash."""
+    out = instantiate_in_a_fresh_interpreter(built_fmus["Aerodynamics"], """
+        sys.modules['numpy'] = None  # fmpy keeps its numpy; the FMU's own import now fails
+    """)
+    assert "failed:" in out and "'numpy'" in out, out
+    assert "-m pip install numpy" in out
+
+
+def test_damaged_fmu_code_is_not_a_pip_problem(built_fmus):
+    """An extraction whose model code is missing says so, and does not tell the user to pip
+    install anything (installing would not help)."""
+    out = instantiate_in_a_fresh_interpreter(built_fmus["Controller"], """
+        for f in glob.glob(os.path.join(folder, 'resources', '_afc_*', 'fmus', 'controller.py')):
+            os.remove(f)
+    """)
+    assert "failed:" in out and "could not import its model code" in out, out
+    assert "pip" not in out
 
 
 def test_python_exception_is_an_error_with_its_traceback(built_fmus):
