@@ -52,11 +52,20 @@ RECORD = [("body", "theta"), ("body", "q"), ("body", "h"), ("body", "u"), ("body
           ("aero", "CL"), ("aero", "CM")]
 
 
-@pytest.mark.parametrize("step_given", [False, True], ids=["step-from-archive", "step-given"])
-@pytest.mark.parametrize("name", coupled_scenarios())
-def test_libcosim_runs_the_archive_like_our_jacobi_master(built_fmus, tmp_path, name, step_given):
+WHOLE_RUNS = ("D", "E2")  # the others' whole runs take minutes: benchmarks/libcosim_equality.py
+
+
+CASES = [pytest.param(name, given, 1.0, id=f"{name}-1s-{'step-given' if given else 'step-from-archive'}")
+         for name in coupled_scenarios() for given in (False, True)]
+CASES += [pytest.param(name, False, None, id=f"{name}-whole-run") for name in WHOLE_RUNS]
+
+
+@pytest.mark.parametrize("name, step_given, stop", CASES)
+def test_libcosim_runs_the_archive_like_our_jacobi_master(built_fmus, tmp_path, name, step_given, stop):
     """libcosim's fixed-step run of the exported archive (the step size read from the archive, or
-    given) equals our Jacobi master at every step of the first second to 1e-9 relative.
+    given) equals our Jacobi master at every step to 1e-9 relative: the first second of every
+    coupled scenario, the whole run of D and E2 (the whole runs of all are measured by
+    benchmarks/libcosim_equality.py).
 
     One exception, measured: in the trimmed flight E1 the moment coefficient is a zero of
     roundoff size (~1e-7), and libcosim steps with h = t(n+1) - t(n) computed in floating
@@ -68,7 +77,8 @@ def test_libcosim_runs_the_archive_like_our_jacobi_master(built_fmus, tmp_path, 
     from libcosimpy.CosimObserver import CosimObserver
     from fmpy import read_model_description
     log_output_level(CosimLogLevel.ERROR)
-    system, info = scenario_system(name, built_fmus, stop=1.0, algorithm="jacobi")
+    system, info = scenario_system(name, built_fmus, algorithm="jacobi")
+    system.stop = stop or system.stop
     record = [(c, v) for c, v in RECORD if c in {comp.name for comp in system.components}]
     system.record = record
     ours = Master(system).run()
