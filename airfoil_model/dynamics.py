@@ -20,9 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-MAX_SUBSTEPS = 1_000_000  # RK4 substeps in one step: more is a unit mistake, not a simulation
-
 from .errors import AirfoilError
+
+MAX_SUBSTEPS = 1_000_000  # RK4 substeps in one step: more is a unit mistake, not a simulation
 
 STATE_NAMES = ("u", "w", "q", "theta", "x_e", "z_e")
 G0 = 9.80665  # standard gravity [m/s^2]

@@ -3,7 +3,7 @@
 Coordinates are in chord units with the leading edge at (0, 0) and the
 trailing edge at (1, 0); nodes run clockwise from the trailing edge along the
 lower surface to the leading edge and back along the upper surface
-(``../shared/notes/conventions.md``).
+(``docs/conventions.md`` in the repository).
 """
 from __future__ import annotations
 
@@ -59,7 +59,7 @@ class Airfoil:
     y: np.ndarray
     name: str = "airfoil"
     flap: tuple[float, float] | None = None
-    base: "Airfoil | None" = field(default=None, repr=False)
+    base: Airfoil | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         for attr in ("x", "y"):
@@ -69,7 +69,7 @@ class Airfoil:
 
     # ----------------------------------------------------------------- builders
     @classmethod
-    def naca(cls, designation: str, n_panels: int = 200, closed_te: bool = True) -> "Airfoil":
+    def naca(cls, designation: str, n_panels: int = 200, closed_te: bool = True) -> Airfoil:
         """A NACA 4- or 5-digit section with cosine spacing.
 
         Parameters
@@ -92,7 +92,7 @@ class Airfoil:
 
     @classmethod
     def from_points(cls, x, y, name: str = "airfoil", source: str | None = None,
-                    lines=None, n_panels: int | None = None) -> "Airfoil":
+                    lines=None, n_panels: int | None = None) -> Airfoil:
         """An airfoil from coordinates in either orientation.
 
         Parameters
@@ -127,7 +127,7 @@ class Airfoil:
         return cls(x, y, name=name)
 
     @classmethod
-    def from_file(cls, path: str | os.PathLike, n_panels: int | None = None) -> "Airfoil":
+    def from_file(cls, path: str | os.PathLike, n_panels: int | None = None) -> Airfoil:
         """Read a Selig or Lednicer ``.dat`` file (UIUC database formats).
 
         Parameters
@@ -143,7 +143,7 @@ class Airfoil:
                                n_panels=n_panels)
 
     @classmethod
-    def from_spec(cls, spec: str, n_panels: int | None = None) -> "Airfoil":
+    def from_spec(cls, spec: str, n_panels: int | None = None) -> Airfoil:
         """A NACA designation (``"NACA4415"``, ``"0012"``) or a path to a ``.dat`` file."""
         text = str(spec)
         if os.path.exists(text) or text.lower().endswith((".dat", ".txt")):
@@ -181,13 +181,13 @@ class Airfoil:
         (xl, yl), (xu, yu) = self.surfaces()
         return _surface_height(xu, yu, xs, self.name) - _surface_height(xl, yl, xs, self.name)
 
-    def repanel(self, n_panels: int) -> "Airfoil":
+    def repanel(self, n_panels: int) -> Airfoil:
         """This contour re-panelled along a smooth spline (cosine-like spacing)."""
         x, y = _repanel(self.x, self.y, _check_panels(n_panels))
         contour.validate(x, y, self.name)
         return Airfoil(x, y, name=self.name)
 
-    def with_flap(self, hinge_x: float, delta_deg: float) -> "Airfoil":
+    def with_flap(self, hinge_x: float, delta_deg: float) -> Airfoil:
         """This airfoil with its trailing-edge flap deflected.
 
         Parameters

@@ -42,8 +42,7 @@ import numpy as np
 
 from .errors import AirfoilError
 from .geometry import Airfoil
-from .influence import (normal_tangential_source, panels_at_point, source_panel_velocity,
-                        vortex_panel_at_points)
+from .influence import normal_tangential_source, panels_at_point, source_panel_velocity, vortex_panel_at_points
 from .wake import MergeSettings, merge_pass, vortex_velocity, vortex_velocity_at
 
 # Gauss-Legendre nodes on (0, 1) for the potential of the leading edge,
@@ -492,7 +491,7 @@ class UnsteadyPanelSolver:
         kt_wt_ends = np.array([kt[0] + wt[0], kt[-1] + wt[-1]])
         w_wt = body.w_path @ wt
         dvp2 = vp2_ends[1] - vp2_ends[0]
-        for it in range(1, self.max_iter + 1):
+        for it in range(1, self.max_iter + 1):  # noqa: B007 - the count is reported after the loop
             ex, ey = te[0] + length * math.cos(ang), te[1] + length * math.sin(ang)
             su, sv = vortex_panel_at_points(body.xm, body.ym, te[0], te[1], ex, ey)
             s_n = su * body.nx + sv * body.ny

@@ -12,8 +12,8 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from airfoil_model import SteadyPanelSolver  # noqa: E402
-from tests.factories import kt_airfoil, kt_section  # noqa: E402
+from airfoil_model import SteadyPanelSolver
+from tests.factories import kt_airfoil, kt_section
 
 
 def main() -> None:

@@ -11,10 +11,9 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from tests.factories import fit_sine, harmonic_run  # noqa: E402
-from tests.reference.unsteady_theory import (cl_pitch, cl_plunge, garrick_plunge_thrust,  # noqa: E402
-                                             wagner)
-from tests.test_unsteady_wagner import wagner_run  # noqa: E402
+from tests.factories import fit_sine, harmonic_run
+from tests.reference.unsteady_theory import cl_pitch, cl_plunge, garrick_plunge_thrust, wagner
+from tests.test_unsteady_wagner import wagner_run
 
 
 def main() -> None:

@@ -16,19 +16,19 @@ our master <= 1.05x the bare loop and no slower than libcosim.
 from __future__ import annotations
 
 import argparse
-from array import array
 import os
 import sys
 import tempfile
 import time
+from array import array
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from airfoil_model import Airfoil, UnsteadyPanelSolver  # noqa: E402
-from airfoil_model.dynamics import BodyParameters, RigidBody2D  # noqa: E402
-from fmus.build import build_fmus  # noqa: E402
-from orchestrator.master import Master  # noqa: E402
-from tests.factories import scenario_system  # noqa: E402
-from tests.fmu_helpers import OpenFMU  # noqa: E402
+from airfoil_model import Airfoil, UnsteadyPanelSolver
+from airfoil_model.dynamics import BodyParameters, RigidBody2D
+from fmus.build import build_fmus
+from orchestrator.master import Master
+from tests.factories import scenario_system
+from tests.fmu_helpers import OpenFMU
 
 
 def direct(system, steps):
@@ -148,13 +148,14 @@ def main() -> None:
               "interleaved repeats (ratios: median of the per-repeat ratios; libcosim: one run)")
         print(f"our master through the FMUs: {t_master:7.2f} s   stepping ({t_total:.2f} s with loading and "
               "initialization; goal <= 60 s for 60,000 steps)")
-        print(f"direct in-process loop:      {t_direct:7.2f} s   FMU route / direct = {r_direct:.3f} (goal <= 1.10; "
-              f"repeats {ratios[0]:.3f}-{ratios[-1]:.3f})")
+        print(f"direct in-process loop:      {t_direct:7.2f} s   FMU route / direct = {r_direct:.3f} "
+              f"(goal <= 1.10; repeats {ratios[0]:.3f}-{ratios[-1]:.3f})")
         print(f"bare fmpy loop:              {t_bare:7.2f} s   master / bare = {r_bare:.3f} (goal <= 1.05)")
         if lc:
-            print(f"libcosim:                    {lc[0]:7.2f} s   master / libcosim = {t_master / lc[0]:.3f} (goal <= 1)")
-        print("per step: master %.1f us, direct %.1f us, bare %.1f us"
-              % tuple(1e6 * x / args.steps for x in (t_master, t_direct, t_bare)))
+            print(f"libcosim:                    {lc[0]:7.2f} s   master / libcosim = {t_master / lc[0]:.3f} "
+                  "(goal <= 1)")
+        per = [1e6 * x / args.steps for x in (t_master, t_direct, t_bare)]
+        print(f"per step: master {per[0]:.1f} us, direct {per[1]:.1f} us, bare {per[2]:.1f} us")
         h_m = result.column("body.h")[-1]
         print(f"final altitude: master {h_m:.9f}, direct {h_direct:.9f}, bare {h_bare:.9f}"
               + (f", libcosim {lc[1]:.9f}" if lc else ""))

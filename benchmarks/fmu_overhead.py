@@ -15,9 +15,9 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from airfoil_model import Airfoil, UnsteadyPanelSolver  # noqa: E402
-from fmus.build import build_fmus  # noqa: E402
-from tests.fmu_helpers import OpenFMU  # noqa: E402
+from airfoil_model import Airfoil, UnsteadyPanelSolver
+from fmus.build import build_fmus
+from tests.fmu_helpers import OpenFMU
 
 STEPS, DT, V = 2000, 0.01, 55.7
 

@@ -15,13 +15,13 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-import numpy as np  # noqa: E402
+import numpy as np
 
-from fmus.build import build_fmus  # noqa: E402
-from orchestrator.master import Master  # noqa: E402
-from orchestrator.ssp import export_ssp  # noqa: E402
-from tests.factories import scenario_system  # noqa: E402
-from tests.test_ssp_export import RECORD, coupled_scenarios  # noqa: E402
+from fmus.build import build_fmus
+from orchestrator.master import Master
+from orchestrator.ssp import export_ssp
+from tests.factories import scenario_system
+from tests.test_ssp_export import RECORD, coupled_scenarios
 
 _KEEP = []  # destroying a libcosim execution here can crash (see tests/test_fmu_libcosim.py)
 

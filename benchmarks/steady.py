@@ -4,7 +4,7 @@ Run: ``python benchmarks/steady.py``. Prints medians (machines here are
 shared and noisy) and the ratio to XFOIL's whole inviscid run of the same
 201-angle polar (-10 to 10 deg by 0.1 deg). XFOIL is Debian's ``xfoil``
 package; its SIGFPE trap is disabled with a one-line LD_PRELOAD shim built
-here with gcc (see ../shared/notes/toolchain.md). Debian's XFOIL holds at
+here with gcc (XFOIL 6.99 traps floating-point exceptions in OPER). Debian's XFOIL holds at
 most 364 nodes, so it runs with 360, on the same closed-trailing-edge NACA
 4415 (a dense coordinate file it re-panels itself) rather than its own
 blunt one.
@@ -20,9 +20,9 @@ import tempfile
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _timing import median_time  # noqa: E402
+from _timing import median_time
 
-from airfoil_model import Airfoil, SteadyPanelSolver  # noqa: E402
+from airfoil_model import Airfoil, SteadyPanelSolver
 
 ALPHAS = np.round(np.arange(-100, 101) / 10.0, 10)
 
@@ -81,10 +81,10 @@ def main() -> None:
     results = {}
     for n in (100, 200, 400):
         af = Airfoil.naca("4415", n_panels=n)
-        t_build = median_time(lambda: SteadyPanelSolver(af))
+        t_build = median_time(lambda af=af: SteadyPanelSolver(af))
         solver = SteadyPanelSolver(af)
-        t_solve = median_time(lambda: solver.solve(4.0), repeat=2001)
-        t_polar = median_time(lambda: our_polar(n))
+        t_solve = median_time(lambda solver=solver: solver.solve(4.0), repeat=2001)
+        t_polar = median_time(lambda n=n: our_polar(n))
         results[n] = t_polar
         print(f"{n:7d} {t_build * 1e3:17.2f} {t_solve * 1e6:15.1f} {t_polar * 1e3:21.2f}")
 

@@ -8,4 +8,4 @@ loaded. In a development checkout the top-level ``airfoil_model`` is used.
 try:
     from .. import airfoil_model as lib  # type: ignore[no-redef]  # inside an FMU
 except (ImportError, ValueError):
-    import airfoil_model as lib  # noqa: F401  # the development checkout
+    import airfoil_model as lib  # noqa: F401 - the development checkout

@@ -4,9 +4,14 @@ from __future__ import annotations
 import math
 
 from ._lib import lib
-from .glue import ModelSlave, StepDiscard, Var
+from .glue import PARAMETERS, ModelSlave, StepDiscard, Var
 
 R, DEG = "rad", "deg"
+# The loads after doStep(t, h) follow the kinematics set for t + h (direct feedthrough); the
+# starting flow (Initialization Mode) does not depend on the pitch angle.
+KINEMATICS = ("u", "w", "q", "theta", "delta")
+LOADS = dict(depends=KINEMATICS, initial_depends=("u", "w", "q", "delta", PARAMETERS))
+WIND = dict(depends=("u", "w"), initial_depends=("u", "w"))
 VARIABLES = (
     Var("airfoil", "fixed", "String", "NACA4415", description="NACA designation or path to a .dat file"),
     Var("n_panels", "fixed", "Integer", 100, description="number of panels", min=8, max=2000),
@@ -29,17 +34,17 @@ VARIABLES = (
     Var("theta", "input", start=0.0, unit=R, display_unit=DEG, description="pitch angle, nose up"),
     Var("delta", "input", start=0.0, unit=R, display_unit=DEG,
         description="flap angle, trailing edge up", min=-math.radians(25), max=math.radians(25)),
-    Var("CL", "output", unit="1", description="lift coefficient (pressure)"),
-    Var("CD", "output", unit="1", description="drag coefficient (pressure)"),
-    Var("CM", "output", unit="1", description="moment coefficient about the reference point, nose up"),
-    Var("CL_impulse", "output", unit="1", description="lift coefficient from the vortex impulse"),
-    Var("alpha", "output", unit=R, display_unit=DEG, description="angle of attack atan2(w, u)"),
-    Var("V", "output", unit="m/s", description="airspeed of the reference point", min=0.0),
-    Var("L", "output", unit="N", description="lift"),
-    Var("D", "output", unit="N", description="drag"),
-    Var("M", "output", unit="N.m", description="pitching moment about the reference point"),
-    Var("Gamma", "output", unit="m2/s", description="bound circulation, clockwise (lifting) positive"),
-    Var("n_wake", "output", "Integer", 0, description="free wake vortices"),
+    Var("CL", "output", **LOADS, unit="1", description="lift coefficient (pressure)"),
+    Var("CD", "output", **LOADS, unit="1", description="drag coefficient (pressure)"),
+    Var("CM", "output", **LOADS, unit="1", description="moment coefficient about the reference point, nose up"),
+    Var("CL_impulse", "output", **LOADS, unit="1", description="lift coefficient from the vortex impulse"),
+    Var("alpha", "output", **WIND, unit=R, display_unit=DEG, description="angle of attack atan2(w, u)"),
+    Var("V", "output", **WIND, unit="m/s", description="airspeed of the reference point", min=0.0),
+    Var("L", "output", **LOADS, unit="N", description="lift"),
+    Var("D", "output", **LOADS, unit="N", description="drag"),
+    Var("M", "output", **LOADS, unit="N.m", description="pitching moment about the reference point"),
+    Var("Gamma", "output", **LOADS, unit="m2/s", description="bound circulation, clockwise (lifting) positive"),
+    Var("n_wake", "output", "Integer", 0, description="free wake vortices", **LOADS),
 )
 
 
@@ -53,11 +58,6 @@ class Aerodynamics(ModelSlave):
     """
 
     VARIABLES = VARIABLES
-    FEEDTHROUGH = True  # the loads after doStep(t, h) follow the kinematics set for t + h
-    # In Initialization Mode the angle and speed follow from u, w alone; the loads also from
-    # q and delta (the starting flow does not depend on the pitch angle).
-    INITIAL_DEPENDENCIES = {"alpha": ("u", "w"), "V": ("u", "w")}
-    INITIAL_INPUTS = ("u", "w", "q", "delta")
     description = "Unsteady Hess-Smith panel aerodynamics with a shed wake and a moving flap"
 
     _solver_key = None
@@ -132,13 +132,12 @@ class Aerodynamics(ModelSlave):
 
     def _publish(self, r, u, w):
         if r is None:  # at rest, or the impulsive start at t = 0: no flow yet
-            self.publish((0.0, 0.0, 0.0, 0.0, math.atan2(w, u), math.hypot(u, w), 0.0, 0.0, 0.0, 0.0))
+            self.publish(CL=0.0, CD=0.0, CM=0.0, CL_impulse=0.0, alpha=math.atan2(w, u), V=math.hypot(u, w),
+                         L=0.0, D=0.0, M=0.0, Gamma=0.0)
             self.values["n_wake"] = 0
             return
         area_q, chord = self._scale
         qs = area_q * (u * u + w * w)
-        cli = r.cl_impulse if math.isfinite(r.cl_impulse) else r.cl
-        # Declaration order: CL, CD, CM, CL_impulse, alpha, V, L, D, M, Gamma.
-        self.publish((r.cl, r.cd, r.cm, cli, r.alpha, r.speed, qs * r.cl, qs * r.cd, qs * chord * r.cm,
-                      r.gamma_bound))
+        self.publish(CL=r.cl, CD=r.cd, CM=r.cm, CL_impulse=r.cl_impulse if math.isfinite(r.cl_impulse) else r.cl,
+                     alpha=r.alpha, V=r.speed, L=qs * r.cl, D=qs * r.cd, M=qs * chord * r.cm, Gamma=r.gamma_bound)
         self.values["n_wake"] = r.n_wake

@@ -5,6 +5,8 @@ from ._lib import lib
 from .glue import ModelSlave, Var
 
 R, DEG = "rad", "deg"
+# Outputs: the state, integrated over a step with the loads held (no direct feedthrough); in
+# Initialization Mode the initial state, from the initial-state parameters alone.
 VARIABLES = (
     Var("m", "fixed", start=84.57, unit="kg", description="mass", min=1e-9),
     Var("I", "fixed", start=6.38e4, unit="kg.m2", description="pitch moment of inertia", min=1e-12),
@@ -22,16 +24,16 @@ VARIABLES = (
     Var("CL", "input", start=0.0, unit="1", description="lift coefficient"),
     Var("CD", "input", start=0.0, unit="1", description="drag coefficient"),
     Var("CM", "input", start=0.0, unit="1", description="moment coefficient about the c.g., nose up"),
-    Var("u", "output", unit="m/s", description="body-axis x velocity"),
-    Var("w", "output", unit="m/s", description="body-axis z velocity (down)"),
-    Var("q", "output", unit="rad/s", display_unit="deg/s", description="pitch rate, nose up"),
-    Var("theta", "output", unit=R, display_unit=DEG, description="pitch angle, nose up"),
-    Var("x", "output", unit="m", description="earth-axis position forward"),
-    Var("z", "output", unit="m", description="earth-axis position down (z = -h)"),
-    Var("h", "output", unit="m", description="altitude"),
-    Var("h_dot", "output", unit="m/s", description="climb rate"),
-    Var("alpha", "output", unit=R, display_unit=DEG, description="angle of attack"),
-    Var("V", "output", unit="m/s", description="airspeed", min=0.0),
+    Var("u", "output", initial_depends=('u0',), unit="m/s", description="body-axis x velocity"),
+    Var("w", "output", initial_depends=('w0',), unit="m/s", description="body-axis z velocity (down)"),
+    Var("q", "output", initial_depends=('q0',), unit="rad/s", display_unit="deg/s", description="pitch rate, nose up"),
+    Var("theta", "output", initial_depends=('theta0',), unit=R, display_unit=DEG, description="pitch angle, nose up"),
+    Var("x", "output", initial_depends=('x0',), unit="m", description="earth-axis position forward"),
+    Var("z", "output", initial_depends=('h0',), unit="m", description="earth-axis position down (z = -h)"),
+    Var("h", "output", initial_depends=('h0',), unit="m", description="altitude"),
+    Var("h_dot", "output", initial_depends=('u0', 'w0', 'theta0'), unit="m/s", description="climb rate"),
+    Var("alpha", "output", initial_depends=('u0', 'w0'), unit=R, display_unit=DEG, description="angle of attack"),
+    Var("V", "output", initial_depends=('u0', 'w0'), unit="m/s", description="airspeed", min=0.0),
 )
 
 
@@ -39,10 +41,6 @@ class BodyDynamics(ModelSlave):
     """Longitudinal rigid-body equations of motion (see airfoil_model.dynamics)."""
 
     VARIABLES = VARIABLES
-    # In Initialization Mode the outputs are the initial state: the parameters alone.
-    INITIAL_DEPENDENCIES = {
-        "u": ("u0",), "w": ("w0",), "q": ("q0",), "theta": ("theta0",), "x": ("x0",), "z": ("h0",),
-        "h": ("h0",), "h_dot": ("u0", "w0", "theta0"), "alpha": ("u0", "w0"), "V": ("u0", "w0")}
     description = "2-D rigid-body flight dynamics in body axes, classical RK4"
 
     def build(self):
@@ -55,5 +53,4 @@ class BodyDynamics(ModelSlave):
 
     def advance(self, t, h):
         self.model.step(h, *self.inputs())  # CL, CD, CM
-        # outputs() lists u, w, q, theta, x, z, h, h_dot, alpha, V: the declaration order
-        self.publish(self.model.outputs().values())
+        self.publish(**self.model.outputs())

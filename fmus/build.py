@@ -42,16 +42,20 @@ class BuildError(RuntimeError):
     """The FMUs could not be built (message says why)."""
 
 
-def source_hash() -> str:
-    """Content hash of everything that goes into an FMU (``AFC_BUILD_TAG`` overrides it)."""
+def source_hash(extra: tuple[Path, ...] = ()) -> str:
+    """Content hash of everything that goes into an FMU: the library, the adapters and the
+    binary's sources, and any extra adapter files (``AFC_BUILD_TAG`` overrides it)."""
     if os.environ.get("AFC_BUILD_TAG"):
         return os.environ["AFC_BUILD_TAG"]
     h = hashlib.sha256()
     for folder in ("airfoil_model", "fmus"):
         for path in sorted((ROOT / folder).rglob("*")):
-            if path.is_file() and path.suffix in (".py", ".c") and "__pycache__" not in path.parts:
+            if path.is_file() and path.suffix in (".py", ".c", ".h") and "__pycache__" not in path.parts:
                 h.update(str(path.relative_to(ROOT)).encode())
                 h.update(path.read_bytes())
+    for path in extra:
+        h.update(Path(path).name.encode())
+        h.update(Path(path).read_bytes())
     return h.hexdigest()[:12]
 
 
@@ -80,8 +84,9 @@ def _binaries(workdir: Path) -> tuple[Path, Path, Path]:
     bridge (python_bridge.c, limited API) and the embedding library (python_embed.c, full
     API of this interpreter: it starts one in hosts without Python). None of them is
     linked with libpython."""
-    import fmpy
     import sysconfig
+
+    import fmpy
     guard_dir = str(HERE / "guard")
     python_h = Path(sysconfig.get_paths()["include"]) / "Python.h"
     if not python_h.exists():
@@ -143,18 +148,23 @@ except ImportError as _exc:  # report what is missing through the logger
 '''
 
 
-def _vendor(tmp: Path, package: str) -> Path:
+def _vendor(tmp: Path, package: str, extra: tuple[Path, ...] = ()) -> Path:
+    """The library and the adapters (and extra adapter files) as the FMU's own package."""
     pkg = tmp / package
     pkg.mkdir()
     (pkg / "__init__.py").write_text('"""Model code vendored into an airfoil-cosim FMU."""\n')
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "build.py", "guard")
     shutil.copytree(ROOT / "airfoil_model", pkg / "airfoil_model", ignore=ignore)
     shutil.copytree(HERE, pkg / "fmus", ignore=ignore)
+    for path in extra:
+        shutil.copy(path, pkg / "fmus" / Path(path).name)
     return pkg
 
 
 def _model_description(model: str, cls, guid: str, digest: str) -> bytes:
     from importlib.metadata import version
+
+    from .glue import initial_dependencies
     root = ET.Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": model, "guid": guid,
         "description": cls.description, "author": "airfoil-cosim", "license": "MIT",
@@ -182,18 +192,11 @@ def _model_description(model: str, cls, guid: str, digest: str) -> bytes:
         "name": "fmu_status", "valueReference": "0", "causality": "local", "variability": "discrete",
         "initial": "exact", "description": "0 ok, 1 last call discarded, 2 last call failed (see the log)"})
     ET.SubElement(sv, "Integer", {"start": "0"})
-    inputs, outputs = [], []
     for vr, v in enumerate(cls.VARIABLES, start=1):
-        attrs = {"name": v.name, "valueReference": str(vr), "description": v.description}
-        if v.kind in ("fixed", "tunable"):
-            attrs.update(causality="parameter", variability=v.kind, initial="exact")
-        elif v.kind == "input":
-            attrs.update(causality="input", variability="continuous" if v.type == "Real" else "discrete")
-            inputs.append(vr + 1)
-        else:
-            attrs.update(causality="output", variability="continuous" if v.type == "Real" else "discrete",
-                         initial="calculated")
-            outputs.append(vr + 1)
+        attrs = {"name": v.name, "valueReference": str(vr), "description": v.description,
+                 "causality": v.causality, "variability": v.variability}
+        if v.initial:
+            attrs["initial"] = v.initial
         node = ET.SubElement(mv, "ScalarVariable", attrs)
         typed = {}
         if v.kind != "output":
@@ -211,23 +214,19 @@ def _model_description(model: str, cls, guid: str, digest: str) -> bytes:
             if v.max is not None:
                 typed["max"] = fmt(v.max)
         ET.SubElement(node, v.type, typed)
-    ms = ET.SubElement(root, "ModelStructure")
-    feedthrough = getattr(cls, "FEEDTHROUGH", False)
-    deps = " ".join(map(str, inputs)) if feedthrough else ""
-    outs = ET.SubElement(ms, "Outputs")
-    for idx in outputs:
-        ET.SubElement(outs, "Unknown", {"index": str(idx), "dependencies": deps})
-    # Initialization Mode: what each output is computed from (inputs and parameters).
+    # ModelStructure from the declarations: the index of a variable is its value reference + 1
+    # (fmu_status comes first).
     index = {v.name: vr + 1 for vr, v in enumerate(cls.VARIABLES, start=1)}
-    params = [v.name for v in cls.VARIABLES if v.kind in ("fixed", "tunable")]
-    initial_inputs = getattr(cls, "INITIAL_INPUTS", [v.name for v in cls.VARIABLES if v.kind == "input"])
-    special = getattr(cls, "INITIAL_DEPENDENCIES", {})
+    deps = lambda names: " ".join(str(i) for i in sorted(index[n] for n in names))
+    outputs = [v for v in cls.VARIABLES if v.kind == "output"]
+    ms = ET.SubElement(root, "ModelStructure")
+    outs = ET.SubElement(ms, "Outputs")
+    for v in outputs:
+        ET.SubElement(outs, "Unknown", {"index": str(index[v.name]), "dependencies": deps(v.depends)})
     init = ET.SubElement(ms, "InitialUnknowns")
-    for v in cls.VARIABLES:
-        if v.kind == "output":
-            names = special.get(v.name, [*initial_inputs, *params])
-            ET.SubElement(init, "Unknown", {"index": str(index[v.name]),
-                                            "dependencies": " ".join(str(i) for i in sorted(index[n] for n in names))})
+    for v in outputs:
+        ET.SubElement(init, "Unknown", {"index": str(index[v.name]),
+                                        "dependencies": deps(initial_dependencies(cls.VARIABLES, v))})
     ET.indent(root)
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 
@@ -239,17 +238,26 @@ def _guard_table(cls) -> str:
     return "\n".join(lines) + "\n"
 
 
-def build_fmus(out_dir: str | os.PathLike = "build/fmus") -> list[Path]:
+def build_fmus(out_dir: str | os.PathLike = "build/fmus", adapters: dict | None = None) -> list[Path]:
     """Build Aerodynamics.fmu, BodyDynamics.fmu and Controller.fmu into ``out_dir``.
 
     The build runs in a fresh interpreter: pythonfmu's builder imports the
     slave scripts, which must not meet (or leave behind) modules of FMUs that
     this process has loaded.
 
+    Parameters
+    ----------
+    out_dir : path
+        Folder for the ``.fmu`` files (made if missing).
+    adapters : dict, optional
+        ``{model name: adapter file}`` to build instead of the project's three: each file is
+        a module like ``fmus/controller.py`` (a :class:`fmus.glue.ModelSlave` subclass named
+        after the model, importing ``from .glue`` and ``from ._lib``), vendored beside them.
+
     Returns
     -------
     list of Path
-        The three FMU files.
+        The FMU files.
 
     Raises
     ------
@@ -258,25 +266,29 @@ def build_fmus(out_dir: str | os.PathLike = "build/fmus") -> list[Path]:
     """
     out = Path(out_dir).resolve()
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
-    done = subprocess.run([sys.executable, "-m", "fmus.build", str(out)], capture_output=True, text=True,
-                          env=env, cwd=str(ROOT))
+    extra = [f"{m}={Path(p).resolve()}" for m, p in (adapters or {}).items()]
+    done = subprocess.run([sys.executable, "-m", "fmus.build", str(out), *extra], capture_output=True,
+                          text=True, env=env, cwd=str(ROOT))
     if done.returncode != 0:
         lines = [ln for ln in (done.stderr or done.stdout).strip().splitlines() if ln.strip()]
         raise BuildError(lines[-1] if lines else f"the FMU build failed (exit status {done.returncode})")
     for line in done.stderr.splitlines():
         if line.startswith("warning: "):
             warnings.warn(line[len("warning: "):], stacklevel=2)
-    return [out / f"{m}.fmu" for m in MODELS]
+    return [out / f"{m}.fmu" for m in (adapters or MODELS)]
 
 
-def _build_here(out_dir) -> list[Path]:
+def _build_here(out_dir, adapters: dict | None = None) -> list[Path]:
     """The build itself (run by :func:`build_fmus` in a subprocess)."""
-    from pythonfmu.builder import FmuBuilder
     import importlib
+
+    from pythonfmu.builder import FmuBuilder
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    digest = source_hash()
+    extra = tuple(Path(p) for p in (adapters or {}).values())
+    models = {m: Path(p).stem for m, p in adapters.items()} if adapters else MODELS
+    digest = source_hash(extra)
     package = f"_afc_{digest}"
     built = []
     if not python_runtime()["library"]:
@@ -286,10 +298,10 @@ def _build_here(out_dir) -> list[Path]:
     with tempfile.TemporaryDirectory(prefix="afc_build_") as tmpd:
         tmp = Path(tmpd)
         binaries = _binaries(tmp)
-        for model, module in MODELS.items():
+        for model, module in models.items():
             work = tmp / model
             work.mkdir()
-            pkg = _vendor(work, package)
+            pkg = _vendor(work, package, extra)
             script = work / f"afc_{module}_{digest}.py"
             script.write_text(SCRIPT.format(model=model, module=module, package=package, digest=digest))
             sys.path.insert(0, str(work))
@@ -332,7 +344,8 @@ def _repack(src: Path, dst: Path, model: str, cls, binaries, digest: str, module
 
 if __name__ == "__main__":
     try:
-        for path in _build_here(sys.argv[1] if len(sys.argv) > 1 else "build/fmus"):
+        extra = dict(arg.split("=", 1) for arg in sys.argv[2:])  # Model=adapter.py
+        for path in _build_here(sys.argv[1] if len(sys.argv) > 1 else "build/fmus", extra or None):
             print(path)
     except BuildError as exc:
         print(f"error: {exc}", file=sys.stderr)

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import math
 
-
 from ._lib import lib
 from .glue import ModelSlave, Var
 

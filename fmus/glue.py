@@ -43,16 +43,22 @@ class StepDiscard(Exception):
     """Raised by an adapter when a step should be reported as fmi2Discard."""
 
 
+PARAMETERS = "parameters"  # in Var.initial_depends: every parameter of the FMU
+
+
 @dataclass(frozen=True)
 class Var:
-    """One FMU variable.
+    """One FMU variable: the only declaration of it.
+
+    The modelDescription.xml (with its units, ranges and ModelStructure), the
+    binary's variable table and the slave's accessors are all made from it.
 
     Parameters
     ----------
     name : str
         FMI name.
-    kind : {"fixed", "tunable", "input", "output"}
-        Fixed or tunable parameter, input or output.
+    kind : {"fixed", "input", "output"}
+        Fixed parameter, input or output.
     type : {"Real", "Integer", "String", "Boolean"}
     start : object
         Start value (parameters and inputs) or value before initialization.
@@ -60,7 +66,14 @@ class Var:
         SI unit and display unit (``deg`` for angles in ``rad``).
     description : str
     min, max : float, optional
-        Physical range, written into modelDescription.xml.
+        Physical range, written into modelDescription.xml (an Integer's is enforced).
+    depends : tuple of str
+        Outputs: the inputs this output depends on within a step (direct
+        feedthrough: ModelStructure/Outputs); empty for none.
+    initial_depends : tuple of str, optional
+        Outputs: the inputs and parameters it is computed from in Initialization
+        Mode (ModelStructure/InitialUnknowns); ``PARAMETERS`` stands for all
+        parameters; None (default) for every input and parameter.
     """
 
     name: str
@@ -72,6 +85,42 @@ class Var:
     description: str = ""
     min: float | None = None
     max: float | None = None
+    depends: tuple[str, ...] = ()
+    initial_depends: tuple[str, ...] | None = None
+
+    def __post_init__(self):
+        if self.kind not in ("fixed", "input", "output"):
+            raise ValueError(f"variable {self.name}: kind {self.kind!r} is not fixed, input or output")
+        if self.type not in ("Real", "Integer", "String", "Boolean"):
+            raise ValueError(f"variable {self.name}: type {self.type!r} is not Real, Integer, String or Boolean")
+        if self.kind != "output" and (self.depends or self.initial_depends is not None):
+            raise ValueError(f"variable {self.name}: only outputs have dependencies")
+
+    @property
+    def causality(self) -> str:
+        """FMI causality: parameter, input or output."""
+        return "parameter" if self.kind == "fixed" else self.kind
+
+    @property
+    def variability(self) -> str:
+        """FMI variability: fixed for parameters, continuous for Real signals, else discrete."""
+        return "fixed" if self.kind == "fixed" else "continuous" if self.type == "Real" else "discrete"
+
+    @property
+    def initial(self) -> str | None:
+        """FMI initial: exact for parameters, calculated for outputs, none for inputs."""
+        return {"fixed": "exact", "output": "calculated"}.get(self.kind)
+
+
+def initial_dependencies(variables, v: Var) -> list[str]:
+    """The names an output is computed from in Initialization Mode (see Var.initial_depends)."""
+    params = [x.name for x in variables if x.kind == "fixed"]
+    if v.initial_depends is None:
+        return [x.name for x in variables if x.kind == "input"] + params
+    out = []
+    for name in v.initial_depends:
+        out.extend(params if name == PARAMETERS else [name])
+    return out
 
 
 _TYPES = {"Real": Real, "Integer": Integer, "String": String, "Boolean": Boolean}
@@ -145,44 +194,30 @@ class ModelSlave(Fmi2Slave):
                                        getter=lambda: self.fmu_status, setter=None))
         for v in self.VARIABLES:
             self.register_variable(self._make(v))
-        # The hot path: Real inputs and outputs (declaration order) as slices of the buffer.
-        self._in = self._span([vr for vr, v in enumerate(self.VARIABLES, 1) if v.type == "Real" and v.kind == "input"])
-        self._out = self._span([vr for vr, v in enumerate(self.VARIABLES, 1) if v.type == "Real" and v.kind == "output"])
-
-    @staticmethod
-    def _span(vrs):
-        if vrs and vrs != list(range(vrs[0], vrs[0] + len(vrs))):
-            raise TypeError(f"Real inputs and outputs must be declared contiguously (value references {vrs})")
-        return slice(vrs[0], vrs[0] + len(vrs)) if vrs else slice(0, 0)
+        # The hot path: positions of the Real inputs (declaration order) and outputs (by name).
+        self._in = [vr for vr, v in enumerate(self.VARIABLES, 1) if v.type == "Real" and v.kind == "input"]
+        self._out = {v.name: vr for vr, v in enumerate(self.VARIABLES, 1) if v.type == "Real" and v.kind == "output"}
 
     def inputs(self) -> list[float]:
         """The Real inputs in declaration order (SI units)."""
-        return self._real[self._in].tolist()
+        real = self._real
+        return [real[vr] for vr in self._in]
 
-    def publish(self, values) -> None:
-        """Set the Real outputs, all of them, in declaration order (SI units)."""
-        self._real[self._out] = array("d", values)
+    def publish(self, **values: float) -> None:
+        """Set Real outputs by name (SI units)."""
+        real, out = self._real, self._out
+        for name, value in values.items():
+            real[out[name]] = value
 
     def _make(self, v: Var):
-        causality = {"fixed": Fmi2Causality.parameter, "tunable": Fmi2Causality.parameter,
-                     "input": Fmi2Causality.input, "output": Fmi2Causality.output}[v.kind]
-        if v.kind == "fixed":
-            variability = Fmi2Variability.fixed
-        elif v.kind == "tunable":
-            variability = Fmi2Variability.tunable
-        elif v.type == "Real":
-            variability = Fmi2Variability.continuous
-        else:
-            variability = Fmi2Variability.discrete
-        initial = Fmi2Initial.calculated if v.kind == "output" else Fmi2Initial.exact
-        if v.kind == "input":
-            initial = None
+        """The pythonfmu variable of a declaration, with its accessors."""
         name = v.name
         getter = lambda: self.values[name]
         setter = None if v.kind == "output" else (lambda value: self._set(name, v.type, value))
-        return _TYPES[v.type](name, causality=causality, variability=variability, initial=initial,
-                              description=v.description or None, start=v.start,
-                              getter=getter, setter=setter)
+        return _TYPES[v.type](name, causality=Fmi2Causality[v.causality],
+                              variability=Fmi2Variability[v.variability],
+                              initial=Fmi2Initial[v.initial] if v.initial else None,
+                              description=v.description or None, start=v.start, getter=getter, setter=setter)
 
     def _set(self, name, type_, value):
         self.values[name] = _CONVERT[type_](value)

@@ -412,7 +412,7 @@ class Master:
                 pass
             try:
                 inst.slave.freeInstance()
-            except Exception:  # noqa: BLE001
+            except Exception:  # noqa: BLE001 - already failed: freeing is best effort
                 pass
 
     def _initialize(self):

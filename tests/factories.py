@@ -57,6 +57,7 @@ def paper_body_parameters():
 def paper_flight(n_panels: int = 100):
     """(airfoil, params, quasi-steady aero about c/4, level-flight speed at alpha = delta = 0)."""
     import math
+
     from airfoil_model.quasi_steady import QuasiSteadyAero
     from airfoil_model.trim import trim_cg_speed
     airfoil = Airfoil.naca("4415", n_panels)
@@ -75,6 +76,7 @@ def harmonic_run(designation="0004", n_panels=160, k=0.5, mode="pitch", amplitud
     (chord 1 m, steady start).
     """
     import math
+
     from airfoil_model.panel_unsteady import UnsteadyPanelSolver
     from airfoil_model.wake import MergeSettings
     solver = UnsteadyPanelSolver(Airfoil.naca(designation, n_panels), chord=1.0, x_ref=0.25,

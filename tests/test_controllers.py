@@ -12,7 +12,10 @@ from airfoil_model.dynamics import rk4_step
 D = math.radians
 
 
-def bang_bang(tol=D(1.0)):
+TOLERANCE = math.radians(1.0)
+
+
+def bang_bang(tol=TOLERANCE):
     return BangBangController(theta_ref=D(2.0), tolerance=tol, delta_pos=D(12.0),
                               delta_neg=D(0.0), delta_band=D(8.8), sample_time=0.01)
 
@@ -39,7 +42,7 @@ def double_integrator_loop(controller, gain, steps, r, substeps=4):
     for _ in range(steps):
         u = controller.update(x[0], x[1])
         for _ in range(substeps):
-            x = rk4_step(lambda y: np.array([y[1], gain * u]), x, ts / substeps)
+            x = rk4_step(lambda y, u=u: np.array([y[1], gain * u]), x, ts / substeps)
         out.append(x[0])
     return np.array(out)
 

@@ -6,8 +6,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from airfoil_model import AirfoilError
-from airfoil_model.dynamics import (BodyParameters, RigidBody2D, aero_to_body, body_to_earth,
-                                    derivatives, earth_to_body)
+from airfoil_model.dynamics import BodyParameters, RigidBody2D, aero_to_body, body_to_earth, derivatives, earth_to_body
 
 
 def body(g=9.81, **state):

@@ -6,8 +6,6 @@ import pytest
 from fmpy import simulate_fmu
 
 
-
-
 def test_zero_loads_follow_the_ballistic_parabola(body):
     """With CL = CD = CM = 0 the c.g. follows the exact parabola while the body spins."""
     body.initialize(u0=30.0, w0=-4.0, q0=1.5, theta0=0.3, x0=5.0, h0=100.0, g=9.81)

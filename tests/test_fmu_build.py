@@ -102,6 +102,7 @@ def test_model_description_parses_with_elementtree(built_fmus):
     assert raw.startswith(b"<?xml") and ET.fromstring(raw).tag == "fmiModelDescription"
 
 
+@pytest.mark.slow
 def test_two_builds_in_one_process_keep_their_own_code(tmp_path, monkeypatch):
     """Two builds with different code, loaded together, each run the code they were built with."""
     import fmus.build as build

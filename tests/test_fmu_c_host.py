@@ -117,6 +117,7 @@ def test_an_environment_without_numpy_is_named(built_fmus, host, tmp_path):
 def test_the_build_records_this_interpreter(built_fmus):
     """The FMU records the libpython and the environment of the interpreter that built it."""
     import zipfile
+
     from fmus.build import python_runtime
     with zipfile.ZipFile(built_fmus["Aerodynamics"]) as z:
         text = z.read("resources/afc_runtime.txt").decode()

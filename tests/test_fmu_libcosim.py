@@ -6,13 +6,13 @@ import pytest
 
 libcosim = pytest.importorskip("libcosimpy", reason="libcosimpy is in the 'test' extra")
 
-from fmpy import read_model_description  # noqa: E402
-from libcosimpy.CosimExecution import CosimExecution  # noqa: E402
-from libcosimpy.CosimLogging import CosimLogLevel, log_output_level  # noqa: E402
-from libcosimpy.CosimObserver import CosimObserver  # noqa: E402
-from libcosimpy.CosimSlave import CosimLocalSlave  # noqa: E402
+from fmpy import read_model_description
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+from libcosimpy.CosimObserver import CosimObserver
+from libcosimpy.CosimSlave import CosimLocalSlave
 
-from airfoil_model import Airfoil, UnsteadyPanelSolver  # noqa: E402
+from airfoil_model import Airfoil, UnsteadyPanelSolver
 
 log_output_level(CosimLogLevel.ERROR)
 DT = 0.0025
@@ -20,8 +20,8 @@ DT = 0.0025
 # execution was destroyed, the next add_local_slave of a new execution
 # crashes inside libcosimc's cosim_execution_add_slave here (segmentation
 # fault; gdb shows no FMU frame: a libcosimpy 0.0.6 fault, seen with
-# pythonfmu's export library and with ours); the session ends with os._exit
-# (conftest.py), so they are never destroyed.
+# pythonfmu's export library and with ours); they are destroyed only when the
+# process exits, which is clean.
 _KEEP = []
 
 

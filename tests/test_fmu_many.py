@@ -74,7 +74,7 @@ def test_a_c_host_runs_any_sequence_of_our_fmus(built_fmus, tmp_path):
     assert status == 0, log
     assert len(runs) == len(sequence)
     by_model = {}
-    for (name, _, model), rows in zip(sequence, runs):
+    for (_, _, model), rows in zip(sequence, runs):
         by_model.setdefault(model, rows)
         np.testing.assert_array_equal(rows, by_model[model])
     assert pytest.approx(by_model["Controller"][-1][1]) == 3 * 0.01

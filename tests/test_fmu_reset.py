@@ -1,5 +1,6 @@
 """fmi2Reset: back to the state after instantiation, for every FMU (FMI 2.0 requires it)."""
 import pytest
+from fmpy.fmi1 import FMICallException
 
 from tests.fmu_helpers import OpenFMU
 
@@ -40,7 +41,7 @@ def test_reset_forgets_parameters_and_recovers_from_a_failed_initialization(buil
         f.fmu.setupExperiment(startTime=0.0)
         f.fmu.enterInitializationMode()
         f.set(airfoil="bogus", chord=2.0)
-        with pytest.raises(Exception):
+        with pytest.raises(FMICallException):
             f.fmu.exitInitializationMode()
         f.fmu.reset()
         assert f.get("chord") == 1.0 and f.fmu.getString([f.vr["airfoil"]]) == [b"NACA4415"]

@@ -38,12 +38,14 @@ def clean(log):
     assert not any(f in log for f in FINDINGS), log[-6000:]
 
 
+@pytest.mark.slow
 def test_c_host_runs_are_clean(sanitized, tmp_path):
     """Each FMU alone (twice in one process), the closed loop and a missing runtime, under ASan
     and UBSan: the results are right and the sanitizers report nothing."""
     fmus, host, _ = sanitized
     for model, start, rec in [("Aerodynamics", {"n_panels": 40, "u": 20.0, "w": 1.0}, "CL"),
-                              ("BodyDynamics", {"CL": 0.3}, "h"), ("Controller", {"mode": "pid", "theta": -0.01}, "delta")]:
+                              ("BodyDynamics", {"CL": 0.3}, "h"),
+                              ("Controller", {"mode": "pid", "theta": -0.01}, "delta")]:
         plan = Plan(tmp_path / model)
         plan.folder.mkdir()
         runs, status, log = run_host(host, plan.fmu("m", fmus[model], **start).record("m", rec).run(0.0, 0.01, 20, 2),
@@ -64,6 +66,7 @@ def test_c_host_runs_are_clean(sanitized, tmp_path):
     clean(log)
 
 
+@pytest.mark.slow
 def test_random_calls_are_clean(sanitized):
     """The fuzz driver (tests/fuzz_fmi.py) against the sanitized binaries: no finding."""
     fmus, _, folder = sanitized

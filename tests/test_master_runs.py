@@ -94,6 +94,7 @@ def test_cli_failure_writes_results_and_exits_non_zero(built_fmus, tmp_path, cap
     assert csv[0].startswith('"time",') and 45 < len(csv) < 55
 
 
+@pytest.mark.slow
 def test_ctrl_c_writes_the_results_so_far(built_fmus, tmp_path):
     """SIGINT during a long run: the CLI writes the results so far, says so in one line, exits 1."""
     import signal

@@ -13,6 +13,7 @@ README = (ROOT / "README.md").read_text()
 EXAMPLES = re.findall(r"^\$ airfoil-cosim (.+)$", README, flags=re.MULTILINE)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("line", EXAMPLES)
 def test_cli_example_runs(line, tmp_path, monkeypatch, capsys):
     """Every '$ airfoil-cosim ...' example in the README exits 0."""

@@ -62,9 +62,9 @@ def test_B2_circular_flapping_between_steady_extremes(runs):
 
 def test_C_flap_sweep_is_linear(built_fmus):
     """(C) At every alpha, CL falls linearly with delta (-0.06 to -0.09 per deg) and CM rises."""
-    from orchestrator.sweep import run_sweep
     from orchestrator.cli import scenario_path
     from orchestrator.scenario import load
+    from orchestrator.sweep import run_sweep
     system, info = load(scenario_path("C"), lambda fmu, base: built_fmus[fmu])
     r = run_sweep(system, info["sweep"])
     alpha, delta, cl, cm = (r.column(n) for n in r.names)
@@ -84,6 +84,7 @@ def test_D_uncontrolled_diverges_in_pitch(runs):
     assert theta[-1] < math.radians(-0.5)
 
 
+@pytest.mark.slow
 def test_E1_trimmed_flight_holds_for_60000_steps(runs):
     """(E1) Trimmed flight, 600 s in 60,000 steps: state drift below 1e-6 (relative; rad for angles)."""
     r = runs("E1")
@@ -94,6 +95,7 @@ def test_E1_trimmed_flight_holds_for_60000_steps(runs):
     assert np.ptp(r.column("body.h")) / H0 < 1e-6
 
 
+@pytest.mark.slow
 def test_E2_bang_bang_holds_pitch_and_loses_altitude(runs):
     """(E2) The paper's controller keeps pitch near 0 deg while the airfoil falls (paper Figs 17-20)."""
     r = runs("E2")
@@ -103,6 +105,7 @@ def test_E2_bang_bang_holds_pitch_and_loses_altitude(runs):
     assert set(np.round(np.degrees(r.column("ctrl.delta")), 3)) <= {0.0, 8.859, 13.859}
 
 
+@pytest.mark.slow
 def test_F1_pid_holds_pitch_but_sinks(runs):
     """(F1) The PID holds 0 deg pitch within 0.1 deg after 30 s, and still sinks like E2."""
     r = runs("F1")
@@ -111,6 +114,7 @@ def test_F1_pid_holds_pitch_but_sinks(runs):
     assert r.column("body.h")[-1] < H0 - 200
 
 
+@pytest.mark.slow
 def test_F2_altitude_hold_holds_altitude(runs):
     """(F2) The altitude hold dips at most 65 m in the pull-up, then stays within 1.5 m of 1000 m."""
     r = runs("F2")

@@ -57,7 +57,7 @@ WHOLE_RUNS = ("D", "E2")  # the others' whole runs take minutes: benchmarks/libc
 
 CASES = [pytest.param(name, given, 1.0, id=f"{name}-1s-{'step-given' if given else 'step-from-archive'}")
          for name in coupled_scenarios() for given in (False, True)]
-CASES += [pytest.param(name, False, None, id=f"{name}-whole-run") for name in WHOLE_RUNS]
+CASES += [pytest.param(name, False, None, id=f"{name}-whole-run", marks=pytest.mark.slow) for name in WHOLE_RUNS]
 
 
 @pytest.mark.parametrize("name, step_given, stop", CASES)
@@ -72,10 +72,10 @@ def test_libcosim_runs_the_archive_like_our_jacobi_master(built_fmus, tmp_path, 
     point (an ulp off 0.01 at some steps), which the wake amplifies in CM to ~2e-8 while the
     body's state agrees to 1e-15: there CM is compared to 1e-7 absolute."""
     pytest.importorskip("libcosimpy")
+    from fmpy import read_model_description
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
-    from fmpy import read_model_description
     log_output_level(CosimLogLevel.ERROR)
     system, info = scenario_system(name, built_fmus, algorithm="jacobi")
     system.stop = stop or system.stop

@@ -46,6 +46,7 @@ def test_impulsive_start_has_zero_total_circulation():
     assert abs(s.total_circulation) < 1e-13 and abs(s.last.gamma_bound) > 0.1
 
 
+@pytest.mark.slow
 def test_steady_start_keeps_constant_conditions_constant():
     """Started from the steady solution, 10,000 steps at constant conditions keep CL to 1e-6."""
     s = solver()
@@ -88,7 +89,7 @@ def test_variable_time_steps():
 def test_flap_matrices_are_cached_per_deflection():
     """A bang-bang flap with three values factors three geometries only."""
     s = solver()
-    for i, d in enumerate([0.0, 5.0, -5.0] * 10):
+    for d in [0.0, 5.0, -5.0] * 10:
         s.step(0.01, V, 0.0, 0.0, 0.0, math.radians(d))
     assert len(s._bodies) == 3
 

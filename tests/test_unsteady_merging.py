@@ -32,6 +32,7 @@ def test_near_wake_is_never_merged():
     assert out[0].size == 50
 
 
+@pytest.mark.slow
 def test_wake_size_stays_bounded_on_long_runs():
     """2000 steps at the paper's step (V dt = 0.56 c): the merged wake stays small, the raw one grows."""
     def run(enabled):
@@ -58,6 +59,7 @@ def test_merged_equals_unmerged_on_theodorsen_case():
     assert amps[0] == pytest.approx(amps[1], rel=0.01)
 
 
+@pytest.mark.slow
 def test_merged_equals_unmerged_on_sudden_change():
     """The sudden angle change gives the same CL history within 1 % with and without merging."""
     af = Airfoil.naca("4415", 100)

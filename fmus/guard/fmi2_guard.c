@@ -26,7 +26,7 @@
  *
  * resources/guard.txt lists the variables, one per line:
  *   <valueReference> <kind> <type> <name>
- * kind: fixed (fixed parameter), tunable, input, output, local;
+ * kind: fixed (fixed parameter), input, output, local;
  * type: Real, Integer, Boolean, String. resources/afc_slave.txt names the
  * slave's module, vendored package, class and the FMU's GUID.
  */
@@ -45,7 +45,7 @@
 #include "afc_bridge.h"
 
 enum { S_INSTANTIATED, S_INIT, S_STEP, S_TERMINATED, S_FAILED };
-enum { K_FIXED, K_TUNABLE, K_INPUT, K_OUTPUT, K_LOCAL, K_NONE };
+enum { K_FIXED, K_INPUT, K_OUTPUT, K_LOCAL, K_NONE };
 enum { T_REAL, T_INTEGER, T_BOOLEAN, T_STRING, T_NONE };
 #define MAX_VARS 100000u
 #define PATH_LEN 4096
@@ -193,8 +193,8 @@ static int load_table(Guard *g)
             memset(g->type + old, T_NONE, cap - old);
             memset(g->names + old, 0, (cap - old) * sizeof *g->names);
         }
-        g->kind[vr] = !strcmp(kind, "fixed") ? K_FIXED : !strcmp(kind, "tunable") ? K_TUNABLE
-                    : !strcmp(kind, "input") ? K_INPUT : !strcmp(kind, "output") ? K_OUTPUT : K_LOCAL;
+        g->kind[vr] = !strcmp(kind, "fixed") ? K_FIXED : !strcmp(kind, "input") ? K_INPUT
+                    : !strcmp(kind, "output") ? K_OUTPUT : K_LOCAL;
         g->type[vr] = !strcmp(type, "Real") ? T_REAL : !strcmp(type, "Integer") ? T_INTEGER
                     : !strcmp(type, "Boolean") ? T_BOOLEAN : T_STRING;
         snprintf(g->names[vr], sizeof g->names[vr], "%s", name);

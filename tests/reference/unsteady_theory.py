@@ -14,9 +14,9 @@ mid-chord in semi-chords (quarter chord: a = -1/2), h positive down.
 """
 from __future__ import annotations
 
-import numpy as np
 import warnings
 
+import numpy as np
 from scipy.integrate import IntegrationWarning, quad
 from scipy.special import hankel2
 

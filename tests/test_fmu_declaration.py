@@ -1,0 +1,118 @@
+"""One declaration per FMU variable: an adapter declared here is enough to build a working FMU."""
+import math
+import textwrap
+import zipfile
+
+import pytest
+from fmpy import read_model_description
+
+from tests.fmu_helpers import OpenFMU
+
+ADAPTER = textwrap.dedent('''
+    """A gain: y = k * n * u when enabled; count = steps taken."""
+    from .glue import ModelSlave, Var
+
+    VARIABLES = (
+        Var("k", "fixed", start=2.0, unit="1", description="gain", min=-10.0, max=10.0),
+        Var("n", "fixed", "Integer", 1, description="multiplier", min=1, max=10),
+        Var("label", "fixed", "String", "gain", description="a name"),
+        Var("enabled", "fixed", "Boolean", True, description="gain on"),
+        Var("u", "input", start=0.0, unit="rad", display_unit="deg", description="input angle"),
+        Var("y", "output", unit="rad", display_unit="deg", description="output angle", depends=("u",)),
+        Var("count", "output", "Integer", 0, description="steps taken"),
+    )
+
+
+    class Gain(ModelSlave):
+        """y = k n u."""
+
+        VARIABLES = VARIABLES
+        description = "A gain for the declaration test"
+
+        def build(self):
+            self.model = True
+            self.values["count"] = 0
+            self._output()
+
+        def advance(self, t, h):
+            self.values["count"] += 1
+            self._output()
+
+        def _output(self):
+            v = self.values
+            self.publish(y=v["k"] * v["n"] * self.inputs()[0] if v["enabled"] else 0.0)
+
+        def save_model(self):
+            return self.values["count"]
+
+        def restore_model(self, saved):
+            self.values["count"] = saved
+''')
+
+
+@pytest.fixture(scope="module")
+def gain(tmp_path_factory):
+    """The Gain FMU built from the adapter above (one file, nothing else declared)."""
+    from fmus.build import build_fmus
+    folder = tmp_path_factory.mktemp("gain")
+    adapter = folder / "gain.py"
+    adapter.write_text(ADAPTER)
+    (path,) = build_fmus(folder / "out", adapters={"Gain": adapter})
+    return path
+
+
+def test_model_description_comes_from_the_declaration(gain):
+    """Causality, variability, initial, start, unit, display unit, range, description and the
+    ModelStructure (Outputs and InitialUnknowns) all follow the declarations."""
+    md = read_model_description(str(gain))
+    v = {x.name: x for x in md.modelVariables}
+    k = v["k"]
+    assert (k.causality, k.variability, k.initial, k.start) == ("parameter", "fixed", "exact", "2.0")
+    assert (v["k"].min, v["k"].max, v["k"].description) == ("-10.0", "10.0", "gain")
+    assert (v["n"].type, v["n"].min, v["n"].max) == ("Integer", "1", "10")
+    assert (v["label"].type, v["label"].start) == ("String", "gain")
+    assert (v["enabled"].type, v["enabled"].start) == ("Boolean", "true")
+    u = v["u"]
+    assert (u.causality, u.variability, u.unit, u.displayUnit) == ("input", "continuous", "rad", "deg")
+    assert (v["y"].causality, v["y"].initial) == ("output", "calculated")
+    assert (v["count"].causality, v["count"].variability) == ("output", "discrete")
+    outputs = {u.variable.name: {d.name for d in u.dependencies} for u in md.outputs}
+    assert outputs == {"y": {"u"}, "count": set()}
+    initial = {u.variable.name: {d.name for d in u.dependencies} for u in md.initialUnknowns}
+    assert initial["y"] == initial["count"] == {"k", "n", "label", "enabled", "u"}
+
+
+def test_binary_table_comes_from_the_declaration(gain):
+    """The binary's variable table lists every declared variable with its value reference."""
+    with zipfile.ZipFile(gain) as z:
+        table = z.read("resources/guard.txt").decode().split("\n")
+    md = read_model_description(str(gain))
+    expected = ["0 local Integer fmu_status"] + [
+        f"{x.valueReference} {'fixed' if x.causality == 'parameter' else x.causality} {x.type} {x.name}"
+        for x in md.modelVariables if x.name != "fmu_status"]
+    assert table[:-1] == expected
+
+
+def test_values_through_fmpy(gain):
+    """In Initialization Mode y = k n u from the values set; a step counts; a rollback restores;
+    an Integer outside its declared range is refused."""
+    from fmpy.fmi1 import FMICallException
+    f = OpenFMU(gain, instance="gain")
+    try:
+        f.fmu.setupExperiment(startTime=0.0)
+        f.fmu.enterInitializationMode()
+        f.set(k=1.5, n=3, u=math.radians(2.0))
+        assert f.get("y") == pytest.approx(4.5 * math.radians(2.0), rel=1e-15)
+        with pytest.raises(FMICallException):
+            f.set(n=11)
+        assert any("n = 11" in m for m in f.errors())
+        f.fmu.exitInitializationMode()
+        state = f.fmu.getFMUstate()
+        f.fmu.doStep(0.0, 0.1)
+        f.fmu.doStep(0.1, 0.1)
+        assert f.get("count") == 2
+        f.fmu.setFMUstate(state)
+        assert f.get("count") == 0
+        assert f.get("label") == b"gain" and f.get("enabled") == 1
+    finally:
+        f.close()
