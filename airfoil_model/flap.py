@@ -3,9 +3,7 @@
 Every node aft of the hinge is rotated about the hinge, a point on the mean
 line, by delta (counter-clockwise positive: trailing edge up). At the hinge
 the rotated flap overlaps the fixed part on one surface and leaves a gap on
-the other:
-
-other. On each surface the new contour follows the surface as it was up to
+the other. On each surface the new contour follows the surface as it was up to
 its crossing with the same surface rotated, then the rotated surface: on
 the overlap side the crossing lies just ahead of the hinge station and the
 rotated surface emerging from inside the body is cut off; on the gap side it
@@ -24,8 +22,8 @@ import numpy as np
 from .errors import AirfoilError
 from .geometry import station_index
 
-HINGE_RANGE = (0.5, 0.95)
-DELTA_MAX = np.radians(25.0)
+HINGE_RANGE = (0.5, 0.95)  # supported hinge positions [chord fraction]
+DELTA_MAX = float(np.radians(25.0))  # largest supported |delta| [rad]
 
 
 def _rotate(x, y, cx, cy, angle):

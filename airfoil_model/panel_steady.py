@@ -141,7 +141,6 @@ class SteadyPanelSolver:
             sol = np.linalg.solve(a, rhs)
         except np.linalg.LinAlgError:
             raise AirfoilError(f"{airfoil.name}: singular panel system (degenerate geometry)") from None
-        self._basis = sol  # (N + 1, 2): sources and gamma for each unit free stream
         self._sigma_x, self._sigma_y = sol[:n, 0].copy(), sol[:n, 1].copy()
         self._gamma = sol[n].copy()
         # Tangential velocity at the midpoints for each unit free stream.

@@ -305,7 +305,7 @@ class UnsteadyPanelSolver:
 
     # ------------------------------------------------------------------ steps
     def initialize(self, u: float, w: float, q: float = 0.0, theta: float = 0.0,
-                   delta: float = 0.0) -> UnsteadyStep:
+                   delta: float = 0.0) -> UnsteadyStep | None:
         """Set the kinematics at t = 0 and the starting flow; returns the loads at t = 0.
 
         Parameters

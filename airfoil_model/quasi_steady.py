@@ -74,13 +74,14 @@ class QuasiSteadyAero:
             k = math.floor(delta / step)
             frac = delta / step - k
             if frac > 1e-12:
-                lo = self._loads(k * step, alpha)
-                hi = self._loads((k + 1) * step, alpha)
+                lo = self.exact(alpha, k * step)
+                hi = self.exact(alpha, (k + 1) * step)
                 return (lo[0] + frac * (hi[0] - lo[0]), 0.0, lo[2] + frac * (hi[2] - lo[2]))
             delta = k * step
-        return self._loads(delta, alpha)
+        return self.exact(alpha, delta)
 
-    def _loads(self, delta, alpha):
+    def exact(self, alpha: float, delta: float) -> tuple[float, float, float]:
+        """(CL, CD, CM) at alpha [rad] and exactly this delta [rad] (no table interpolation)."""
         sol = self.solver(delta).solve(alpha_rad=alpha, moment_ref_x=self.x_ref)
         if self.pressure:
             return sol.cl_pressure, 0.0, sol.cm_pressure

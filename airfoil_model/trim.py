@@ -21,8 +21,11 @@ import numpy as np
 
 from .dynamics import BodyParameters, derivatives
 from .errors import AirfoilError
+from .flap import DELTA_MAX
 from .geometry import Airfoil
 from .quasi_steady import QuasiSteadyAero
+
+ALPHA_MAX = math.radians(20.0)  # largest trim angle of attack searched [rad]: beyond it the flow separates
 
 
 @dataclass(frozen=True)
@@ -113,7 +116,7 @@ def trim_alpha_delta(airfoil: Airfoil, params: BodyParameters, speed: float, x_c
             break
         jac = np.column_stack([(residual(x + [h, 0.0]) - f) / h, (residual(x + [0.0, h]) - f) / h])
         x = x - np.linalg.solve(jac, f)
-        if abs(x[1]) > math.radians(25) or abs(x[0]) > math.radians(20):
+        if abs(x[1]) > DELTA_MAX or abs(x[0]) > ALPHA_MAX:
             raise AirfoilError(f"no level-flight trim at V = {speed:g} m/s, x_cg = {x_cg:g}: "
                                f"needs alpha = {math.degrees(x[0]):.1f} deg, delta = "
                                f"{math.degrees(x[1]):.1f} deg")
@@ -135,7 +138,7 @@ def trim_cg_speed(airfoil: Airfoil, params: BodyParameters, alpha: float = 0.0, 
     alpha, delta : float
         Angle of attack and flap angle [rad].
     """
-    cl, _, cm = QuasiSteadyAero(airfoil, hinge_x, 0.25, loads=loads)._loads(delta, alpha)
+    cl, _, cm = QuasiSteadyAero(airfoil, hinge_x, 0.25, loads=loads).exact(alpha, delta)
     if cl <= 0:
         raise AirfoilError(f"no level flight at alpha = {math.degrees(alpha):g} deg, delta = "
                            f"{math.degrees(delta):g} deg: CL = {cl:.4f} is not positive")
@@ -159,8 +162,8 @@ def flap_for_zero_moment(airfoil: Airfoil, alpha: float, x_cg: float = 0.25, hin
         if abs(f1) < tol:
             break
         d0, d1, f0 = d1, d1 - f1 * (d1 - d0) / (f1 - f0), f1
-        if abs(d1) > math.radians(25):
-            raise AirfoilError(f"no flap angle within +/-25 deg cancels the moment about "
+        if abs(d1) > DELTA_MAX:
+            raise AirfoilError(f"no flap angle within +/-{math.degrees(DELTA_MAX):g} deg cancels the moment about "
                                f"x_cg = {x_cg:g} at alpha = {math.degrees(alpha):g} deg")
         f1 = f(d1)
     return d1

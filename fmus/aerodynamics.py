@@ -21,7 +21,7 @@ VARIABLES = (
     Var("x_cg", "fixed", start=0.25, unit="1",
         description="chord fraction of the reference point (velocity u, w given there, CM about it)"),
     Var("hinge_x", "fixed", start=0.75, unit="1", description="flap hinge chord fraction",
-        min=0.5, max=0.95),
+        min=lib.flap.HINGE_RANGE[0], max=lib.flap.HINGE_RANGE[1]),
     Var("start_mode", "fixed", "String", "steady", description="steady | impulsive"),
     Var("wake_model", "fixed", "String", "free", description="free | prescribed"),
     Var("core_radius", "fixed", start=0.02, unit="1", description="vortex core radius / chord", min=1e-6),
@@ -33,7 +33,7 @@ VARIABLES = (
     Var("q", "input", start=0.0, unit="rad/s", display_unit="deg/s", description="pitch rate, nose up"),
     Var("theta", "input", start=0.0, unit=R, display_unit=DEG, description="pitch angle, nose up"),
     Var("delta", "input", start=0.0, unit=R, display_unit=DEG,
-        description="flap angle, trailing edge up", min=-math.radians(25), max=math.radians(25)),
+        description="flap angle, trailing edge up", min=-lib.flap.DELTA_MAX, max=lib.flap.DELTA_MAX),
     Var("CL", "output", **LOADS, unit="1", description="lift coefficient (pressure)"),
     Var("CD", "output", **LOADS, unit="1", description="drag coefficient (pressure)"),
     Var("CM", "output", **LOADS, unit="1", description="moment coefficient about the reference point, nose up"),
@@ -70,7 +70,7 @@ class Aerodynamics(ModelSlave):
             airfoil = lib.Airfoil.from_spec(v["airfoil"], n_panels=v["n_panels"])
             merge = lib.panel_unsteady.MergeSettings(enabled=bool(v["wake_merge"]))
             self._solver = lib.UnsteadyPanelSolver(
-                airfoil, hinge_x=self.param("hinge_x", 0.5, 0.95), x_ref=self.param("x_cg", -1.0, 2.0),
+                airfoil, hinge_x=self.param("hinge_x", *lib.flap.HINGE_RANGE), x_ref=self.param("x_cg", -1.0, 2.0),
                 chord=self.param("chord", positive=True), rho=self.param("rho", positive=True),
                 start=v["start_mode"], wake=v["wake_model"],
                 core_radius=self.param("core_radius", positive=True),

@@ -58,8 +58,8 @@ def parse_alpha(text: str) -> list[float]:
 def _build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="airfoil-cosim",
                      description="Coupled aerodynamics, flight dynamics and control of a 2-D "
-                                 "airfoil with a trailing-edge flap. With no command: a NACA 4415 "
-                                 "polar.")
+                                 "airfoil with a trailing-edge flap. With no command: scenario E2, "
+                                 "the paper's bang-bang controlled flight, through the three FMUs.")
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser)
     polar = sub.add_parser("polar", help="steady inviscid polar (Hess-Smith panel method)",
