@@ -2,9 +2,15 @@
 
 Extracted FMUs stay extracted, and the callbacks handed to them alive, for
 the life of the process (an FMU may call its logger until it is freed).
+
+Messages: fmpy's logger proxy (which formats the variadic message) holds one
+Python logger for the whole process, so every instance gets the same logger
+and its own ``componentEnvironment``, by which the message is filed under the
+instance that logged it.
 """
 from __future__ import annotations
 
+import itertools
 import os
 import time
 from ctypes import byref
@@ -24,6 +30,31 @@ from fmpy.logging import addLoggerProxy
 STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pending"}
 _EXTRACTED: dict[tuple[str, float], tuple] = {}
 _KEEP: list = []  # callbacks and instances that must outlive every C caller
+_LOGS: dict[int, list] = {}  # componentEnvironment -> that instance's messages
+_ENVIRONMENTS = itertools.count(1)
+
+
+def _file_message(env, instance_name, status, category, message):
+    messages = _LOGS.get(env or 0)
+    if messages is not None:
+        messages.append((status, message.decode("utf-8", "replace")))
+
+
+_LOGGER = fmi2CallbackLoggerTYPE(_file_message)
+
+
+def callbacks_for(messages: list) -> fmi2CallbackFunctions:
+    """FMI callbacks whose logger appends (status, text) to ``messages`` (kept for the process)."""
+    env = next(_ENVIRONMENTS)
+    _LOGS[env] = messages
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = _LOGGER
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    callbacks.componentEnvironment = env
+    addLoggerProxy(byref(callbacks))
+    _KEEP.append(callbacks)
+    return callbacks
 
 
 class FMUCallError(RuntimeError):
@@ -98,31 +129,27 @@ _clock = time.perf_counter
 
 
 def load(path: str | os.PathLike, name: str) -> Instance:
-    """Extract (once per file version) and instantiate an FMU."""
+    """Instantiate an FMU: a ``.fmu`` file (extracted once per file version) or the folder of
+    one already extracted."""
     path = os.fspath(path)
-    key = (os.path.abspath(path), os.path.getmtime(path))
-    if key not in _EXTRACTED:
-        _EXTRACTED[key] = (read_model_description(path), extract(path))
-    md, unzipdir = _EXTRACTED[key]
+    if os.path.isdir(path):
+        md, unzipdir = read_model_description(path), path
+    else:
+        key = (os.path.abspath(path), os.path.getmtime(path))
+        if key not in _EXTRACTED:
+            _EXTRACTED[key] = (read_model_description(path), extract(path))
+        md, unzipdir = _EXTRACTED[key]
     if md.coSimulation is None:
         raise FMUCallError(name, "instantiate", 3, None, [f"{path} has no co-simulation interface"])
     variables = {v.name: Variable(v.name, v.valueReference, v.type, v.causality, v.variability,
                                   getattr(v, "unit", None) or (v.declaredType.unit if v.declaredType else None),
                                   v.start) for v in md.modelVariables}
     inst = Instance(name, path, md, None, variables)
-
-    def logger(env, instance_name, status, category, message):
-        inst.messages.append((status, message.decode("utf-8", "replace")))
-
-    callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    addLoggerProxy(byref(callbacks))
+    callbacks = callbacks_for(inst.messages)
     slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
                       modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
     inst.slave = slave
-    _KEEP.append((callbacks, logger, slave))
+    _KEEP.append(slave)
     try:
         slave.instantiate(callbacks=callbacks)
     except Exception:  # noqa: BLE001 - fmpy raises a bare Exception here

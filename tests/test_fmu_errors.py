@@ -151,14 +151,12 @@ def instantiate_in_a_fresh_interpreter(path, before: str) -> str:
     script = textwrap.dedent(f"""
         import glob, os, sys
         sys.path.insert(0, {str(root)!r})
-        from fmpy import extract, read_model_description
+        from fmpy import extract
         import tests.fmu_helpers as helpers
-        path = {str(path)!r}
-        folder = extract(path)
-        helpers._EXTRACTED[path] = (read_model_description(path), folder)
+        folder = extract({str(path)!r})
     """) + textwrap.dedent(before) + textwrap.dedent("""
         try:
-            helpers.OpenFMU(path)
+            helpers.OpenFMU(folder)
         except Exception as exc:
             print('failed:', exc)
     """)
@@ -170,7 +168,12 @@ def test_missing_numpy_is_reported_by_name(built_fmus):
     """A host interpreter without numpy gets a logged message naming numpy and the pip command
     for that interpreter, not a crash."""
     out = instantiate_in_a_fresh_interpreter(built_fmus["Aerodynamics"], """
-        sys.modules['numpy'] = None  # fmpy keeps its numpy; the FMU's own import now fails
+        import fmpy.fmi2
+        instantiate = fmpy.fmi2.FMU2Slave.instantiate
+        def without_numpy(self, *args, **kwargs):  # fmpy keeps its numpy; the FMU's import fails
+            sys.modules['numpy'] = None
+            return instantiate(self, *args, **kwargs)
+        fmpy.fmi2.FMU2Slave.instantiate = without_numpy
     """)
     assert "failed:" in out and "'numpy'" in out, out
     assert "-m pip install numpy" in out

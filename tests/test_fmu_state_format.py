@@ -93,8 +93,9 @@ def test_an_fmu_refuses_another_fmus_and_damaged_states(built_fmus):
             target = ctrl if needle.startswith("belongs") else aero
             with pytest.raises(FMICallException):
                 target.fmu.deSerializeFMUstate(data)
-            # fmpy's logger proxy is one per process: the last FMU opened gets every message
-            assert any(needle in m for m in aero.errors() + ctrl.errors())
+            assert any(needle in m for m in target.errors()), target.errors()
+            other = aero if target is ctrl else ctrl
+            assert not any(needle in m for m in other.errors())  # each instance gets its own messages
         aero.fmu.doStep(0.01, 0.01)
         after = aero.get("CL", "CM", "Gamma")
         aero.fmu.setFMUstate(aero.fmu.deSerializeFMUstate(blob))

@@ -113,3 +113,15 @@ def test_ctrl_c_writes_the_results_so_far(built_fmus, tmp_path):
     assert "interrupted" in err and err.strip().count("\n") == 0
     rows = (tmp_path / "out" / "E1.csv").read_text().splitlines()
     assert 10 < len(rows) < 60001
+
+
+def test_a_failure_reports_the_failing_fmus_own_message(built_fmus):
+    """The first FMU loaded fails (an unknown airfoil) while others were loaded after it: the
+    error names that FMU and carries its own logged reason (each instance has its own log)."""
+    system, _ = scenario_system("E2", built_fmus, stop=0.1)
+    aero = next(c for c in system.components if c.name == "aero")
+    assert system.components[0] is aero  # loaded first: its log is not the last one opened
+    aero.parameters = dict(aero.parameters, airfoil="NACA99999")
+    with pytest.raises(RunError) as info:
+        Master(system).run()
+    assert "aero" in str(info.value) and "NACA99999" in str(info.value), str(info.value)
