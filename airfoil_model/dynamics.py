@@ -26,6 +26,7 @@ MAX_SUBSTEPS = 1_000_000  # RK4 substeps in one step: more is a unit mistake, no
 
 STATE_NAMES = ("u", "w", "q", "theta", "x_e", "z_e")
 G0 = 9.80665  # standard gravity [m/s^2]
+RHO_SEA_LEVEL = 1.225  # ISA sea-level air density [kg/m^3]: every default density
 
 
 @dataclass(frozen=True)
@@ -50,7 +51,7 @@ class BodyParameters:
 
     mass: float
     inertia: float
-    rho: float = 1.225
+    rho: float = RHO_SEA_LEVEL
     chord: float = 1.0
     span: float = 1.0
     g: float = G0

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .dynamics import RHO_SEA_LEVEL
 from .errors import AirfoilError
 from .geometry import Airfoil
 from .influence import normal_tangential_source, panels_at_point, source_panel_velocity, vortex_panel_at_points
@@ -223,7 +224,7 @@ class UnsteadyPanelSolver:
     """
 
     def __init__(self, airfoil: Airfoil, hinge_x: float = 0.75, x_ref: float = 0.25,
-                 chord: float = 1.0, rho: float = 1.225, start: str = "steady",
+                 chord: float = 1.0, rho: float = RHO_SEA_LEVEL, start: str = "steady",
                  wake: str = "free", core_radius: float = 0.02, core_model: str = "lamb-oseen",
                  tol: float = 1e-9, max_iter: int = 50, merge: MergeSettings | None = None,
                  cache_size: int = 32):

@@ -17,7 +17,7 @@ VARIABLES = (
     Var("n_panels", "fixed", "Integer", 100, description="number of panels", min=8, max=2000),
     Var("chord", "fixed", start=1.0, unit="m", description="chord", min=1e-6),
     Var("span", "fixed", start=1.0, unit="m", description="span (reference area chord * span)", min=1e-6),
-    Var("rho", "fixed", start=1.225, unit="kg/m3", description="air density", min=1e-9),
+    Var("rho", "fixed", start=lib.dynamics.RHO_SEA_LEVEL, unit="kg/m3", description="air density", min=1e-9),
     Var("x_cg", "fixed", start=0.25, unit="1",
         description="chord fraction of the reference point (velocity u, w given there, CM about it)"),
     Var("hinge_x", "fixed", start=0.75, unit="1", description="flap hinge chord fraction",

@@ -10,10 +10,10 @@ R, DEG = "rad", "deg"
 VARIABLES = (
     Var("m", "fixed", start=84.57, unit="kg", description="mass", min=1e-9),
     Var("I", "fixed", start=6.38e4, unit="kg.m2", description="pitch moment of inertia", min=1e-12),
-    Var("rho", "fixed", start=1.0, unit="kg/m3", description="air density", min=1e-9),
+    Var("rho", "fixed", start=lib.dynamics.RHO_SEA_LEVEL, unit="kg/m3", description="air density", min=1e-9),
     Var("chord", "fixed", start=1.0, unit="m", description="reference chord", min=1e-6),
     Var("span", "fixed", start=1.0, unit="m", description="reference span", min=1e-6),
-    Var("g", "fixed", start=9.80665, unit="m/s2", description="gravitational acceleration", min=0.0),
+    Var("g", "fixed", start=lib.dynamics.G0, unit="m/s2", description="gravitational acceleration", min=0.0),
     Var("u0", "fixed", start=55.7, unit="m/s", description="initial body-axis x velocity"),
     Var("w0", "fixed", start=0.0, unit="m/s", description="initial body-axis z velocity (down)"),
     Var("q0", "fixed", start=0.0, unit="rad/s", display_unit="deg/s", description="initial pitch rate"),

@@ -44,7 +44,7 @@ def test_rollback_and_replay_is_bit_identical(body):
 def test_simulate_fmu_constant_moment(built_fmus):
     """fmpy.simulate_fmu: a constant CM at g = 0 and constant speed gives the quadratic pitch."""
     result = simulate_fmu(str(built_fmus["BodyDynamics"]), stop_time=2.0, output_interval=0.01,
-                          start_values={"g": 0.0, "u0": 40.0, "I": 6.38, "CM": -0.002},
+                          start_values={"g": 0.0, "u0": 40.0, "I": 6.38, "CM": -0.002, "rho": 1.0},
                           output=["theta", "V"])
     moment = 0.5 * 1.0 * 40.0**2 * 1.0 * 1.0 * -0.002
     np.testing.assert_allclose(result["theta"], 0.5 * moment / 6.38 * result["time"] ** 2, rtol=1e-8,
