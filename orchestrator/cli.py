@@ -92,6 +92,8 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--algorithm", choices=("gauss-seidel", "jacobi", "adaptive"), default=None)
     run.add_argument("--plot", action="store_true", help="write the paper's figure set as PNG (needs matplotlib)")
     run.add_argument("--fmu-dir", default="build/fmus", help="where the FMUs are built (default build/fmus)")
+    run.add_argument("--check", action="store_true",
+                     help="compare the run with the scenario's [expect] table; exit 1 if a check fails")
     ssp = sub.add_parser("export-ssp", help="export a coupled scenario as an SSP 1.0 archive",
                          description="Write SystemStructure.ssd, the FMUs and the parameter values of a "
                                      "coupled scenario into an .ssp archive.")
@@ -293,6 +295,15 @@ def run_scenario(args) -> int:
     print(f"{stem}: {len(result.times)} {span}; wrote {', '.join(str(f) for f in files)}")
     if failed:
         raise CliError(f"{stem} stopped: {failed} (results so far are written)")
+    if args.check:
+        from .expect import check
+        checks = check(result, info["expect"])
+        for what, passed, detail in checks:
+            print(f"check {what}: {'ok' if passed else 'FAILED'} ({detail})")
+        if not checks:
+            print(f"check: {stem} has no [expect] table")
+        if not all(passed for _, passed, _ in checks):
+            raise CliError(f"{stem}: {sum(not p for _, p, _ in checks)} expectation(s) not met")
     return 0
 
 

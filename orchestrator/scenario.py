@@ -33,10 +33,11 @@ import os
 import tomllib
 from pathlib import Path
 
+from . import expect
 from .system import Component, Connection, ScenarioError, Signal, System
 
 _TOP = {"name", "description", "start", "stop", "step", "algorithm", "tolerance", "min_step",
-        "max_step", "record", "components", "connections", "signals", "title", "expect", "sweep"}
+        "max_step", "record", "components", "connections", "signals", "expect", "sweep"}
 _SIGNAL_KEYS = {"table": {"time", "value"}, "step": {"time", "value", "after"},
                 "harmonic": {"amplitude", "frequency", "phase", "offset"}}
 
@@ -152,7 +153,7 @@ def load(path: str | os.PathLike, resolve_fmu=None) -> tuple[System, dict]:
     except (TypeError, ValueError) as exc:
         raise ScenarioError(f"{label}: {exc}") from None
     info = {"name": doc.get("name", Path(label).stem), "description": doc.get("description", ""),
-            "expect": doc.get("expect", {})}
+            "expect": expect.parse(doc.get("expect", {}), label)}
     if "sweep" in doc:
         sw = doc["sweep"]
         where = f"{label}: sweep"

@@ -122,3 +122,27 @@ def test_F2_altitude_hold_holds_altitude(runs):
     assert h.min() > H0 - 65
     late = r.time > 80
     assert np.abs(h[late] - H0).max() < 1.5
+
+
+def test_trim_values_in_the_scenario_files_follow_from_the_library():
+    """The start states written in the scenario files are the library's trims (pressure loads, as
+    the Aerodynamics FMU reports them), not numbers pasted from elsewhere: the level start of D,
+    E2, F1, F2 (lift = weight at alpha = delta = 0) and E1's trimmed alpha, delta at that speed."""
+    from airfoil_model import Airfoil
+    from airfoil_model.trim import trim_alpha_delta, trim_cg_speed
+    from orchestrator.cli import scenario_path
+    from orchestrator.scenario import load
+    from tests.factories import paper_body_parameters
+    airfoil, params = Airfoil.naca("4415", 100), paper_body_parameters()
+    level = trim_cg_speed(airfoil, params, loads="pressure")
+    trimmed = trim_alpha_delta(airfoil, params, speed=level.speed, x_cg=0.25, loads="pressure")
+    for name in ("D", "E2", "F1", "F2", "E1"):
+        system, _ = load(scenario_path(name), lambda fmu, base: fmu)
+        body = next(c for c in system.components if c.name == "body").parameters
+        aero = next(c for c in system.components if c.name == "aero").parameters
+        ref = trimmed if name == "E1" else level
+        expected = {"u0": ref.u, "w0": ref.w, "theta0": ref.theta}
+        for key, value in expected.items():
+            assert body[key] == pytest.approx(value, rel=1e-12, abs=1e-15), (name, key)
+        if name == "E1":
+            assert aero["delta"] == pytest.approx(trimmed.delta, rel=1e-12)
