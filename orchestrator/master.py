@@ -25,12 +25,13 @@ import math
 import time
 from array import array
 from ctypes import CFUNCTYPE, c_double, c_int, c_size_t, c_void_p, cast
-from dataclasses import dataclass, field
 
 from fmpy.fmi2 import fmi2Real, fmi2ValueReference
 
 from . import fmu as fmulib
+from .results import Result
 from .system import ScenarioError, System, check
+from .wiring import plan
 
 
 class RunError(RuntimeError):
@@ -39,57 +40,6 @@ class RunError(RuntimeError):
     def __init__(self, message: str, result):
         super().__init__(message)
         self.result = result
-
-
-@dataclass
-class Result:
-    """Recorded time series and statistics of a run.
-
-    The table is kept flat in ``values``, a raw row of ``width`` values per
-    time (8 bytes a value, no Python object each); ``columns`` gives the raw
-    column of each name (None: one column per name, in order).
-    """
-
-    names: list[str]
-    times: list[float] = field(default_factory=list)
-    values: array = field(default_factory=lambda: array("d"))
-    stats: dict = field(default_factory=dict)
-    settings: dict = field(default_factory=dict)
-    failure: str | None = None
-    width: int | None = None
-    columns: list[int] | None = None
-
-    def add(self, t: float, row) -> None:
-        """Append one communication point: time [s] and a value per name (SI units)."""
-        if self.columns is not None or len(row) != len(self.names):
-            raise ValueError(f"row of {len(row)} values for {len(self.names)} names")
-        self.times.append(t)
-        self.values.extend(row)
-
-    def table(self):
-        """The values as a (times, names) numpy array."""
-        import numpy as np
-        width = len(self.names) if self.width is None else self.width
-        raw = np.frombuffer(self.values, dtype=float)[:len(self.times) * width]
-        raw = raw.reshape(len(self.times), width)
-        return raw if self.columns is None else raw[:, self.columns]
-
-    @property
-    def rows(self) -> list[list[float]]:
-        """The table as a list of rows (a copy)."""
-        return self.table().tolist()
-
-    def column(self, name: str):
-        """One recorded variable over time (a numpy array, SI units)."""
-        if name not in self.names:
-            raise KeyError(f"{name} was not recorded (recorded: {', '.join(self.names)}); connect it "
-                           "or list it in the system's record")
-        return self.table()[:, self.names.index(name)].copy()
-
-    @property
-    def time(self):
-        import numpy as np
-        return np.array(self.times)
 
 
 # fmi2GetReal/fmi2SetReal(component, vr[], nvr, value[]) and fmi2DoStep(component, t, h, noSetPrior).
@@ -140,13 +90,9 @@ class Master:
                 raise ScenarioError(f"duplicate component name: {c.name}")
             self.instances[c.name] = fmulib.load(c.fmu, c.name)
         check(self.system, {n: i.variables for n, i in self.instances.items()})
-        self.order = self._order()
-        self._inputs = {n: [] for n in self.instances}  # component -> [(dst var, src comp, src vr)]
-        for conn in self.system.connections:
-            src = self.instances[conn.src[0]].variables[conn.src[1]]
-            self._inputs[conn.dst[0]].append((conn.dst[1], conn.src[0], src.vr))
-        self._feedthrough = {n: i.feedthrough_inputs for n, i in self.instances.items()}
-        self.record = self._record_list()
+        self.wiring = plan(self.system, {n: i.variables for n, i in self.instances.items()},
+                           {n: i.feedthrough_inputs for n, i in self.instances.items()})
+        self.order, self.record = self.wiring.order, self.wiring.record
         # The adaptive step rolls back to states before the current point.
         self._no_prior = 0 if self.system.algorithm == "adaptive" else 1
         self._make_ports()
@@ -157,56 +103,20 @@ class Master:
         or connected into a preallocated array (the cache that feeds and records
         read), one setReal of its connected inputs and signals, and doStep, all
         called through fmpy's loaded functions without per-call allocation."""
-        self._ports = {}
-        for n, inst in self.instances.items():
-            out_vrs = [inst.variables[v].vr for c, v in self.record
-                       if c == n and inst.variables[v].causality == "output" and inst.variables[v].type == "Real"]
-            for conn in self.system.connections:
-                if conn.src[0] == n:
-                    vr = inst.variables[conn.src[1]].vr
-                    if vr not in out_vrs:
-                        out_vrs.append(vr)
-            in_vrs = [inst.variables[dst].vr for dst, _, _ in self._inputs[n]]
-            in_vrs += [inst.variables[var].vr for (comp, var) in self.system.signals if comp == n]
-            self._ports[n] = _Port(inst, out_vrs, in_vrs)
+        w = self.wiring
+        self._ports = {n: _Port(self.instances[n], p.out_vrs, p.in_vrs) for n, p in w.ports.items()}
         for n, port in self._ports.items():
-            port.copies = [(k, self._ports[src].out, self._ports[src].pos[src_vr])
-                           for k, (dst, src, src_vr) in enumerate(self._inputs[n])]
-            k0 = len(port.copies)
-            port.signals = [(k0 + k, sig, var in self._feedthrough[n])
-                            for k, ((comp, var), sig) in enumerate(
-                                [(key, sig) for key, sig in self.system.signals.items() if key[0] == n])]
+            port.copies = [(k, self._ports[src].out, j) for k, src, j in w.ports[n].copies]
+            port.signals = w.ports[n].signals
         self._seq = [self._ports[n] for n in self.order]
 
     def _make_recording(self):
-        """Each point stores the ports' output arrays (and the input arrays of components
-        driven by signals) as raw bytes, then any value read one by one; the result's
-        columns index that raw row."""
-        self._rec_bufs, where, width = [], {}, 0
-        for kind in ("out", "in"):
-            for port in self._seq:
-                arr, n = (port.out, port.n_out) if kind == "out" else (port.inp, port.n_in)
-                if n and (kind == "out" or port.signals):
-                    where[(kind, port.name)] = width
-                    self._rec_bufs.append(memoryview(arr).cast("B"))
-                    width += n
-        self._reads, self._columns = [], []
-        src_of = {conn.dst: conn.src for conn in self.system.connections}
-        for comp, var in self.record:
-            v = self.instances[comp].variables[var]
-            port = self._ports[comp]
-            if v.causality == "output" and v.type == "Real":
-                self._columns.append(where[("out", comp)] + port.pos[v.vr])
-            elif (comp, var) in src_of:
-                sc, sv = src_of[(comp, var)]
-                src_vr = self.instances[sc].variables[sv].vr
-                self._columns.append(where[("out", sc)] + self._ports[sc].pos[src_vr])
-            elif (comp, var) in self.system.signals:
-                self._columns.append(where[("in", comp)] + port.in_pos[v.vr])
-            else:  # read one by one after the arrays
-                self._columns.append(width + len(self._reads))
-                self._reads.append((comp, v))
-        self._width = width + len(self._reads)
+        """Each point stores the raw bytes of the arrays the wiring's layout names, then any
+        value read one by one; the result's columns index that raw row."""
+        ports = self._ports
+        self._rec_bufs = [memoryview(ports[n].out if kind == "out" else ports[n].inp).cast("B")
+                          for kind, n in self.wiring.layout]
+        self._reads, self._columns, self._width = self.wiring.reads, self.wiring.columns, self.wiring.width
 
     def _refresh(self, port: _Port) -> None:
         """Read the port's outputs into its cache array."""
@@ -217,37 +127,6 @@ class Master:
 
     def _call_failed(self, port: _Port, call: str, status: int, t: float | None = None):
         raise fmulib.FMUCallError(port.name, call, status, t, [m for _, m in port.inst.messages])
-
-    def _order(self) -> list[str]:
-        names = [c.name for c in self.system.components]
-        deps = {n: set() for n in names}
-        for conn in self.system.connections:
-            dst = self.instances[conn.dst[0]]
-            if conn.dst[1] in dst.feedthrough_inputs:
-                deps[conn.dst[0]].add(conn.src[0])
-        order, done = [], set()
-        while len(order) < len(names):
-            ready = [n for n in names if n not in done and deps[n] <= done]
-            if not ready:
-                cycle = ", ".join(n for n in names if n not in done)
-                raise ScenarioError(f"algebraic loop through direct feedthrough: {cycle}")
-            order.append(ready[0])
-            done.add(ready[0])
-        return order
-
-    def _record_list(self):
-        """Every connected variable, every signal and the requested variables."""
-        seen, out = set(), []
-        for conn in self.system.connections:
-            for comp, var in (conn.src, conn.dst):
-                if (comp, var) not in seen:
-                    seen.add((comp, var))
-                    out.append((comp, var))
-        for key in list(self.system.signals) + list(self.system.record):
-            if key not in seen:
-                seen.add(key)
-                out.append(key)
-        return [(c, v) for c, v in out if self.instances[c].variables[v].type in ("Real", "Integer")]
 
     # -------------------------------------------------------------- exchange
     def _feed(self, port: _Port, t_signal_nf: float, t_signal_ft: float) -> None:
@@ -430,7 +309,7 @@ class Master:
         for n in self.order:
             self._refresh(self._ports[n])  # outputs known in initialization mode (e.g. a body's initial state)
         for n in self.order:
-            for src in dict.fromkeys(src for _, src, _ in self._inputs[n]):
+            for src in self.wiring.sources[n]:
                 self._refresh(self._ports[src])
             self._feed(self._ports[n], s.start, s.start)
             inst = self.instances[n]

@@ -1,12 +1,64 @@
-"""Writing run results: CSV (time first, quoted header), MATLAB .mat, JSON summary."""
+"""Run results: the recorded table (:class:`Result`) and its files (CSV with the time first and a
+quoted header, MATLAB .mat, JSON summary)."""
 from __future__ import annotations
 
 import json
 import math
 import os
+from array import array
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+
+@dataclass
+class Result:
+    """Recorded time series and statistics of a run.
+
+    The table is kept flat in ``values``, a raw row of ``width`` values per
+    time (8 bytes a value, no Python object each); ``columns`` gives the raw
+    column of each name (None: one column per name, in order).
+    """
+
+    names: list[str]
+    times: list[float] = field(default_factory=list)
+    values: array = field(default_factory=lambda: array("d"))
+    stats: dict = field(default_factory=dict)
+    settings: dict = field(default_factory=dict)
+    failure: str | None = None
+    width: int | None = None
+    columns: list[int] | None = None
+
+    def add(self, t: float, row) -> None:
+        """Append one communication point: time [s] and a value per name (SI units)."""
+        if self.columns is not None or len(row) != len(self.names):
+            raise ValueError(f"row of {len(row)} values for {len(self.names)} names")
+        self.times.append(t)
+        self.values.extend(row)
+
+    def table(self):
+        """The values as a (times, names) numpy array."""
+        width = len(self.names) if self.width is None else self.width
+        raw = np.frombuffer(self.values, dtype=float)[:len(self.times) * width]
+        raw = raw.reshape(len(self.times), width)
+        return raw if self.columns is None else raw[:, self.columns]
+
+    @property
+    def rows(self) -> list[list[float]]:
+        """The table as a list of rows (a copy)."""
+        return self.table().tolist()
+
+    def column(self, name: str):
+        """One recorded variable over time (a numpy array, SI units)."""
+        if name not in self.names:
+            raise KeyError(f"{name} was not recorded (recorded: {', '.join(self.names)}); connect it "
+                           "or list it in the system's record")
+        return self.table()[:, self.names.index(name)].copy()
+
+    @property
+    def time(self):
+        return np.array(self.times)
 
 
 def write_csv(result, path: str | os.PathLike) -> Path:

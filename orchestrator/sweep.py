@@ -4,7 +4,8 @@ from __future__ import annotations
 import copy
 import math
 
-from .master import Master, Result
+from .master import Master
+from .results import Result
 
 
 def run_sweep(system, sweep: dict) -> Result:
