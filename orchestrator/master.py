@@ -1,23 +1,12 @@
 """The co-simulation master: fmpy FMU2Slave instances stepped together.
 
-Orchestration orders are derived from each FMU's ModelStructure: an input
-that an output depends on directly (direct feedthrough) must be fed before
-its component steps, so components are ordered topologically on those
-edges (cycles through components without feedthrough are broken there), in
-declaration order otherwise.
+The master loads the FMUs, compiles the system's wiring (``wiring.py``: order, feeds,
+recording layout) into the hot FMI calls, initializes, and steps to the end with the
+system's algorithm (``algorithms.py``: Gauss–Seidel, Jacobi, adaptive), recording every
+communication point into a :class:`~orchestrator.results.Result`.
 
-- Gauss–Seidel: components step in that order; each one's inputs are set
-  from the latest outputs, so a feedthrough component sees its sources'
-  values at t + h.
-- Jacobi: every component steps from the outputs at t.
-- Adaptive: Gauss–Seidel steps whose coupling error is estimated by step
-  doubling (one step h against two of h/2 from the same saved FMU states);
-  a step is rejected and retried smaller when the error exceeds the
-  tolerance or an FMU returns fmi2Discard, rolling every FMU back with
-  fmi2SetFMUstate.
-
-Signals (prescribed inputs) are evaluated at t + h for components with
-direct feedthrough and at t for the others.
+Signals (prescribed inputs) are evaluated at t + h for components with direct feedthrough
+(their inputs are set for the end of the step) and at t for the others.
 """
 from __future__ import annotations
 
@@ -29,6 +18,7 @@ from ctypes import CFUNCTYPE, c_double, c_int, c_size_t, c_void_p, cast
 from fmpy.fmi2 import fmi2Real, fmi2ValueReference
 
 from . import fmu as fmulib
+from .algorithms import ALGORITHMS
 from .results import Result
 from .system import ScenarioError, System, check
 from .wiring import plan
@@ -93,8 +83,11 @@ class Master:
         self.wiring = plan(self.system, {n: i.variables for n, i in self.instances.items()},
                            {n: i.feedthrough_inputs for n, i in self.instances.items()})
         self.order, self.record = self.wiring.order, self.wiring.record
-        # The adaptive step rolls back to states before the current point.
-        self._no_prior = 0 if self.system.algorithm == "adaptive" else 1
+        if self.system.algorithm not in ALGORITHMS:
+            raise ScenarioError(f"algorithm {self.system.algorithm!r}: expected one of {', '.join(ALGORITHMS)}")
+        self.algorithm = ALGORITHMS[self.system.algorithm](self)
+        # An algorithm that rolls back may set FMU states before the current point.
+        self._no_prior = 0 if self.algorithm.rolls_back else 1
         self._make_ports()
         self._make_recording()
 
@@ -152,13 +145,12 @@ class Master:
             values.append(float(inst.call("get", getter, [v.vr])[0]))
 
     # --------------------------------------------------------------- stepping
-    def _step_all(self, t: float, h: float, algorithm: str):
-        """One macro step from t; returns the worst FMI status (0 ok, 2 discard)."""
-        jacobi = algorithm == "jacobi"
+    def step_all(self, t: float, h: float, jacobi: bool) -> str | None:
+        """One macro step from t of every FMU; the name of the first that discarded, or None."""
         if jacobi:
             for port in self._seq:
                 self._feed(port, t, t)
-        worst = 0
+        failed = None
         clock = time.perf_counter
         no_prior = self._no_prior
         for port in self._seq:
@@ -169,17 +161,17 @@ class Master:
             port.wall += clock() - t0
             if status > 1:
                 if status == 2:
-                    worst = 2
+                    failed = failed or port.name
                     continue
                 self._call_failed(port, "doStep", status, t)
             self._refresh(port)
-        return worst
+        return failed
 
-    def _save(self):
+    def save(self):
         states = {n: i.call("getFMUstate", i.slave.getFMUstate) for n, i in self.instances.items()}
         return states, {n: list(p.out) for n, p in self._ports.items()}
 
-    def _restore(self, saved):
+    def restore(self, saved):
         states, cache = saved
         for n, s in states.items():
             inst = self.instances[n]
@@ -187,12 +179,12 @@ class Master:
         for n, values in cache.items():
             self._ports[n].out[:] = values
 
-    def _free_states(self, saved):
+    def free(self, saved):
         for n, s in saved[0].items():
             inst = self.instances[n]
             inst.call("freeFMUstate", inst.slave.freeFMUstate, s)
 
-    def _outputs(self):
+    def coupling_outputs(self):
         """The coupling variables: the connected outputs (Real), from the cache."""
         out = []
         for comp, var in dict.fromkeys(c.src for c in self.system.connections):
@@ -217,21 +209,12 @@ class Master:
             t, h = sysm.start, sysm.step
             loop0 = time.perf_counter()
             stats["step_time"] = 0.0
-            h_min = sysm.min_step or sysm.step * 1e-4
-            h_max = sysm.max_step or sysm.step * 16
             t_end = sysm.stop - 1e-12 * max(1.0, abs(sysm.stop))
-            adaptive, algorithm = sysm.algorithm == "adaptive", sysm.algorithm
+            advance = self.algorithm.advance
             times, values, record = result.times, result.values, self._record
             try:
                 while t < t_end:
-                    h = min(h, sysm.stop - t)
-                    if adaptive:
-                        h_taken, h = self._adaptive_step(t, h, h_min, h_max, stats)
-                    else:
-                        if self._step_all(t, h, algorithm) == 2:
-                            raise fmulib.FMUCallError(self._discarding(), "doStep", 2, t,
-                                                      self._last_messages())
-                        h_taken = h
+                    h_taken, h = advance(t, min(h, sysm.stop - t))
                     t += h_taken
                     stats["accepted"] += 1
                     if h_taken < stats["min_step"]:
@@ -246,6 +229,7 @@ class Master:
                         raise KeyboardInterrupt
             finally:
                 stats["step_time"] = time.perf_counter() - loop0
+                stats["rejected"] = getattr(self.algorithm, "rejected", 0)
         except (fmulib.FMUCallError, ScenarioError) as exc:
             result.failure = str(exc)
             self._finish(result, stats, wall0)
@@ -256,18 +240,6 @@ class Master:
             raise RunError(result.failure, result) from None
         self._finish(result, stats, wall0)
         return result
-
-    def _discarding(self):
-        for n in self.order:
-            if any(s == 2 for s, _ in self.instances[n].messages[-3:]):
-                return n
-        return self.order[-1]
-
-    def _last_messages(self):
-        out = []
-        for i in self.instances.values():
-            out.extend(m for _, m in i.messages[-2:])
-        return out
 
     def _finish(self, result, stats, wall0):
         stats["wall_time"] = time.perf_counter() - wall0
@@ -317,30 +289,3 @@ class Master:
             self._refresh(self._ports[n])
         for n in self.order:
             self._feed(self._ports[n], s.start, s.start)
-
-    def _adaptive_step(self, t, h, h_min, h_max, stats):
-        s = self.system
-        while True:
-            saved = self._save()
-            status = self._step_all(t, h, "gauss-seidel")
-            big = self._outputs() if status == 0 else None
-            if status == 0:
-                self._restore(saved)
-                status = self._step_all(t, 0.5 * h, "gauss-seidel")
-                if status == 0:
-                    status = self._step_all(t + 0.5 * h, 0.5 * h, "gauss-seidel")
-            if status == 0:
-                small = self._outputs()
-                err = max((abs(a - b) / (s.tolerance * (1.0 + abs(b))) for a, b in zip(big, small)),
-                          default=0.0)
-                if err <= 1.0:
-                    self._free_states(saved)
-                    grow = min(2.0, 0.9 * (1.0 / max(err, 1e-10)) ** 0.5)
-                    return h, min(h_max, max(h * grow, h_min))
-            self._restore(saved)
-            self._free_states(saved)
-            stats["rejected"] += 1
-            if h <= h_min * (1 + 1e-12):
-                raise fmulib.FMUCallError(self._discarding(), "doStep", 2, t,
-                                          ["step rejected at the smallest step size"] + self._last_messages())
-            h = max(h_min, 0.5 * h)

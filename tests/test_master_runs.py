@@ -125,3 +125,19 @@ def test_a_failure_reports_the_failing_fmus_own_message(built_fmus):
     with pytest.raises(RunError) as info:
         Master(system).run()
     assert "aero" in str(info.value) and "NACA99999" in str(info.value), str(info.value)
+
+
+@pytest.mark.parametrize("algorithm", ["gauss-seidel", "jacobi", "adaptive"])
+def test_a_discard_names_the_fmu_that_discarded(built_fmus, algorithm):
+    """The Aerodynamics FMU discards once its airspeed falls to zero, while the body steps on:
+    every algorithm stops naming the aerodynamics, the discard and its reason."""
+    system, _ = scenario_system("E1", built_fmus, stop=0.3, algorithm=algorithm)
+    system.connections = [c for c in system.connections if c.dst != ("aero", "u")]
+    system.signals[("aero", "u")] = Signal("step", {"time": 0.1, "value": 56.0, "after": 0.0})
+    system.connections = [c for c in system.connections if c.dst != ("aero", "w")]
+    system.signals[("aero", "w")] = Signal("step", {"time": 0.1, "value": 5.9, "after": 0.0})
+    with pytest.raises(RunError) as info:
+        Master(system).run()
+    message = str(info.value)
+    assert message.startswith("FMU aero: doStep returned discard"), message
+    assert "airspeed is zero" in message
