@@ -278,6 +278,35 @@ def build_fmus(out_dir: str | os.PathLike = "build/fmus", adapters: dict | None 
     return [out / f"{m}.fmu" for m in (adapters or MODELS)]
 
 
+def is_current(path: str | os.PathLike) -> bool:
+    """Whether the FMU at ``path`` was built from the sources as they are now (its
+    modelDescription carries the content hash of the build)."""
+    try:
+        with zipfile.ZipFile(path) as z:
+            return f'version="{source_hash()}"'.encode() in z.read("modelDescription.xml")
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return False
+
+
+def ensure_built(out_dir: str | os.PathLike = "build/fmus", say=None) -> list[Path]:
+    """The project's FMUs in ``out_dir``, (re)built when one is missing or stale.
+
+    Parameters
+    ----------
+    out_dir : path
+        Their folder.
+    say : callable, optional
+        Called with a one-line message when a build starts.
+    """
+    out = Path(out_dir)
+    paths = [out / f"{m}.fmu" for m in MODELS]
+    if not all(p.exists() and is_current(p) for p in paths):
+        if say:
+            say(f"building the FMUs into {out}")
+        paths = build_fmus(out)
+    return paths
+
+
 def _build_here(out_dir, adapters: dict | None = None) -> list[Path]:
     """The build itself (run by :func:`build_fmus` in a subprocess)."""
     import importlib

@@ -190,17 +190,9 @@ def fmu_resolver(fmu_dir: str):
     """Map a model name to a built FMU, (re)building the three when missing or stale."""
     from pathlib import Path
 
-    from fmus.build import MODELS, build_fmus, source_hash  # the CLI may dispatch to the build
+    from fmus.build import MODELS, ensure_built  # the CLI may dispatch to the build
 
     state = {}
-
-    def current(path: Path) -> bool:
-        import zipfile
-        try:
-            with zipfile.ZipFile(path) as z:
-                return f'version="{source_hash()}"'.encode() in z.read("modelDescription.xml")
-        except (OSError, KeyError, zipfile.BadZipFile):
-            return False
 
     def resolve(name: str, base: Path) -> Path:
         if name.endswith(".fmu"):
@@ -210,14 +202,9 @@ def fmu_resolver(fmu_dir: str):
             return p
         if name not in MODELS:
             raise CliError(f"unknown FMU {name!r}: expected one of {', '.join(MODELS)} or an .fmu path")
-        out = Path(fmu_dir)
-        if "built" not in state:
-            paths = [out / f"{m}.fmu" for m in MODELS]
-            if not all(p.exists() and current(p) for p in paths):
-                print(f"building the FMUs into {out}", file=sys.stderr)
-                build_fmus(out)
-            state["built"] = True
-        return out / f"{name}.fmu"
+        if "paths" not in state:
+            state["paths"] = ensure_built(fmu_dir, say=lambda text: print(text, file=sys.stderr))
+        return Path(fmu_dir) / f"{name}.fmu"
 
     return resolve
 

@@ -120,3 +120,18 @@ def test_two_builds_in_one_process_keep_their_own_code(tmp_path, monkeypatch):
     finally:
         for f in opened:
             f.close()
+
+
+def test_ensure_built_rebuilds_only_missing_or_stale_fmus(tmp_path, monkeypatch):
+    """ensure_built builds into an empty folder, reuses FMUs of the current sources, and
+    rebuilds when the sources' hash changes (here through AFC_BUILD_TAG)."""
+    from fmus.build import ensure_built, is_current
+    said = []
+    paths = ensure_built(tmp_path, say=said.append)
+    assert said == [f"building the FMUs into {tmp_path}"] and all(is_current(p) for p in paths)
+    ensure_built(tmp_path, say=said.append)
+    assert len(said) == 1
+    monkeypatch.setenv("AFC_BUILD_TAG", "another")
+    assert not is_current(paths[0])
+    ensure_built(tmp_path, say=said.append)
+    assert len(said) == 2 and all(is_current(p) for p in paths)
