@@ -132,3 +132,44 @@ def deflect(airfoil, hinge_x: float, delta: float) -> tuple[np.ndarray, np.ndarr
         raise AirfoilError(f"{name}: flap deflection {np.degrees(delta):g} deg at hinge "
                            f"{hinge_x:g} folds the contour; reduce the deflection")
     return x, y
+
+
+class FlapCache:
+    """Objects made once per flap angle (a deflected geometry and its factored matrices).
+
+    ``cache(delta)`` returns ``make(airfoil deflected by delta [rad])``, made at the first
+    request and kept; beyond ``size`` angles the least recently used is dropped.
+
+    Parameters
+    ----------
+    airfoil : Airfoil
+        The undeflected airfoil.
+    hinge_x : float
+        Hinge chord fraction [1].
+    make : callable
+        ``make(shape) -> object`` for a (deflected) Airfoil.
+    size : int
+        Angles kept (>= 1).
+    """
+
+    def __init__(self, airfoil, hinge_x: float, make, size: int):
+        if int(size) < 1:
+            raise AirfoilError(f"cache_size = {size!r} must be >= 1")
+        self.airfoil, self.hinge_x, self.make, self.size = airfoil, float(hinge_x), make, int(size)
+        self._items: dict[float, object] = {}
+
+    def __call__(self, delta: float):
+        key = float(delta)
+        item = self._items.pop(key, None)
+        if item is None:
+            item = self.make(self.airfoil if key == 0.0 else self.airfoil.deflected(self.hinge_x, key))
+            while len(self._items) >= self.size:
+                self._items.pop(next(iter(self._items)))  # least recently used
+        self._items[key] = item  # (re)inserted last: most recently used
+        return item
+
+    def __contains__(self, delta: float) -> bool:
+        return float(delta) in self._items
+
+    def __len__(self) -> int:
+        return len(self._items)

@@ -7,6 +7,7 @@ lower surface to the leading edge and back along the upper surface
 """
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 
@@ -204,12 +205,23 @@ class Airfoil:
         Airfoil
             Same number of panels; ``flap`` holds (hinge_x, delta [rad]).
         """
+        return self.deflected(hinge_x, math.radians(delta_deg))
+
+    def deflected(self, hinge_x: float, delta: float) -> Airfoil:
+        """:meth:`with_flap` with the deflection in radians (the library's own path).
+
+        Parameters
+        ----------
+        hinge_x : float
+            Hinge chord fraction [1], in ``flap.HINGE_RANGE``.
+        delta : float
+            Deflection [rad], positive trailing edge up; |delta| <= ``flap.DELTA_MAX``.
+        """
         from .flap import deflect  # local import: flap builds on this module
 
         base = self.base or self
-        x, y = deflect(base, hinge_x, np.radians(delta_deg))
-        return Airfoil(x, y, name=base.name, flap=(float(hinge_x), float(np.radians(delta_deg))),
-                       base=base)
+        x, y = deflect(base, hinge_x, float(delta))
+        return Airfoil(x, y, name=base.name, flap=(float(hinge_x), float(delta)), base=base)
 
 
 def _check_panels(n_panels) -> int:

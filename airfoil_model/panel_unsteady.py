@@ -42,6 +42,7 @@ import numpy as np
 
 from .dynamics import RHO_SEA_LEVEL
 from .errors import AirfoilError
+from .flap import FlapCache
 from .geometry import Airfoil
 from .influence import normal_tangential_source, panels_at_point, source_panel_velocity, vortex_panel_at_points
 from .wake import MergeSettings, merge_pass, vortex_velocity, vortex_velocity_at
@@ -244,8 +245,6 @@ class UnsteadyPanelSolver:
             raise AirfoilError(f"core_model = {core_model!r}: expected 'lamb-oseen' or 'vatistas'")
         if int(max_iter) < 1:
             raise AirfoilError(f"max_iter = {max_iter!r} must be >= 1")
-        if int(cache_size) < 1:
-            raise AirfoilError(f"cache_size = {cache_size!r} must be >= 1")
         self.cache_size = int(cache_size)
         self.airfoil = airfoil.base or airfoil
         self.hinge_x = float(hinge_x)
@@ -259,22 +258,14 @@ class UnsteadyPanelSolver:
         self.tol = float(tol)
         self.max_iter = int(max_iter)
         self.merge = merge if merge is not None else MergeSettings()
-        self._bodies: dict[float, _Body] = {}
+        self._bodies = FlapCache(self.airfoil, self.hinge_x, lambda shape: _Body(shape, self.chord), cache_size)
         self._s = _State()
         self.last: UnsteadyStep | None = None
 
     # ----------------------------------------------------------------- geometry
     def body(self, delta: float) -> _Body:
         """Panel geometry and factored matrices at flap angle delta [rad] (cached)."""
-        key = float(delta)
-        body = self._bodies.pop(key, None)
-        if body is None:
-            shape = self.airfoil if key == 0.0 else self.airfoil.with_flap(self.hinge_x, math.degrees(key))
-            body = _Body(shape, self.chord)
-            while len(self._bodies) >= self.cache_size:
-                self._bodies.pop(next(iter(self._bodies)))  # least recently used
-        self._bodies[key] = body  # (re)inserted last: most recently used
-        return body
+        return self._bodies(delta)
 
     def _kinematic(self, px, py, u, w, q):
         """Velocity of the air relative to the rigid body frame at chord-frame points [m/s]."""

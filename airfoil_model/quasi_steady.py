@@ -13,6 +13,7 @@ import numpy as np
 
 from .dynamics import RigidBody2D
 from .errors import AirfoilError
+from .flap import FlapCache
 from .geometry import Airfoil
 from .panel_steady import SteadyPanelSolver
 
@@ -46,8 +47,7 @@ class QuasiSteadyAero:
         self.airfoil = airfoil
         self.hinge_x = float(hinge_x)
         self.x_ref = float(x_ref)
-        self._cache: dict[float, SteadyPanelSolver] = {}
-        self._cache_size = int(cache_size)
+        self._cache = FlapCache(airfoil, hinge_x, SteadyPanelSolver, cache_size)
         if delta_step is not None and not (math.isfinite(delta_step) and delta_step > 0):
             raise AirfoilError(f"delta_step = {delta_step!r} must be finite and > 0")
         self.delta_step = delta_step
@@ -56,16 +56,8 @@ class QuasiSteadyAero:
         self.pressure = loads == "pressure"
 
     def solver(self, delta: float) -> SteadyPanelSolver:
-        """The factored solver of the airfoil with flap angle delta [rad]."""
-        key = float(delta)
-        solver = self._cache.get(key)
-        if solver is None:
-            shape = self.airfoil if key == 0.0 else self.airfoil.with_flap(self.hinge_x, math.degrees(key))
-            solver = SteadyPanelSolver(shape)
-            if len(self._cache) >= self._cache_size:
-                self._cache.pop(next(iter(self._cache)))
-            self._cache[key] = solver
-        return solver
+        """The factored solver of the airfoil with flap angle delta [rad] (cached)."""
+        return self._cache(delta)
 
     def coefficients(self, alpha: float, delta: float) -> tuple[float, float, float]:
         """(CL, CD, CM) at alpha [rad] and delta [rad]; CD = 0 (inviscid), CM about x_ref."""
