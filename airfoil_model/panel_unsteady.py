@@ -99,7 +99,6 @@ class UnsteadyStep:
     gamma_shed: float
     iterations: int
     n_wake: int
-    _kin: tuple = field(default=(0.0, 0.0, 0.0), repr=False)
 
 
 class _Body:
@@ -349,8 +348,7 @@ class UnsteadyPanelSolver:
         s.shed_len = math.hypot(*v_te)  # speed [m/s]: the first guess is this times dt
         s.shed_ang = math.atan2(v_te[1], v_te[0])
         self.last = self._loads(body, u, w, qt, ku, kv, np.zeros(n), 0.0, gamma, 0, 0)
-        self.last._kin = (u, w, q)
-        self._impulse(body, qt, (0.0, 0.0, 0.0), q, self.last)
+        self._impulse(body, qt, (0.0, 0.0, 0.0), (u, w, q), self.last)
         return self.last
 
     def _te_velocity(self, body, qt):
@@ -471,10 +469,7 @@ class UnsteadyPanelSolver:
         if s.phi_prev is None:
             c_now, c_1, c_0 = 1.0 / dt, -1.0 / dt, 0.0
         else:
-            h1, h2 = s.last_dt, dt
-            c_now = (2 * h2 + h1) / (h2 * (h1 + h2))
-            c_1 = -(h1 + h2) / (h1 * h2)
-            c_0 = h2 / (h1 * (h1 + h2))
+            c_now, c_1, c_0 = backward_difference(s.last_dt, dt)
         phi_1 = s.phi
         phi_0 = s.phi_prev if s.phi_prev is not None else s.phi
         rest = c_1 * (phi_1[-1] - phi_1[0]) + c_0 * (phi_0[-1] - phi_0[0])
@@ -550,8 +545,7 @@ class UnsteadyPanelSolver:
         s.shed_mid = np.array(self._to_inertial(smx, smy))
         s.has_shed = True
         result = self._loads(body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, s.wg.size)
-        result._kin = (u, w, q)
-        self._impulse(body, qt, (smx, smy, g_shed), q, result)
+        self._impulse(body, qt, (smx, smy, g_shed), (u, w, q), result)
         # 7. Wake velocities at t + dt, for the next convection step. The shed
         # panel's own induction at its midpoint is tangential and averages to zero.
         if free:
@@ -585,7 +579,7 @@ class UnsteadyPanelSolver:
                             math.sqrt(v2), cp, float(gamma * body.perimeter), float(g_shed),
                             int(it), int(nw))
 
-    def _impulse(self, body, qt, shed, q_rate, result):
+    def _impulse(self, body, qt, shed, kinematics, result):
         """Lift from the rate of change of the vortex impulse (3-point backward differences).
 
         The flow is seen as an unbounded fluid whose vorticity is the
@@ -597,6 +591,7 @@ class UnsteadyPanelSolver:
         velocity V_c): exact for potential flow, independent of the pressure.
         """
         s = self._s
+        q_rate = kinematics[2]
         bx, by = self._to_inertial(body.xm, body.ym)
         g_b = qt * body.length
         # The discrete sheet carries the bound circulation exactly (Kelvin), so
@@ -605,17 +600,13 @@ class UnsteadyPanelSolver:
         sx, sy = self._to_inertial(shed[0], shed[1])
         cx, cy = self._to_inertial(body.xc, body.yc)
         g_int = 2.0 * q_rate * body.area  # clockwise circulation of the interior's rotation
-        vcx, vcy = self._vec_to_inertial(*(-np.array(self._kinematic(body.xc, body.yc, *result._kin))))
+        vcx, vcy = self._vec_to_inertial(*(-np.array(self._kinematic(body.xc, body.yc, *kinematics))))
         px = -(g_b @ by + shed[2] * sy + s.wg @ s.wy + g_int * cy) - body.area * vcx
         py = g_b @ bx + shed[2] * sx + s.wg @ s.wx + g_int * cx - body.area * vcy
         s.impulse = (s.impulse + [(s.time, px, py)])[-3:]
         if len(s.impulse) == 3:
             (t0, x0, y0), (t1, x1, y1), (t2, x2, y2) = s.impulse
-            # Second-order backward difference on (possibly) unequal steps.
-            h1, h2 = t1 - t0, t2 - t1
-            c2 = (2 * h2 + h1) / (h2 * (h1 + h2))
-            c1 = -(h1 + h2) / (h1 * h2)
-            c0 = h2 / (h1 * (h1 + h2))
+            c2, c1, c0 = backward_difference(t1 - t0, t2 - t1)
             fx = -(c2 * x2 + c1 * x1 + c0 * x0)
             fy = -(c2 * y2 + c1 * y1 + c0 * y0)
             # To the chord frame, then onto the lift direction.
@@ -728,6 +719,12 @@ def _kutta_root(a, b, phi_a, phi_b, c_now, rest, dvp2):
     qq = -0.5 * (qb + math.copysign(root, qb))
     roots = (qq / qa, qc / qq if qq != 0.0 else -qb / qa)
     return min(roots, key=lambda g: abs(g - lin))
+
+
+def backward_difference(h1: float, h2: float) -> tuple[float, float, float]:
+    """Weights (c_now, c_1, c_0) of the second-order backward difference of a derivative at t2
+    from values at t2, t1 = t2 - h2 and t0 = t1 - h1 [s]: f' = c_now f2 + c_1 f1 + c_0 f0 [1/s]."""
+    return ((2 * h2 + h1) / (h2 * (h1 + h2)), -(h1 + h2) / (h1 * h2), h2 / (h1 * (h1 + h2)))
 
 
 def _check_inputs(u, w, q, theta, delta):
