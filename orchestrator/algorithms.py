@@ -17,10 +17,10 @@ is one new class, listed in ``ALGORITHMS``.
 """
 from __future__ import annotations
 
-from . import fmu as fmulib
-
 
 def _discarded(master, name: str, t: float, note: str | None = None):
+    from . import fmu as fmulib  # here: the scenario checks and the CLI import this module, not fmpy
+
     messages = [m for _, m in master.instances[name].messages[-3:]]
     return fmulib.FMUCallError(name, "doStep", 2, t, ([note] if note else []) + messages)
 

@@ -14,9 +14,9 @@ import math
 import sys
 
 from . import __version__
+from .algorithms import ALGORITHMS
 
-EXIT_INPUT = 1  # bad input (file, designation, parameter)
-EXIT_USAGE = 2  # bad command line (argparse's own code)
+EXIT_INPUT = 1  # bad input (file, designation, parameter); argparse exits with 2 for a bad command line
 EXIT_INTERNAL = 3
 
 
@@ -89,7 +89,7 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", nargs="?", default="E2", help="scenario name or .toml path (default E2)")
     run.add_argument("--out", default=None, help="results folder (default results/<scenario>)")
     run.add_argument("--step", type=float, default=None, help="communication step in seconds")
-    run.add_argument("--algorithm", choices=("gauss-seidel", "jacobi", "adaptive"), default=None)
+    run.add_argument("--algorithm", choices=list(ALGORITHMS), default=None)
     run.add_argument("--plot", action="store_true", help="write the paper's figure set as PNG (needs matplotlib)")
     run.add_argument("--fmu-dir", default="build/fmus", help="where the FMUs are built (default build/fmus)")
     run.add_argument("--check", action="store_true",

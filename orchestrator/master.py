@@ -83,8 +83,6 @@ class Master:
         self.wiring = plan(self.system, {n: i.variables for n, i in self.instances.items()},
                            {n: i.feedthrough_inputs for n, i in self.instances.items()})
         self.order, self.record = self.wiring.order, self.wiring.record
-        if self.system.algorithm not in ALGORITHMS:
-            raise ScenarioError(f"algorithm {self.system.algorithm!r}: expected one of {', '.join(ALGORITHMS)}")
         self.algorithm = ALGORITHMS[self.system.algorithm](self)
         # An algorithm that rolls back may set FMU states before the current point.
         self._no_prior = 0 if self.algorithm.rolls_back else 1

@@ -11,6 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .algorithms import ALGORITHMS
+
 
 class ScenarioError(ValueError):
     """A system or scenario that cannot run (message names what and where)."""
@@ -82,9 +84,6 @@ class System:
     tolerance: float = 1e-4
     min_step: float | None = None
     max_step: float | None = None
-
-
-ALGORITHMS = ("gauss-seidel", "jacobi", "adaptive")
 
 
 def check(system: System, variables: dict[str, dict]) -> None:
