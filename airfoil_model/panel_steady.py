@@ -56,11 +56,11 @@ class SteadySolution:
     alpha : float
         Angle of attack [rad].
     cl, cm, cd : float
-        Lift (Kutta–Joukowski), moment about (moment_ref_x, 0) (far field,
+        Lift (Kutta–Joukowski), moment about (x_ref, 0) (far field,
         positive nose up) and pressure drag (a check, ideally 0) [1].
     cl_pressure, cm_pressure : float
         Lift and moment from mid-panel pressure integration [1].
-    moment_ref_x : float
+    x_ref : float
         Moment reference point on the chord line [chord].
     cp, vt : ndarray, shape (N,)
         Pressure coefficient [1] and tangential velocity / V (positive along
@@ -79,7 +79,7 @@ class SteadySolution:
     cd: float
     cl_pressure: float
     cm_pressure: float
-    moment_ref_x: float
+    x_ref: float
     cp: np.ndarray
     vt: np.ndarray
     sigma: np.ndarray
@@ -168,7 +168,7 @@ class SteadyPanelSolver:
         """Number of panels."""
         return self.length.size
 
-    def _coefficients(self, alpha, moment_ref_x: float):
+    def _coefficients(self, alpha, x_ref: float):
         """Loads at angles alpha [rad] (scalar or array): cl, cm, cd, cl_p, cm_p, gamma."""
         ca, sa = np.cos(alpha), np.sin(alpha)
         g = ca * self._gamma[0] + sa * self._gamma[1]
@@ -177,15 +177,15 @@ class SteadyPanelSolver:
         circ = g * self.perimeter
         cl = 2.0 * circ
         m_ccw = 2 * np.pi * np.imag((ca - 1j * sa) * a2) + q_sum * circ / (2 * np.pi)
-        cm = -2.0 * m_ccw + moment_ref_x * cl * ca  # nose up is clockwise with x aft
+        cm = -2.0 * m_ccw + x_ref * cl * ca  # nose up is clockwise with x aft
         k = self._pressure
         fx, fy, m_p = (k[:, :1] - k[:, 1:2] * ca * ca - k[:, 2:3] * ca * sa - k[:, 3:4] * sa * sa)
         cl_p = fy * ca - fx * sa
         cd = fx * ca + fy * sa
-        cm_p = -m_p + moment_ref_x * (cl_p * ca + cd * sa)
+        cm_p = -m_p + x_ref * (cl_p * ca + cd * sa)
         return cl, cm, cd, cl_p, cm_p, g
 
-    def solve(self, alpha_deg: float | None = None, moment_ref_x: float = 0.25, *,
+    def solve(self, alpha_deg: float | None = None, x_ref: float = 0.25, *,
               alpha_rad: float | None = None) -> SteadySolution:
         """Solve at one angle of attack.
 
@@ -193,7 +193,7 @@ class SteadyPanelSolver:
         ----------
         alpha_deg : float
             Angle of attack [deg] (or give ``alpha_rad`` [rad] instead).
-        moment_ref_x : float
+        x_ref : float
             Chord fraction [1] of the moment reference point on the chord line.
 
         Returns
@@ -201,7 +201,7 @@ class SteadyPanelSolver:
         SteadySolution
         """
         alpha = _angle(alpha_deg, alpha_rad)
-        x_ref = float(moment_ref_x)
+        x_ref = float(x_ref)
         # Scalar path in plain floats: the same formulas as _coefficients.
         ca, sa = math.cos(alpha), math.sin(alpha)
         (g0, g1), (q0, q1), (a20, a21), k = self._scalars
@@ -220,14 +220,14 @@ class SteadyPanelSolver:
                               -m_p + x_ref * (cl_p * ca + cd * sa), x_ref, cp, vt,
                               ca * self._sigma_x + sa * self._sigma_y, g, self.x_mid, self.y_mid)
 
-    def polar(self, alphas_deg, moment_ref_x: float = 0.25) -> dict[str, np.ndarray]:
+    def polar(self, alphas_deg, x_ref: float = 0.25) -> dict[str, np.ndarray]:
         """Loads over many angles at once.
 
         Parameters
         ----------
         alphas_deg : array_like
             Angles of attack [deg].
-        moment_ref_x : float
+        x_ref : float
             Chord fraction [1] of the moment reference point.
 
         Returns
@@ -239,7 +239,7 @@ class SteadyPanelSolver:
         alphas = np.radians(np.atleast_1d(np.asarray(alphas_deg, dtype=float)))
         if not np.all(np.isfinite(alphas)):
             raise AirfoilError("angle of attack must be finite")
-        cl, cm, cd, cl_p, cm_p, _ = self._coefficients(alphas, float(moment_ref_x))
+        cl, cm, cd, cl_p, cm_p, _ = self._coefficients(alphas, float(x_ref))
         return {"alpha_deg": np.degrees(alphas), "cl": cl, "cm": cm, "cd": cd,
                 "cl_pressure": cl_p, "cm_pressure": cm_p}
 

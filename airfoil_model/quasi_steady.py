@@ -74,7 +74,7 @@ class QuasiSteadyAero:
 
     def exact(self, alpha: float, delta: float) -> tuple[float, float, float]:
         """(CL, CD, CM) at alpha [rad] and exactly this delta [rad] (no table interpolation)."""
-        sol = self.solver(delta).solve(alpha_rad=alpha, moment_ref_x=self.x_ref)
+        sol = self.solver(delta).solve(alpha_rad=alpha, x_ref=self.x_ref)
         if self.pressure:
             return sol.cl_pressure, 0.0, sol.cm_pressure
         return sol.cl, 0.0, sol.cm

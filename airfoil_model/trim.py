@@ -38,7 +38,7 @@ class TrimResult:
         Angle of attack, flap angle and pitch [rad] (theta = alpha).
     speed : float
         Airspeed V [m/s].
-    x_cg : float
+    x_ref : float
         Centre-of-gravity chord fraction [1].
     u, w : float
         Body-axis velocity [m/s].
@@ -53,7 +53,7 @@ class TrimResult:
     delta: float
     theta: float
     speed: float
-    x_cg: float
+    x_ref: float
     u: float
     w: float
     cl: float
@@ -69,7 +69,7 @@ def _result(aero: QuasiSteadyAero, params: BodyParameters, alpha, delta, speed) 
     return TrimResult(alpha, delta, alpha, speed, aero.x_ref, u, w, cl, cm, res)
 
 
-def trim_alpha_delta(airfoil: Airfoil, params: BodyParameters, speed: float, x_cg: float = 0.25,
+def trim_alpha_delta(airfoil: Airfoil, params: BodyParameters, speed: float, x_ref: float = 0.25,
                      hinge_x: float = 0.75, tol: float = 1e-12, max_iter: int = 30,
                      loads: str = "far-field") -> TrimResult:
     """Angle of attack and flap angle of level flight at a given speed and c.g.
@@ -82,7 +82,7 @@ def trim_alpha_delta(airfoil: Airfoil, params: BodyParameters, speed: float, x_c
         Mass, inertia, density, chord, span, g.
     speed : float
         Airspeed [m/s].
-    x_cg : float
+    x_ref : float
         Centre of gravity, chord fraction [1].
     hinge_x : float
         Flap hinge, chord fraction [1].
@@ -101,7 +101,7 @@ def trim_alpha_delta(airfoil: Airfoil, params: BodyParameters, speed: float, x_c
     """
     if not (math.isfinite(speed) and speed > 0):
         raise AirfoilError(f"trim speed = {speed!r} must be finite and > 0")
-    aero = QuasiSteadyAero(airfoil, hinge_x, x_cg, loads=loads)
+    aero = QuasiSteadyAero(airfoil, hinge_x, x_ref, loads=loads)
     cl_req = params.mass * params.g / (0.5 * params.rho * speed**2 * params.area)
 
     def residual(x):
@@ -117,7 +117,7 @@ def trim_alpha_delta(airfoil: Airfoil, params: BodyParameters, speed: float, x_c
         jac = np.column_stack([(residual(x + [h, 0.0]) - f) / h, (residual(x + [0.0, h]) - f) / h])
         x = x - np.linalg.solve(jac, f)
         if abs(x[1]) > DELTA_MAX or abs(x[0]) > ALPHA_MAX:
-            raise AirfoilError(f"no level-flight trim at V = {speed:g} m/s, x_cg = {x_cg:g}: "
+            raise AirfoilError(f"no level-flight trim at V = {speed:g} m/s, x_ref = {x_ref:g}: "
                                f"needs alpha = {math.degrees(x[0]):.1f} deg, delta = "
                                f"{math.degrees(x[1]):.1f} deg")
     else:
@@ -129,7 +129,7 @@ def trim_cg_speed(airfoil: Airfoil, params: BodyParameters, alpha: float = 0.0, 
                   hinge_x: float = 0.75, loads: str = "far-field") -> TrimResult:
     """Centre of gravity and speed of level flight at a given alpha and delta (the paper's way).
 
-    CM about x_cg vanishes at x_cg = 0.25 - CM_c/4 / CN (CN = CL cos(alpha), the
+    CM about x_ref vanishes at x_ref = 0.25 - CM_c/4 / CN (CN = CL cos(alpha), the
     chord-normal force, CD = 0), and the lift equals the weight at
     V = sqrt(2 m g / (rho S CL)).
 
@@ -142,19 +142,19 @@ def trim_cg_speed(airfoil: Airfoil, params: BodyParameters, alpha: float = 0.0, 
     if cl <= 0:
         raise AirfoilError(f"no level flight at alpha = {math.degrees(alpha):g} deg, delta = "
                            f"{math.degrees(delta):g} deg: CL = {cl:.4f} is not positive")
-    x_cg = 0.25 - cm / (cl * math.cos(alpha))
+    x_ref = 0.25 - cm / (cl * math.cos(alpha))
     speed = math.sqrt(params.mass * params.g / (0.5 * params.rho * params.area * cl))
-    return _result(QuasiSteadyAero(airfoil, hinge_x, x_cg, loads=loads), params, alpha, delta, speed)
+    return _result(QuasiSteadyAero(airfoil, hinge_x, x_ref, loads=loads), params, alpha, delta, speed)
 
 
-def flap_for_zero_moment(airfoil: Airfoil, alpha: float, x_cg: float = 0.25, hinge_x: float = 0.75,
+def flap_for_zero_moment(airfoil: Airfoil, alpha: float, x_ref: float = 0.25, hinge_x: float = 0.75,
                          tol: float = 1e-12, loads: str = "far-field") -> float:
-    """Flap angle [rad] that cancels the moment about x_cg at angle of attack alpha [rad].
+    """Flap angle [rad] that cancels the moment about x_ref at angle of attack alpha [rad].
 
     The bang-bang controller's in-band deflection. Secant iterations on the
     (nearly linear) CM(delta).
     """
-    aero = QuasiSteadyAero(airfoil, hinge_x, x_cg, loads=loads)
+    aero = QuasiSteadyAero(airfoil, hinge_x, x_ref, loads=loads)
     f = lambda d: aero.coefficients(alpha, d)[2]
     d0, d1 = 0.0, math.radians(5.0)
     f0, f1 = f(d0), f(d1)
@@ -164,6 +164,6 @@ def flap_for_zero_moment(airfoil: Airfoil, alpha: float, x_cg: float = 0.25, hin
         d0, d1, f0 = d1, d1 - f1 * (d1 - d0) / (f1 - f0), f1
         if abs(d1) > DELTA_MAX:
             raise AirfoilError(f"no flap angle within +/-{math.degrees(DELTA_MAX):g} deg cancels the moment about "
-                               f"x_cg = {x_cg:g} at alpha = {math.degrees(alpha):g} deg")
+                               f"x_ref = {x_ref:g} at alpha = {math.degrees(alpha):g} deg")
         f1 = f(d1)
     return d1

@@ -28,7 +28,7 @@ def main() -> None:
     speed = paper_trim.speed
     deg = math.degrees
     print(f"level start: V = {speed:.3f} m/s (L = W at alpha = 0, CL = {paper_trim.cl:.4f})")
-    print(f"paper-style trim at alpha = delta = 0: x_cg = {paper_trim.x_cg:.4f} c, "
+    print(f"paper-style trim at alpha = delta = 0: x_cg = {paper_trim.x_ref:.4f} c, "
           f"residual accelerations {np.abs(paper_trim.residual).max():.1e}")
     trim = trim_alpha_delta(airfoil, params, speed, 0.25)
     print(f"trim at c.g. 0.25 c: alpha = theta = {deg(trim.alpha):.3f} deg, delta = "

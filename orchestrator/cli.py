@@ -140,7 +140,7 @@ def run_polar(args) -> int:
         delta = 0.0 if args.delta is None else args.delta
         airfoil = airfoil.with_flap(hinge, delta)
         title += f", flap {delta:g} deg at x/c = {hinge:g}"
-    result = SteadyPanelSolver(airfoil).polar(alphas, moment_ref_x=args.moment_ref)
+    result = SteadyPanelSolver(airfoil).polar(alphas, x_ref=args.moment_ref)
     rows = [{k: float(result[k][i]) for k in COLUMNS} for i in range(len(alphas))]
     text = _format(rows, args.format, title)
     if args.output:

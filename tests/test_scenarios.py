@@ -135,7 +135,7 @@ def test_trim_values_in_the_scenario_files_follow_from_the_library():
     from tests.factories import paper_body_parameters
     airfoil, params = Airfoil.naca("4415", 100), paper_body_parameters()
     level = trim_cg_speed(airfoil, params, loads="pressure")
-    trimmed = trim_alpha_delta(airfoil, params, speed=level.speed, x_cg=0.25, loads="pressure")
+    trimmed = trim_alpha_delta(airfoil, params, speed=level.speed, x_ref=0.25, loads="pressure")
     for name in ("D", "E2", "F1", "F2", "E1"):
         system, _ = load(scenario_path(name), lambda fmu, base: fmu)
         body = next(c for c in system.components if c.name == "body").parameters

@@ -43,7 +43,7 @@ def test_cl_within_absolute_band_at_200_panels(kt, solvers, alpha):
 def test_cm_within_three_thousandths_at_200_panels(kt, solvers, alpha):
     """Far-field CM about c/4 is within 0.003 of the exact moment at 200 panels."""
     exact = kt.cm(np.radians(alpha), 0.25)
-    assert abs(solvers[200].solve(alpha, moment_ref_x=0.25).cm - exact) < 3e-3
+    assert abs(solvers[200].solve(alpha, x_ref=0.25).cm - exact) < 3e-3
 
 
 @pytest.mark.parametrize("alpha", [0.0, 5.0])
@@ -68,7 +68,7 @@ def test_moment_about_another_point(kt, solvers):
     """CM about the leading edge and the mid-chord agree with the exact moment there."""
     a = np.radians(5.0)
     for x_ref in (0.0, 0.5):
-        assert abs(solvers[400].solve(5.0, moment_ref_x=x_ref).cm - kt.cm(a, x_ref)) < 2e-3
+        assert abs(solvers[400].solve(5.0, x_ref=x_ref).cm - kt.cm(a, x_ref)) < 2e-3
 
 
 @pytest.mark.parametrize("n", [200, 400])
@@ -111,9 +111,9 @@ def test_solution_fields_are_consistent():
 def test_polar_matches_single_solves():
     """The vectorised polar equals one solve per angle."""
     solver = SteadyPanelSolver(kt_airfoil(100))
-    polar = solver.polar([-2.0, 1.0, 7.5], moment_ref_x=0.3)
+    polar = solver.polar([-2.0, 1.0, 7.5], x_ref=0.3)
     for k, a in enumerate([-2.0, 1.0, 7.5]):
-        sol = solver.solve(a, moment_ref_x=0.3)
+        sol = solver.solve(a, x_ref=0.3)
         assert_allclose([polar["cl"][k], polar["cm"][k], polar["cd"][k]],
                         [sol.cl, sol.cm, sol.cd], rtol=1e-12, atol=1e-15)
 

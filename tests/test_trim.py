@@ -21,7 +21,7 @@ def test_cg_and_speed_trim_closed_form(flight):
     """The paper's way: x_cg = 0.25 - CM_c/4 / CN and V from L = W leave no residual acceleration."""
     airfoil, params, _, _ = flight
     t = trim_cg_speed(airfoil, params, alpha=math.radians(2.0))
-    assert 0.3 < t.x_cg < 0.6  # behind the quarter chord: a cambered section's moment is nose down
+    assert 0.3 < t.x_ref < 0.6  # behind the quarter chord: a cambered section's moment is nose down
     assert_allclose(0.5 * params.rho * t.speed**2 * params.area * t.cl, params.mass * params.g, rtol=1e-12)
     assert_allclose(t.residual, 0.0, atol=1e-9)
     assert abs(t.cm) < 1e-12
@@ -30,7 +30,7 @@ def test_cg_and_speed_trim_closed_form(flight):
 def test_alpha_and_flap_trim(flight):
     """Given speed and c.g., Newton finds alpha and delta with lift = weight and zero moment."""
     airfoil, params, _, speed = flight
-    t = trim_alpha_delta(airfoil, params, speed, x_cg=0.25)
+    t = trim_alpha_delta(airfoil, params, speed, x_ref=0.25)
     assert_allclose(t.residual, 0.0, atol=1e-9)
     assert 0 < t.alpha < math.radians(10) and 0 < t.delta < math.radians(15)
 
@@ -38,7 +38,7 @@ def test_alpha_and_flap_trim(flight):
 def test_trimmed_flight_stays_trimmed(flight):
     """Flying the trimmed state with the quasi-steady loads, the state does not move in 20 s."""
     airfoil, params, _, speed = flight
-    t = trim_alpha_delta(airfoil, params, speed, x_cg=0.25)
+    t = trim_alpha_delta(airfoil, params, speed, x_ref=0.25)
     aero = QuasiSteadyAero(airfoil, 0.75, 0.25)
     body = RigidBody2D(params, u0=t.u, w0=t.w, theta0=t.theta, h0=1000.0)
     r = simulate_quasi_steady(aero, body, 20.0, 0.01, delta=t.delta)
@@ -48,7 +48,7 @@ def test_trimmed_flight_stays_trimmed(flight):
 def test_zero_moment_flap(flight):
     """The in-band deflection of the bang-bang controller cancels the moment about the c.g."""
     airfoil, _, aero, _ = flight
-    d = flap_for_zero_moment(airfoil, 0.0, x_cg=0.25)
+    d = flap_for_zero_moment(airfoil, 0.0, x_ref=0.25)
     exact = QuasiSteadyAero(airfoil, 0.75, 0.25)
     assert abs(exact.coefficients(0.0, d)[2]) < 1e-10
     assert math.radians(5) < d < math.radians(15)
