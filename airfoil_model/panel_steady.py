@@ -98,6 +98,28 @@ class SteadySolution:
         return 0.5 * self.cl
 
 
+def kutta_system(a_n: np.ndarray, a_t: np.ndarray) -> np.ndarray:
+    """The (N + 1)-square Hess–Smith system: flow tangency at the N midpoints from the panel
+    sources and one uniform vortex strength, and the Kutta condition (equal tangential speed
+    on the two trailing-edge panels, vt_1 + vt_N = 0).
+
+    Parameters
+    ----------
+    a_n, a_t : ndarray, shape (N, N)
+        Normal and tangential velocity at the midpoints per unit source strength of each panel
+        (``influence.normal_tangential_source``); a uniform unit clockwise vortex induces
+        ``-a_t.sum(1)`` normal and ``a_n.sum(1)`` tangential velocity.
+    """
+    n = a_n.shape[0]
+    vortex_t = a_n.sum(axis=1)
+    a = np.empty((n + 1, n + 1))
+    a[:n, :n] = a_n
+    a[:n, n] = -a_t.sum(axis=1)
+    a[n, :n] = a_t[0] + a_t[-1]
+    a[n, n] = vortex_t[0] + vortex_t[-1]
+    return a
+
+
 class SteadyPanelSolver:
     """Steady Hess–Smith solver for one airfoil geometry.
 
@@ -126,12 +148,8 @@ class SteadyPanelSolver:
         cos_t, sin_t = dx / length, dy / length
         xm, ym = 0.5 * (x[:-1] + x[1:]), 0.5 * (y[:-1] + y[1:])
         a_n, a_t = normal_tangential_source(x, y, cos_t, sin_t)
-        vortex_t = a_n.sum(axis=1)  # uniform unit clockwise vortex: tangential
-        a = np.empty((n + 1, n + 1))
-        a[:n, :n] = a_n
-        a[:n, n] = -a_t.sum(axis=1)  # ... and normal velocity
-        a[n, :n] = a_t[0] + a_t[-1]  # Kutta: vt_1 + vt_N = 0
-        a[n, n] = vortex_t[0] + vortex_t[-1]
+        a = kutta_system(a_n, a_t)
+        vortex_t = a_n.sum(axis=1)  # uniform unit clockwise vortex: tangential velocity
         # Right-hand sides for the unit free streams (1, 0) and (0, 1).
         rhs = np.empty((n + 1, 2))
         rhs[:n, 0], rhs[:n, 1] = sin_t, -cos_t

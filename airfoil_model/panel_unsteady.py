@@ -45,7 +45,8 @@ from .errors import AirfoilError
 from .flap import FlapCache
 from .geometry import Airfoil
 from .influence import normal_tangential_source, panels_at_point, source_panel_velocity, vortex_panel_at_points
-from .wake import MergeSettings, merge_pass, vortex_velocity, vortex_velocity_at
+from .panel_steady import kutta_system
+from .wake import MergeSettings, Wake, vortex_velocity, vortex_velocity_at
 
 # Gauss-Legendre nodes on (0, 1) for the potential of the leading edge,
 # integrated along the ray to upstream infinity (mapped x = LE - l (1/t - 1)).
@@ -172,13 +173,7 @@ class _State:
     shed_mid: np.ndarray = field(default_factory=lambda: np.zeros(2))  # inertial
     shed_vel: np.ndarray = field(default_factory=lambda: np.zeros(2))  # inertial, induced
     has_shed: bool = False
-    wx: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    wy: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    wg: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    wu: np.ndarray = field(default_factory=lambda: np.zeros(0))  # last induced velocity (inertial)
-    wv: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    wu_prev: np.ndarray = field(default_factory=lambda: np.zeros(0))  # the one before, NaN if none
-    wv_prev: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    wake: Wake = field(default_factory=Wake)  # the free vortices (inertial)
     impulse: list = field(default_factory=list)  # last three (time, Px, Py)
     steps: int = 0
     merges: int = 0
@@ -330,13 +325,8 @@ class UnsteadyPanelSolver:
         kn = ku * body.nx + kv * body.ny
         kt = ku * body.cos_t + kv * body.sin_t
         n = body.xm.size
-        a = np.empty((n + 1, n + 1))
-        a[:n, :n] = body.a_n
-        a[:n, n] = body.vn
-        a[n, :n] = body.a_t_ends.sum(axis=0)
-        a[n, n] = body.vt[0] + body.vt[-1]
         rhs = np.concatenate([-kn, [-(kt[0] + kt[-1])]])
-        sol = np.linalg.solve(a, rhs)
+        sol = np.linalg.solve(kutta_system(body.a_n, body.a_t), rhs)  # the steady solver's system
         sigma, gamma = sol[:n], sol[n]
         s.gamma_bound = gamma * body.perimeter
         s.gamma_total = s.gamma_bound
@@ -381,7 +371,7 @@ class UnsteadyPanelSolver:
         """Perturbation velocity at chord-frame points from body, shed panel and wake [m/s]."""
         bu, bv = body.panel_velocity(px, py, sigma, gamma)
         su, sv = vortex_panel_at_points(px, py, shed[0][0], shed[1][0], shed[0][1], shed[1][1])
-        vu, vv = vortex_velocity(px, py, wcx, wcy, self._s.wg, self.core, self.core_model)
+        vu, vv = vortex_velocity(px, py, wcx, wcy, self._s.wake.g, self.core, self.core_model)
         return bu + gamma_w * su + vu, bv + gamma_w * sv + vv
 
     def step(self, dt: float, u: float, w: float, q: float, theta: float,
@@ -439,14 +429,14 @@ class UnsteadyPanelSolver:
         s.x_ref = s.x_ref + 0.5 * dt * (s.v_ref + v_new)
         s.v_ref = v_new
         s.theta = theta
-        wcx, wcy = self._to_chord(s.wx, s.wy)
+        wcx, wcy = self._to_chord(s.wake.x, s.wake.y)
 
         # 3. Right-hand side: kinematics and the free wake at the midpoints.
         ku, kv = self._kinematic(body.xm, body.ym, u, w, q)
         ku, kv = ku - v_flap[0], kv - v_flap[1]
         kn = ku * body.nx + kv * body.ny
         kt = ku * body.cos_t + kv * body.sin_t
-        wu, wv = vortex_velocity(body.xm, body.ym, wcx, wcy, s.wg, self.core, self.core_model)
+        wu, wv = vortex_velocity(body.xm, body.ym, wcx, wcy, s.wake.g, self.core, self.core_model)
         wn = wu * body.nx + wv * body.ny
         wt = wu * body.cos_t + wv * body.sin_t
         b0 = body.minv @ (-kn - wn)
@@ -500,7 +490,7 @@ class UnsteadyPanelSolver:
             # Relative velocity at the shed panel's midpoint (its own influence excluded).
             mx, my = 0.5 * (te[0] + ex), 0.5 * (te[1] + ey)
             pu, pv = panels_at_point(mx, my, body.x, body.y, body.cos_t, body.sin_t)
-            vu, vv = vortex_velocity_at(mx, my, wcx, wcy, s.wg, self.core, self.core_model)
+            vu, vv = vortex_velocity_at(mx, my, wcx, wcy, s.wake.g, self.core, self.core_model)
             kmx, kmy = self._kinematic(mx, my, u, w, q)
             rel_x = kmx + pu @ sigma + gamma * pv.sum() + vu
             rel_y = kmy + pv @ sigma - gamma * pu.sum() + vv
@@ -544,7 +534,7 @@ class UnsteadyPanelSolver:
         s.shed_len, s.shed_ang, s.shed_gamma = length / dt, ang, g_shed
         s.shed_mid = np.array(self._to_inertial(smx, smy))
         s.has_shed = True
-        result = self._loads(body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, s.wg.size)
+        result = self._loads(body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, s.wake.size)
         self._impulse(body, qt, (smx, smy, g_shed), (u, w, q), result)
         # 7. Wake velocities at t + dt, for the next convection step. The shed
         # panel's own induction at its midpoint is tangential and averages to zero.
@@ -554,8 +544,7 @@ class UnsteadyPanelSolver:
             fu[-1] -= gamma_w * su[0]
             fv[-1] -= gamma_w * sv[0]
             iu, iv = self._vec_to_inertial(fu[nr:], fv[nr:])
-            s.wu_prev, s.wv_prev = s.wu, s.wv
-            s.wu, s.wv = iu[:-1], iv[:-1]
+            s.wake.set_velocities(iu[:-1], iv[:-1])
             s.shed_vel = np.array([iu[-1], iv[-1]])
         self.last = result
         return result
@@ -601,8 +590,9 @@ class UnsteadyPanelSolver:
         cx, cy = self._to_inertial(body.xc, body.yc)
         g_int = 2.0 * q_rate * body.area  # clockwise circulation of the interior's rotation
         vcx, vcy = self._vec_to_inertial(*(-np.array(self._kinematic(body.xc, body.yc, *kinematics))))
-        px = -(g_b @ by + shed[2] * sy + s.wg @ s.wy + g_int * cy) - body.area * vcx
-        py = g_b @ bx + shed[2] * sx + s.wg @ s.wx + g_int * cx - body.area * vcy
+        wake = s.wake
+        px = -(g_b @ by + shed[2] * sy + wake.g @ wake.y + g_int * cy) - body.area * vcx
+        py = g_b @ bx + shed[2] * sx + wake.g @ wake.x + g_int * cx - body.area * vcy
         s.impulse = (s.impulse + [(s.time, px, py)])[-3:]
         if len(s.impulse) == 3:
             (t0, x0, y0), (t1, x1, y1), (t2, x2, y2) = s.impulse
@@ -619,11 +609,8 @@ class UnsteadyPanelSolver:
         """Move every free vortex over dt, then turn the last shed panel into a vortex."""
         s = self._s
         free = self.wake_model == "free"
-        if free and s.wg.size:
-            # Adams-Bashforth 2 where two velocities exist, Euler otherwise.
-            ok = np.isfinite(s.wu_prev)
-            s.wx = s.wx + dt * np.where(ok, 1.5 * s.wu - 0.5 * s.wu_prev, s.wu)
-            s.wy = s.wy + dt * np.where(ok, 1.5 * s.wv - 0.5 * s.wv_prev, s.wv)
+        if free:
+            s.wake.advance(dt)
         if not s.has_shed:
             return
         s.has_shed = False
@@ -635,23 +622,15 @@ class UnsteadyPanelSolver:
             mx, my = s.shed_mid
             if free:
                 mx, my = mx + dt * s.shed_vel[0], my + dt * s.shed_vel[1]
-            s.wx, s.wy, s.wg = np.append(s.wx, mx), np.append(s.wy, my), np.append(s.wg, g)
-            s.wu, s.wv = np.append(s.wu, s.shed_vel[0]), np.append(s.wv, s.shed_vel[1])
-            s.wu_prev, s.wv_prev = np.append(s.wu_prev, np.nan), np.append(s.wv_prev, np.nan)
-        if self.merge.enabled and s.steps % self.merge.every == 0 and s.wg.size > 1:
+            s.wake.add(mx, my, g, s.shed_vel[0], s.shed_vel[1])
+        if self.merge.enabled and s.steps % self.merge.every == 0 and s.wake.size > 1:
             self._merge()
 
     def _merge(self):
         s = self._s
         te = self._to_inertial(*self.body(s.delta).te)
         for offset in (s.merges % 2, 1 - s.merges % 2):
-            x, y, g, src, merged = merge_pass(s.wx, s.wy, s.wg, te, self.chord, self.merge, offset)
-            if src.size == s.wx.size:
-                continue
-            s.wx, s.wy, s.wg = x, y, g
-            nan = np.where(merged, np.nan, 1.0)  # a merger restarts its history
-            s.wu, s.wv = s.wu[src] * nan, s.wv[src] * nan
-            s.wu_prev, s.wv_prev = s.wu_prev[src] * nan, s.wv_prev[src] * nan
+            s.wake.merge(te, self.chord, self.merge, offset)
         s.merges += 1
 
     # ----------------------------------------------------------------- state
@@ -659,7 +638,8 @@ class UnsteadyPanelSolver:
         """A deep copy of the whole evolving state (wake, potential, pose, time)."""
         out = {}
         for k, v in vars(self._s).items():
-            out[k] = v.copy() if isinstance(v, np.ndarray) else (list(v) if isinstance(v, list) else v)
+            out[k] = v.copy() if isinstance(v, np.ndarray) else list(v) if isinstance(v, list) else \
+                v.to_dict() if isinstance(v, Wake) else v
         return out
 
     def set_state(self, state: dict) -> None:
@@ -670,7 +650,8 @@ class UnsteadyPanelSolver:
             unknown = sorted(set(state) - fields) if isinstance(state, dict) else type(state).__name__
             raise AirfoilError(f"not a state of this solver: unknown fields {unknown}")
         for k, v in state.items():
-            setattr(s, k, v.copy() if isinstance(v, np.ndarray) else (list(v) if isinstance(v, list) else v))
+            setattr(s, k, v.copy() if isinstance(v, np.ndarray) else list(v) if isinstance(v, list) else
+                    Wake.from_dict(v) if k == "wake" else v)
         self._s = s
 
     @property
@@ -682,7 +663,7 @@ class UnsteadyPanelSolver:
     def total_circulation(self) -> float:
         """Bound + shed + wake + pending circulation (constant by Kelvin) [m^2/s]."""
         s = self._s
-        return float(s.gamma_bound + s.wg.sum() + s.pending + (s.shed_gamma if s.has_shed else 0.0))
+        return float(s.gamma_bound + s.wake.g.sum() + s.pending + (s.shed_gamma if s.has_shed else 0.0))
 
     def wake(self, frame: str = "inertial") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Free wake vortices (x [m], y [m], clockwise circulation [m^2/s]).
@@ -691,9 +672,9 @@ class UnsteadyPanelSolver:
         """
         s = self._s
         if frame == "chord":
-            x, y = self._to_chord(s.wx, s.wy)
-            return x, y, s.wg.copy()
-        return s.wx.copy(), s.wy.copy(), s.wg.copy()
+            x, y = self._to_chord(s.wake.x, s.wake.y)
+            return x, y, s.wake.g.copy()
+        return s.wake.x.copy(), s.wake.y.copy(), s.wake.g.copy()
 
 
 def _kutta_root(a, b, phi_a, phi_b, c_now, rest, dvp2):

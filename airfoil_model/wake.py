@@ -6,7 +6,7 @@ convention of the body's vortex panels: positive = positive lift).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -148,3 +148,69 @@ def vortex_velocity_at(px: float, py: float, vx, vy, gamma, core: float,
         f = 1.0 / np.sqrt(core**4 + r2 * r2)
     f = f * gamma * INV_2PI
     return float(f @ dy), -float(f @ dx)
+
+
+_FIELDS = ("x", "y", "g", "u", "v", "u_prev", "v_prev")
+
+
+@dataclass
+class Wake:
+    """The free vortices of a solver's wake and their recent velocities.
+
+    Inertial frame, shedding order (oldest first). ``x``, ``y`` positions [m]; ``g`` clockwise
+    circulations [m^2/s]; ``u``, ``v`` the induced velocity at the last step and ``u_prev``,
+    ``v_prev`` the one before (NaN where none: a new or merged vortex) [m/s].
+    """
+
+    x: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    y: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    g: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    u: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    v: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    u_prev: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    v_prev: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    @property
+    def size(self) -> int:
+        """Number of vortices."""
+        return self.g.size
+
+    def advance(self, dt: float) -> None:
+        """Move every vortex over dt [s]: second-order Adams–Bashforth where two velocities
+        exist (one wake evaluation per step), Euler otherwise."""
+        if self.g.size:
+            ok = np.isfinite(self.u_prev)
+            self.x = self.x + dt * np.where(ok, 1.5 * self.u - 0.5 * self.u_prev, self.u)
+            self.y = self.y + dt * np.where(ok, 1.5 * self.v - 0.5 * self.v_prev, self.v)
+
+    def add(self, x: float, y: float, g: float, u: float, v: float) -> None:
+        """Append a vortex at (x, y) [m] of circulation g [m^2/s] moving at (u, v) [m/s]."""
+        self.x, self.y, self.g = np.append(self.x, x), np.append(self.y, y), np.append(self.g, g)
+        self.u, self.v = np.append(self.u, u), np.append(self.v, v)
+        self.u_prev, self.v_prev = np.append(self.u_prev, np.nan), np.append(self.v_prev, np.nan)
+
+    def set_velocities(self, u: np.ndarray, v: np.ndarray) -> None:
+        """The induced velocities at the new time [m/s]; the current ones become the previous."""
+        self.u_prev, self.v_prev = self.u, self.v
+        self.u, self.v = u, v
+
+    def merge(self, te, chord: float, settings: MergeSettings, offset: int) -> None:
+        """One merging pass (:func:`merge_pass`); a merged vortex restarts its velocity history."""
+        x, y, g, src, merged = merge_pass(self.x, self.y, self.g, te, chord, settings, offset)
+        if src.size == self.x.size:
+            return
+        self.x, self.y, self.g = x, y, g
+        nan = np.where(merged, np.nan, 1.0)
+        self.u, self.v = self.u[src] * nan, self.v[src] * nan
+        self.u_prev, self.v_prev = self.u_prev[src] * nan, self.v_prev[src] * nan
+
+    def to_dict(self) -> dict:
+        """A deep copy as plain arrays (for saved states)."""
+        return {k: getattr(self, k).copy() for k in _FIELDS}
+
+    @classmethod
+    def from_dict(cls, saved: dict) -> Wake:
+        """The wake of :meth:`to_dict`."""
+        if not isinstance(saved, dict) or set(saved) != set(_FIELDS):
+            raise AirfoilError(f"not a saved wake: fields {sorted(saved) if isinstance(saved, dict) else saved!r}")
+        return cls(**{k: np.array(saved[k], dtype=float) for k in _FIELDS})
