@@ -18,44 +18,20 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 import numpy as np
 
 from fmus.build import build_fmus
-from orchestrator.master import Master
-from orchestrator.ssp import export_ssp
 from tests.factories import scenario_system
-from tests.test_ssp_export import RECORD, coupled_scenarios
-
-_KEEP = []  # destroying a libcosim execution here can crash (see tests/test_fmu_libcosim.py)
+from tests.fmi_hosts import libcosim_and_master
+from tests.test_ssp_export import coupled_scenarios
 
 
 def compare(name, fmus, folder):
-    from fmpy import read_model_description
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimObserver import CosimObserver
-    system, info = scenario_system(name, fmus, algorithm="jacobi")
-    record = [(c, v) for c, v in RECORD if c in {comp.name for comp in system.components}]
-    system.record = record
+    system, info = scenario_system(name, fmus)
     t0 = time.perf_counter()
-    ours = Master(system).run()
-    t1 = time.perf_counter()
-    ex = CosimExecution.from_ssp_file(str(export_ssp(system, os.path.join(folder, f"{name}.ssp"), info["name"])))
-    index = {s.name.decode(): s.index for s in ex.slave_infos()}
-    fmu_of = {c.name: c.fmu for c in system.components}
-    vr = {(c, v): next(x.valueReference for x in read_model_description(str(fmu_of[c])).modelVariables
-                       if x.name == v) for c, v in record}
-    obs = CosimObserver.create_last_value()
-    ex.add_observer(obs)
-    _KEEP.append((ex, obs))
-    theirs = []
-    for _ in range(len(ours.times) - 1):
-        ex.step()
-        theirs.append([obs.last_real_values(index[c], [vr[(c, v)]])[0] for c, v in record])
-    t2 = time.perf_counter()
-    theirs = np.array(theirs)
-    mine = np.column_stack([ours.column(f"{c}.{v}") for c, v in record])[1:]
+    record, theirs, mine = libcosim_and_master(system, info["name"], os.path.join(folder, f"{name}.ssp"))
+    wall = time.perf_counter() - t0
     scale = np.maximum(np.abs(mine).max(axis=0), 1e-6)
     worst = (np.abs(theirs - mine) / scale).max(axis=0)
     diffs = ", ".join(f"{c}.{v} {d:.1e}" for (c, v), d in zip(record, worst))
-    print(f"{name}: {len(theirs)} steps; master {t1 - t0:.1f} s, libcosim {t2 - t1:.1f} s; largest relative "
-          f"difference {diffs}", flush=True)
+    print(f"{name}: {len(theirs)} steps; both runs {wall:.1f} s; largest relative difference {diffs}", flush=True)
 
 
 def main() -> None:
@@ -67,7 +43,6 @@ def main() -> None:
         for name in names:
             compare(name, fmus, tmp)
     sys.stdout.flush()
-    os._exit(0)  # see _KEEP
 
 
 if __name__ == "__main__":

@@ -123,3 +123,45 @@ def system_plan(folder: Path, system, record=()) -> Plan:
         plan.record(comp, var)
     return plan
 
+
+
+RECORD = [("body", "theta"), ("body", "q"), ("body", "h"), ("body", "u"), ("body", "w"), ("ctrl", "delta"),
+          ("aero", "CL"), ("aero", "CM")]
+_EXECUTIONS = []  # libcosim executions stay alive (see tests/test_fmu_libcosim.py)
+
+
+def libcosim_and_master(system, name: str, archive, step_given: bool = False):
+    """The system (its algorithm set to Jacobi) run by our master and, exported as an SSP
+    archive at ``archive``, by libcosim: (record, libcosim rows, master rows), one row per step
+    after the start, the columns those of ``record`` (RECORD entries of the system's components)."""
+    import numpy as np
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+
+    from orchestrator.master import Master
+    from orchestrator.ssp import export_ssp
+    log_output_level(CosimLogLevel.ERROR)
+    system.algorithm = "jacobi"
+    record = [(c, v) for c, v in RECORD if c in {comp.name for comp in system.components}]
+    system.record = record
+    ours = Master(system).run()
+    path = export_ssp(system, archive, name)
+    ex = (CosimExecution.from_ssp_file(str(path), step_size=int(round(system.step * 1e9))) if step_given
+          else CosimExecution.from_ssp_file(str(path)))
+    index = {s.name.decode(): s.index for s in ex.slave_infos()}
+    fmu_of = {c.name: c.fmu for c in system.components}
+    vr = {(c, v): next(x.valueReference for x in read_model_description(str(fmu_of[c])).modelVariables
+                       if x.name == v) for c, v in record}
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(obs)
+    _EXECUTIONS.append((ex, obs))
+    theirs = []
+    for _ in range(len(ours.times) - 1):
+        if not ex.step():
+            raise AssertionError(f"libcosim failed to step {name} at t = {ex.status().current_time * 1e-9} s")
+        theirs.append([obs.last_real_values(index[c], [vr[(c, v)]])[0] for c, v in record])
+    if ex.status().current_time != int(round(system.stop * 1e9)):
+        raise AssertionError(f"libcosim ended {name} at {ex.status().current_time} ns")
+    mine = np.column_stack([ours.column(f"{c}.{v}") for c, v in record])[1:]
+    return record, np.array(theirs), mine

@@ -4,12 +4,10 @@ import zipfile
 import numpy as np
 import pytest
 
-from orchestrator.master import Master
 from orchestrator.ssp import export_ssp
 from orchestrator.system import ScenarioError
 from tests.factories import scenario_system
-
-_KEEP = []  # libcosim executions stay alive (see tests/test_fmu_libcosim.py)
+from tests.fmi_hosts import libcosim_and_master
 
 
 def test_archive_layout(built_fmus, tmp_path):
@@ -48,10 +46,6 @@ def test_the_coupled_scenarios_are_the_expected_ones():
     assert {"D", "E1", "E2", "F1", "F2"} <= set(coupled_scenarios())
 
 
-RECORD = [("body", "theta"), ("body", "q"), ("body", "h"), ("body", "u"), ("body", "w"), ("ctrl", "delta"),
-          ("aero", "CL"), ("aero", "CM")]
-
-
 WHOLE_RUNS = ("D", "E2")  # the others' whole runs take minutes: benchmarks/libcosim_equality.py
 
 
@@ -72,33 +66,9 @@ def test_libcosim_runs_the_archive_like_our_jacobi_master(built_fmus, tmp_path, 
     point (an ulp off 0.01 at some steps), which the wake amplifies in CM to ~2e-8 while the
     body's state agrees to 1e-15: there CM is compared to 1e-7 absolute."""
     pytest.importorskip("libcosimpy")
-    from fmpy import read_model_description
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
-    log_output_level(CosimLogLevel.ERROR)
-    system, info = scenario_system(name, built_fmus, algorithm="jacobi")
+    system, info = scenario_system(name, built_fmus)
     system.stop = stop or system.stop
-    record = [(c, v) for c, v in RECORD if c in {comp.name for comp in system.components}]
-    system.record = record
-    ours = Master(system).run()
-    path = export_ssp(system, tmp_path / f"{name}.ssp", info["name"])
-    ex = (CosimExecution.from_ssp_file(str(path), step_size=int(round(system.step * 1e9))) if step_given
-          else CosimExecution.from_ssp_file(str(path)))
-    index = {s.name.decode(): s.index for s in ex.slave_infos()}
-    fmu_of = {c.name: c.fmu for c in system.components}
-    vr = {(c, v): next(x.valueReference for x in read_model_description(str(fmu_of[c])).modelVariables
-                       if x.name == v) for c, v in record}
-    obs = CosimObserver.create_last_value()
-    ex.add_observer(obs)
-    _KEEP.append((ex, obs))
-    theirs = []
-    for _ in range(len(ours.times) - 1):
-        assert ex.step()
-        theirs.append([obs.last_real_values(index[c], [vr[(c, v)]])[0] for c, v in record])
-    assert ex.status().current_time == int(round(system.stop * 1e9))
-    theirs = np.array(theirs)
-    mine = np.column_stack([ours.column(f"{c}.{v}") for c, v in record])[1:]
+    record, theirs, mine = libcosim_and_master(system, info["name"], tmp_path / f"{name}.ssp", step_given)
     scale = np.maximum(np.abs(mine).max(axis=0), 1e-6)  # a variable that stays ~0 (trim): 1e-6 SI
     exact = [k for k, (c, v) in enumerate(record) if not (v == "CM" and scale[k] < 1e-3)]
     np.testing.assert_allclose(theirs[:, exact] / scale[exact], mine[:, exact] / scale[exact], rtol=0, atol=1e-9)
