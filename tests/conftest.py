@@ -35,3 +35,18 @@ def body(built_fmus):
 def controller(built_fmus):
     """A fresh Controller instance (closed after the test)."""
     yield from _opened(built_fmus, "Controller")
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """Release the libcosim executions the tests kept alive (destroying one while others are
+    still made crashes libcosimpy 0.0.6, see tests/test_fmu_libcosim.py) now that none follows,
+    while their modules still exist: at interpreter exit their finalizers would fail noisily."""
+    import gc
+    import sys
+    for name, attr in (("tests.test_fmu_libcosim", "_KEEP"), ("tests.fmi_hosts", "_EXECUTIONS")):
+        kept = getattr(sys.modules.get(name), attr, None)
+        if kept:
+            while kept:
+                ex_obs = kept.pop()
+                del ex_obs
+            gc.collect()
