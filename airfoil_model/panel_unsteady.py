@@ -46,6 +46,7 @@ from .flap import FlapCache
 from .geometry import Airfoil
 from .influence import normal_tangential_source, panels_at_point, source_panel_velocity, vortex_panel_at_points
 from .panel_steady import kutta_system
+from .unsteady_loads import backward_difference, impulse_lift, pressure_loads
 from .wake import MergeSettings, Wake, vortex_velocity, vortex_velocity_at
 
 # Gauss-Legendre nodes on (0, 1) for the potential of the leading edge,
@@ -551,22 +552,9 @@ class UnsteadyPanelSolver:
 
     def _loads(self, body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, nw):
         """Pressure coefficients and load coefficients about the reference point."""
-        v2 = u * u + w * w
-        vp2 = ku * ku + kv * kv  # |V_p|^2: the panel's speed through the still air
-        cp = (vp2 - qt * qt - 2.0 * dphi) / v2
-        # Force per unit span / (q_inf c): -sum cp n l / c.
-        fl = -cp * body.length / self.chord
-        fx, fy = fl @ body.nx, fl @ body.ny
-        rx = (body.xm - self.x_ref * self.chord) / self.chord
-        ry = body.ym / self.chord
-        m_ccw = rx @ (fl * body.ny) - ry @ (fl * body.nx)
-        alpha = math.atan2(w, u)
-        ca, sa = math.cos(alpha), math.sin(alpha)
-        cl = -fx * sa + fy * ca
-        cd = fx * ca + fy * sa
-        return UnsteadyStep(self._s.time, float(cl), float(cd), float(-m_ccw), math.nan, alpha,
-                            math.sqrt(v2), cp, float(gamma * body.perimeter), float(g_shed),
-                            int(it), int(nw))
+        cp, cl, cd, cm, alpha, speed = pressure_loads(body, self.chord, self.x_ref, u, w, qt, ku, kv, dphi)
+        return UnsteadyStep(self._s.time, cl, cd, cm, math.nan, alpha, speed, cp,
+                            float(gamma * body.perimeter), float(g_shed), int(it), int(nw))
 
     def _impulse(self, body, qt, shed, kinematics, result):
         """Lift from the rate of change of the vortex impulse (3-point backward differences).
@@ -594,16 +582,7 @@ class UnsteadyPanelSolver:
         px = -(g_b @ by + shed[2] * sy + wake.g @ wake.y + g_int * cy) - body.area * vcx
         py = g_b @ bx + shed[2] * sx + wake.g @ wake.x + g_int * cx - body.area * vcy
         s.impulse = (s.impulse + [(s.time, px, py)])[-3:]
-        if len(s.impulse) == 3:
-            (t0, x0, y0), (t1, x1, y1), (t2, x2, y2) = s.impulse
-            c2, c1, c0 = backward_difference(t1 - t0, t2 - t1)
-            fx = -(c2 * x2 + c1 * x1 + c0 * x0)
-            fy = -(c2 * y2 + c1 * y1 + c0 * y0)
-            # To the chord frame, then onto the lift direction.
-            c, sn = math.cos(s.theta), math.sin(s.theta)
-            fcx, fcy = c * fx - sn * fy, sn * fx + c * fy
-            ca, sa = math.cos(result.alpha), math.sin(result.alpha)
-            result.cl_impulse = float((-fcx * sa + fcy * ca) / (0.5 * result.speed**2 * self.chord))
+        result.cl_impulse = impulse_lift(s.impulse, s.theta, result.alpha, result.speed, self.chord)
 
     def _advance_wake(self, dt):
         """Move every free vortex over dt, then turn the last shed panel into a vortex."""
@@ -700,12 +679,6 @@ def _kutta_root(a, b, phi_a, phi_b, c_now, rest, dvp2):
     qq = -0.5 * (qb + math.copysign(root, qb))
     roots = (qq / qa, qc / qq if qq != 0.0 else -qb / qa)
     return min(roots, key=lambda g: abs(g - lin))
-
-
-def backward_difference(h1: float, h2: float) -> tuple[float, float, float]:
-    """Weights (c_now, c_1, c_0) of the second-order backward difference of a derivative at t2
-    from values at t2, t1 = t2 - h2 and t0 = t1 - h1 [s]: f' = c_now f2 + c_1 f1 + c_0 f0 [1/s]."""
-    return ((2 * h2 + h1) / (h2 * (h1 + h2)), -(h1 + h2) / (h1 * h2), h2 / (h1 * (h1 + h2)))
 
 
 def _check_inputs(u, w, q, theta, delta):
