@@ -104,3 +104,25 @@ def test_an_fmu_refuses_another_fmus_and_damaged_states(built_fmus):
     finally:
         aero.close()
         ctrl.close()
+
+
+def test_a_refused_state_leaves_the_state_given_untouched(built_fmus):
+    """Deserializing damaged bytes into an existing FMU state is fmi2Error and that state still
+    restores the instance bit for bit (a failed call loses nothing)."""
+    import ctypes
+    f = OpenFMU(built_fmus["BodyDynamics"], instance="untouched").initialize(CL=0.3)
+    try:
+        f.fmu.doStep(0.0, 0.01)
+        state = f.fmu.getFMUstate()
+        at_state = f.get("h", "theta")
+        blob = f.fmu.serializeFMUstate(state)
+        call = f.fmu.dll.fmi2DeSerializeFMUstate
+        call.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_size_t, ctypes.POINTER(ctypes.c_void_p)]
+        call.restype = ctypes.c_int
+        handle = ctypes.c_void_p(state.value if hasattr(state, "value") else state)
+        assert call(f.fmu.component, blob[:-3], len(blob) - 3, ctypes.byref(handle)) == 3
+        f.fmu.doStep(0.01, 0.01)
+        f.fmu.setFMUstate(state)
+        assert f.get("h", "theta") == at_state
+    finally:
+        f.close()

@@ -473,12 +473,16 @@ static int deserialize(AfcSlave *s, const char *bytes, size_t size, void **state
     PyObject *b = PyBytes_FromStringAndSize(size ? bytes : "", (Py_ssize_t)size);
     PyObject *res = b ? PyObject_CallMethod(s->obj, "_fmu_state_from_bytes", "O", b) : NULL;
     Py_XDECREF(b);
-    if (res) {
-        if (*state) Py_DECREF((PyObject *)*state);
-        *state = res;
-        Py_INCREF(res);
-    }
+    PyObject *got = res && res != Py_None ? res : NULL;  /* None: refused, the reason logged */
+    Py_XINCREF(got);
     int status = finish(s, res, "deserialize FMU state", CALL_);  /* a bad state is logged and flagged */
+    if (got && status <= WARNING) {  /* a refused state leaves the one given untouched */
+        if (*state) Py_DECREF((PyObject *)*state);
+        *state = got;
+    } else {
+        Py_XDECREF(got);
+        if (status <= WARNING) status = ERROR;
+    }
     PyGILState_Release(gil);
     return status;
 }
