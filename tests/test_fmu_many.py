@@ -20,7 +20,7 @@ SEQUENCE_SCRIPT = textwrap.dedent("""
         for key in order:
             # simulate_fmu extracts the FMU into a new temporary folder and deletes it afterwards
             r = fmpy.simulate_fmu(paths[key], stop_time=0.05, output_interval=0.01,
-                                  start_values={"n_panels": 40} if key.startswith("Aero") else {})
+                                  start_values={"n_panels": 40, "u": 10.0} if key.startswith("Aero") else {})
             values = [float(r[-1][name]) for name in r.dtype.names]
             model = key.rstrip("2")
             first.setdefault(model, values)
@@ -48,7 +48,7 @@ def test_two_different_fmus_one_after_another_in_this_process(built_fmus):
     (already busy) interpreter."""
     import fmpy
     r1 = fmpy.simulate_fmu(str(built_fmus["Aerodynamics"]), stop_time=0.02, output_interval=0.01,
-                           start_values={"n_panels": 40})
+                           start_values={"n_panels": 40, "u": 10.0})
     r2 = fmpy.simulate_fmu(str(built_fmus["Controller"]), stop_time=0.02, output_interval=0.01)
     assert r1["CL"][-1] > 0 and np.isfinite(r2["delta"][-1])
 

@@ -73,3 +73,17 @@ def test_libcosim_runs_the_archive_like_our_jacobi_master(built_fmus, tmp_path, 
     exact = [k for k, (c, v) in enumerate(record) if not (v == "CM" and scale[k] < 1e-3)]
     np.testing.assert_allclose(theirs[:, exact] / scale[exact], mine[:, exact] / scale[exact], rtol=0, atol=1e-9)
     assert (np.abs(theirs - mine) <= 1e-7 + 1e-9 * scale).all()
+
+
+def test_fmpy_ssp_runner_feeding_zeros_first_runs_the_archive(built_fmus, tmp_path):
+    """fmpy's SSP runner feeds every connected input 0 at the first step: the Aerodynamics FMU
+    rests at zero airspeed (zero loads), starts its flow when the body's speed arrives, and the
+    run reaches its end (before, it died at t = 0 with "airspeed is zero")."""
+    from fmpy.ssp.simulation import simulate_ssp
+    system, info = scenario_system("E2", built_fmus, stop=0.5)
+    path = export_ssp(system, tmp_path / "e2.ssp", info["name"])
+    out = simulate_ssp(str(path), stop_time=0.5, step_size=0.01)
+    assert len(out) == 50 and out["time"][-1] == pytest.approx(0.49, abs=1e-9)
+    assert out["aero.CL"][0] == 0.0  # the first step at rest
+    assert np.all(out["aero.CL"][1:] != 0.0) and np.all(np.isfinite(out["aero.CL"]))
+    assert 990.0 < out["body.h"][-1] < 1001.0
