@@ -44,7 +44,7 @@ import numpy as np
 
 from .errors import AirfoilError
 from .geometry import Airfoil
-from .influence import normal_tangential_source
+from .panels import Panels
 
 
 @dataclass(eq=False, slots=True)
@@ -141,13 +141,9 @@ class SteadyPanelSolver:
         if not isinstance(airfoil, Airfoil):
             raise AirfoilError(f"SteadyPanelSolver needs an Airfoil, got {type(airfoil).__name__}")
         self.airfoil = airfoil
-        x, y = airfoil.x, airfoil.y
-        n = x.size - 1
-        dx, dy = np.diff(x), np.diff(y)
-        length = np.hypot(dx, dy)
-        cos_t, sin_t = dx / length, dy / length
-        xm, ym = 0.5 * (x[:-1] + x[1:]), 0.5 * (y[:-1] + y[1:])
-        a_n, a_t = normal_tangential_source(x, y, cos_t, sin_t)
+        p = Panels.of(airfoil.x, airfoil.y)
+        n = p.length.size
+        length, cos_t, sin_t, xm, ym, a_n, a_t = p.length, p.cos_t, p.sin_t, p.xm, p.ym, p.a_n, p.a_t
         a = kutta_system(a_n, a_t)
         vortex_t = a_n.sum(axis=1)  # uniform unit clockwise vortex: tangential velocity
         # Right-hand sides for the unit free streams (1, 0) and (0, 1).

@@ -44,8 +44,9 @@ from .dynamics import RHO_SEA_LEVEL
 from .errors import AirfoilError
 from .flap import FlapCache
 from .geometry import Airfoil
-from .influence import normal_tangential_source, panels_at_point, source_panel_velocity, vortex_panel_at_points
+from .influence import panels_at_point, source_panel_velocity, vortex_panel_at_points
 from .panel_steady import kutta_system
+from .panels import Panels
 from .unsteady_loads import backward_difference, impulse_lift, pressure_loads
 from .wake import MergeSettings, Wake, vortex_velocity, vortex_velocity_at
 
@@ -107,14 +108,12 @@ class _Body:
     """Panel geometry and factored influence matrices of one flap angle (metres)."""
 
     def __init__(self, airfoil: Airfoil, chord: float):
-        x, y = airfoil.x * chord, airfoil.y * chord
+        p = Panels.of(airfoil.x * chord, airfoil.y * chord)  # the steady solver's panels, in metres
+        x, y = p.x, p.y
         self.x, self.y = x, y
-        dx, dy = np.diff(x), np.diff(y)
-        self.length = np.hypot(dx, dy)
-        self.cos_t, self.sin_t = dx / self.length, dy / self.length
-        self.xm, self.ym = 0.5 * (x[:-1] + x[1:]), 0.5 * (y[:-1] + y[1:])
+        self.length, self.cos_t, self.sin_t, self.xm, self.ym = p.length, p.cos_t, p.sin_t, p.xm, p.ym
         self.nx, self.ny = -self.sin_t, self.cos_t
-        a_n, a_t = normal_tangential_source(x, y, self.cos_t, self.sin_t)
+        a_n, a_t = p.a_n, p.a_t
         self.a_t = a_t
         self.a_t_ends = a_t[[0, -1]]
         self.vn = -a_t.sum(axis=1)  # uniform unit clockwise vortex: normal ...
