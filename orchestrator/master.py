@@ -41,7 +41,7 @@ class _Port:
     """One instance's hot FMI calls (fmpy's loaded functions) and preallocated value arrays.
 
     ``out`` holds the Real outputs read after each step (value references
-    ``out_vr``, position ``pos[vr]``); ``inp`` the inputs set before it.
+    ``out_vr``); ``inp`` the inputs set before it.
     """
 
     def __init__(self, inst: fmulib.Instance, out_vrs: list[int], in_vrs: list[int]):
@@ -57,10 +57,8 @@ class _Port:
         self.n_out, self.n_in = len(out_vrs), len(in_vrs)
         self.out_vr = (fmi2ValueReference * self.n_out)(*out_vrs)
         self.out = (fmi2Real * self.n_out)()
-        self.pos = {vr: i for i, vr in enumerate(out_vrs)}
         self.in_vr = (fmi2ValueReference * self.n_in)(*in_vrs)
         self.inp = (fmi2Real * self.n_in)()
-        self.in_pos = {vr: i for i, vr in enumerate(in_vrs)}
         self.copies: list = []  # (input position, source output array, source position)
         self.signals: list = []  # (input position, signal, has feedthrough)
 
@@ -100,6 +98,9 @@ class Master:
             port.copies = [(k, self._ports[src].out, j) for k, src, j in w.ports[n].copies]
             port.signals = w.ports[n].signals
         self._seq = [self._ports[n] for n in self.order]
+        # The coupling variables (connected Real outputs), for the adaptive step's error.
+        self._coupling = [(self._ports[comp].out, w.ports[comp].out_position(self.instances[comp].variables[var].vr))
+                          for comp, var in dict.fromkeys(c.src for c in self.system.connections)]
 
     def _make_recording(self):
         """Each point stores the raw bytes of the arrays the wiring's layout names, then any
@@ -184,11 +185,7 @@ class Master:
 
     def coupling_outputs(self):
         """The coupling variables: the connected outputs (Real), from the cache."""
-        out = []
-        for comp, var in dict.fromkeys(c.src for c in self.system.connections):
-            port = self._ports[comp]
-            out.append(port.out[port.pos[self.instances[comp].variables[var].vr]])
-        return out
+        return [out[j] for out, j in self._coupling]
 
     # -------------------------------------------------------------------- run
     def run(self, progress=None) -> Result:

@@ -20,26 +20,13 @@ from pathlib import Path
 
 from fmpy import read_model_description
 
+from orchestrator.fmu import callbacks_for
+
 STATUS = C.c_int
 COMP = C.c_void_p
 VR = C.c_uint
-LOGGER = C.CFUNCTYPE(None, C.c_void_p, C.c_char_p, C.c_int, C.c_char_p, C.c_char_p)
-ALLOC = C.CFUNCTYPE(C.c_void_p, C.c_size_t, C.c_size_t)
-FREE = C.CFUNCTYPE(None, C.c_void_p)
-
-
-class Callbacks(C.Structure):
-    _fields_ = [("logger", LOGGER), ("allocateMemory", ALLOC), ("freeMemory", FREE),
-                ("stepFinished", C.c_void_p), ("componentEnvironment", C.c_void_p)]
-
-
-_libc = C.CDLL(None)
-_libc.calloc.restype = C.c_void_p
-_libc.calloc.argtypes = [C.c_size_t, C.c_size_t]
-_libc.free.argtypes = [C.c_void_p]
-_logged = Counter()
-CALLBACKS = Callbacks(LOGGER(lambda env, name, status, cat, msg: _logged.update([status])),
-                      ALLOC(lambda n, size: _libc.calloc(n, size)), FREE(lambda p: _libc.free(p)), None, None)
+_LOG: list = []  # (status, message) of every FMU: the callbacks the master gives an FMU
+CALLBACKS = callbacks_for(_LOG)
 
 SIGNATURES = {
     "fmi2Instantiate": (COMP, [C.c_char_p, C.c_int, C.c_char_p, C.c_char_p, C.c_void_p, C.c_int, C.c_int]),
@@ -305,7 +292,7 @@ def main(argv):
         for line in f.bad:
             print(line)
         f.close()
-    print(f"logged {dict(sorted(_logged.items()))}")
+    print(f"logged {dict(sorted(Counter(status for status, _ in _LOG).items()))}")
     print("done", flush=True)
 
 
