@@ -43,17 +43,13 @@ import numpy as np
 from .dynamics import RHO_SEA_LEVEL
 from .errors import AirfoilError
 from .flap import FlapCache
+from .frames import Frame, air_velocity, inertial_velocity
 from .geometry import Airfoil
-from .influence import panels_at_point, source_panel_velocity, vortex_panel_at_points
+from .influence import panels_at_point, vortex_panel_at_points
 from .panel_steady import kutta_system
-from .panels import Panels
+from .unsteady_body import UnsteadyBody
 from .unsteady_loads import backward_difference, impulse_lift, pressure_loads
 from .wake import MergeSettings, Wake, vortex_velocity, vortex_velocity_at
-
-# Gauss-Legendre nodes on (0, 1) for the potential of the leading edge,
-# integrated along the ray to upstream infinity (mapped x = LE - l (1/t - 1)).
-_GL_T, _GL_W = np.polynomial.legendre.leggauss(16)
-_GL_T, _GL_W = 0.5 * (_GL_T + 1.0), 0.5 * _GL_W
 
 
 class ShedPanelConvergenceError(AirfoilError):
@@ -104,51 +100,6 @@ class UnsteadyStep:
     n_wake: int
 
 
-class _Body:
-    """Panel geometry and factored influence matrices of one flap angle (metres)."""
-
-    def __init__(self, airfoil: Airfoil, chord: float):
-        p = Panels.of(airfoil.x * chord, airfoil.y * chord)  # the steady solver's panels, in metres
-        x, y = p.x, p.y
-        self.x, self.y = x, y
-        self.length, self.cos_t, self.sin_t, self.xm, self.ym = p.length, p.cos_t, p.sin_t, p.xm, p.ym
-        self.nx, self.ny = -self.sin_t, self.cos_t
-        a_n, a_t = p.a_n, p.a_t
-        self.a_t = a_t
-        self.a_t_ends = a_t[[0, -1]]
-        self.vn = -a_t.sum(axis=1)  # uniform unit clockwise vortex: normal ...
-        self.vt = a_n.sum(axis=1)  # ... and tangential velocity
-        self.vt_ends = self.vt[[0, -1]]
-        self.a_n = a_n
-        try:
-            self.minv = np.linalg.inv(a_n)
-        except np.linalg.LinAlgError:
-            raise AirfoilError(f"{airfoil.name}: singular source matrix (degenerate geometry)") from None
-        self.minv_vn = self.minv @ self.vn
-        self.perimeter = float(self.length.sum())
-        # Trapezoid weights of Phi_N - Phi_1 along the surface between midpoints.
-        ell = 0.5 * (self.length[:-1] + self.length[1:])
-        self.ell = ell
-        w = np.zeros(x.size - 1)
-        w[:-1] += 0.5 * ell
-        w[1:] += 0.5 * ell
-        self.w_path = w
-        self.w_at = w @ a_t
-        self.w_vt = float(w @ self.vt)
-        self.te = (0.5 * (x[0] + x[-1]), 0.5 * (y[0] + y[-1]))
-        # Area and centroid of the contour (shoelace; the nodes run clockwise).
-        cross = x[:-1] * y[1:] - x[1:] * y[:-1]
-        self.area = -0.5 * float(cross.sum())
-        self.xc = float(((x[:-1] + x[1:]) * cross).sum() / (-6.0 * self.area))
-        self.yc = float(((y[:-1] + y[1:]) * cross).sum() / (-6.0 * self.area))
-        self.le = int(np.argmin(np.hypot(airfoil.x, airfoil.y)))
-
-    def panel_velocity(self, px, py, sigma, gamma):
-        """Velocity at points from the body's sources sigma and uniform clockwise vortex gamma."""
-        us, vs = source_panel_velocity(px, py, self.x, self.y)
-        return us @ sigma + gamma * vs.sum(axis=1), vs @ sigma - gamma * us.sum(axis=1)
-
-
 @dataclass
 class _State:
     """Everything that evolves: saved and restored whole by get_state/set_state."""
@@ -177,6 +128,60 @@ class _State:
     impulse: list = field(default_factory=list)  # last three (time, Px, Py)
     steps: int = 0
     merges: int = 0
+
+
+@dataclass
+class _Boundary:
+    """The known part of a step's boundary conditions, at the panel midpoints (chord frame)."""
+
+    ku: np.ndarray  # velocity of the air relative to the surface, x and y [m/s]
+    kv: np.ndarray
+    kt: np.ndarray  # its tangential component [m/s]
+    wt: np.ndarray  # tangential velocity induced by the free wake [m/s]
+    b0: np.ndarray  # source strengths that cancel the normal part of both [m/s]
+    dvp2: float  # |V_p|^2 at the last trailing-edge panel minus at the first [m^2/s^2]
+
+
+@dataclass
+class _PotentialRate:
+    """d/dt of the surface potential by backward differences (second order; first order on the
+    first step), the same in the Kutta condition and in the pressure."""
+
+    c_now: float  # weights of the new, last and second-to-last potentials [1/s]
+    c_1: float
+    c_0: float
+    phi_1: np.ndarray  # the last and second-to-last potentials [m^2/s]
+    phi_0: np.ndarray
+    rest: float  # the old potentials' part of d(Phi_N - Phi_1)/dt [m^2/s^2]
+
+    @classmethod
+    def of(cls, s: _State, dt: float) -> _PotentialRate:
+        if s.phi_prev is None:
+            c_now, c_1, c_0 = 1.0 / dt, -1.0 / dt, 0.0
+        else:
+            c_now, c_1, c_0 = backward_difference(s.last_dt, dt)
+        phi_1 = s.phi
+        phi_0 = s.phi_prev if s.phi_prev is not None else s.phi
+        rest = c_1 * (phi_1[-1] - phi_1[0]) + c_0 * (phi_0[-1] - phi_0[0])
+        return cls(c_now, c_1, c_0, phi_1, phi_0, rest)
+
+
+@dataclass
+class _Shed:
+    """The converged shed panel and the body's strengths that go with it (chord frame)."""
+
+    length: float  # [m]
+    angle: float  # [rad] from the chord-frame x axis
+    ex: float  # its far end [m]
+    ey: float
+    mx: float  # its midpoint [m]
+    my: float
+    sigma: np.ndarray  # source strengths [m/s]
+    gamma: float  # body vortex strength [m/s]
+    g_shed: float  # its circulation, clockwise [m^2/s]
+    gamma_w: float  # its strength g_shed / length [m/s]
+    s_t: np.ndarray  # tangential velocity it induces at the midpoints per unit strength [1]
+    iterations: int
 
 
 class UnsteadyPanelSolver:
@@ -252,47 +257,29 @@ class UnsteadyPanelSolver:
         self.tol = float(tol)
         self.max_iter = int(max_iter)
         self.merge = merge if merge is not None else MergeSettings()
-        self._bodies = FlapCache(self.airfoil, self.hinge_x, lambda shape: _Body(shape, self.chord), cache_size)
+        self._bodies = FlapCache(self.airfoil, self.hinge_x, lambda shape: UnsteadyBody(shape, self.chord), cache_size)
+        self._pivot = self.x_ref * self.chord  # chord-frame abscissa of the reference point [m]
         self._s = _State()
         self.last: UnsteadyStep | None = None
 
     # ----------------------------------------------------------------- geometry
-    def body(self, delta: float) -> _Body:
+    def body(self, delta: float) -> UnsteadyBody:
         """Panel geometry and factored matrices at flap angle delta [rad] (cached)."""
         return self._bodies(delta)
 
-    def _kinematic(self, px, py, u, w, q):
-        """Velocity of the air relative to the rigid body frame at chord-frame points [m/s]."""
-        dx = px - self.x_ref * self.chord
-        return u - q * py, w + q * dx
-
-    # ------------------------------------------------------------- frames
-    def _to_chord(self, x, y):
-        """Inertial -> chord frame (x aft, y up), for the current pose."""
+    def _frame(self) -> Frame:
+        """The chord frame at the current pose."""
         s = self._s
-        c, sn = math.cos(s.theta), math.sin(s.theta)
-        dx, dy = x - s.x_ref[0], y - s.x_ref[1]
-        return self.x_ref * self.chord + c * dx - sn * dy, sn * dx + c * dy
+        return Frame(s.x_ref[0], s.x_ref[1], s.theta, self._pivot)
 
-    def _to_inertial(self, x, y):
-        s = self._s
-        c, sn = math.cos(s.theta), math.sin(s.theta)
-        dx, dy = x - self.x_ref * self.chord, y
-        return s.x_ref[0] + c * dx + sn * dy, s.x_ref[1] - sn * dx + c * dy
-
-    def _vec_to_inertial(self, u, v):
-        c, sn = math.cos(self._s.theta), math.sin(self._s.theta)
-        return c * u + sn * v, -sn * u + c * v
-
-    def _inertial_velocity(self, u, w, theta):
-        """Inertial velocity of the reference point for body-axis (u, w) at pitch theta."""
-        c, s = math.cos(theta), math.sin(theta)
-        return np.array([-u * c - w * s, u * s - w * c])
+    def _air(self, px, py, kinematics):
+        """Velocity of the air relative to the rigid chord frame at chord-frame points [m/s]."""
+        return air_velocity(px, py, *kinematics, self._pivot)
 
     # ------------------------------------------------------------------ steps
     def initialize(self, u: float, w: float, q: float = 0.0, theta: float = 0.0,
                    delta: float = 0.0) -> UnsteadyStep | None:
-        """Set the kinematics at t = 0 and the starting flow; returns the loads at t = 0.
+        """Set the kinematics at t = 0 and the starting flow.
 
         Parameters
         ----------
@@ -304,11 +291,17 @@ class UnsteadyPanelSolver:
             Pitch angle [rad].
         delta : float
             Flap angle [rad].
+
+        Returns
+        -------
+        UnsteadyStep or None
+            The loads at t = 0 of the steady start; None for an impulsive start
+            (the fluid at rest has no loads).
         """
         _check_inputs(u, w, q, theta, delta)
         s = self._s = _State()
         s.theta = float(theta)
-        s.v_ref = self._inertial_velocity(u, w, theta)
+        s.v_ref = inertial_velocity(u, w, theta)
         s.delta = float(delta)
         body = self.body(delta)
         s.mid = np.stack([body.xm, body.ym])
@@ -321,7 +314,8 @@ class UnsteadyPanelSolver:
             return None
         # Converged steady solution at the initial kinematics (linear Kutta
         # condition, no shed panel): the fixed point of constant conditions.
-        ku, kv = self._kinematic(body.xm, body.ym, u, w, q)
+        kinematics = (u, w, q)
+        ku, kv = self._air(body.xm, body.ym, kinematics)
         kn = ku * body.nx + kv * body.ny
         kt = ku * body.cos_t + kv * body.sin_t
         n = body.xm.size
@@ -331,48 +325,14 @@ class UnsteadyPanelSolver:
         s.gamma_bound = gamma * body.perimeter
         s.gamma_total = s.gamma_bound
         qt = kt + body.a_t @ sigma + gamma * body.vt
-        rx, ry = self._ray(body)
-        ray_u, _ = body.panel_velocity(rx, ry, sigma, gamma)
-        s.phi = self._potential(body, qt - kt, ray_u)
-        v_te = self._te_velocity(body, qt)
+        ray_u, _ = body.panel_velocity(body.ray_x, body.ray_y, sigma, gamma)
+        s.phi = body.potential(qt - kt, ray_u)
+        v_te = body.te_velocity(qt)
         s.shed_len = math.hypot(*v_te)  # speed [m/s]: the first guess is this times dt
         s.shed_ang = math.atan2(v_te[1], v_te[0])
         self.last = self._loads(body, u, w, qt, ku, kv, np.zeros(n), 0.0, gamma, 0, 0)
-        self._impulse(body, qt, (0.0, 0.0, 0.0), (u, w, q), self.last)
+        self._impulse(body, qt, (0.0, 0.0, 0.0), kinematics, self.last)
         return self.last
-
-    def _te_velocity(self, body, qt):
-        """Mean relative velocity leaving the trailing edge (chord frame) [m/s]."""
-        return (0.5 * (qt[0] * body.cos_t[0] + qt[-1] * body.cos_t[-1]),
-                0.5 * (qt[0] * body.sin_t[0] + qt[-1] * body.sin_t[-1]))
-
-    def _potential(self, body, g, ray_u):
-        """Perturbation potential at the midpoints [m^2/s].
-
-        Integrated along the surface from the leading-edge node, whose own
-        potential is the integral of the perturbation velocity ``ray_u`` (x
-        component, at the points of :meth:`_ray`) along the ray from upstream
-        infinity (16-point Gauss–Legendre on the mapped ray).
-        """
-        seg = 0.5 * (g[:-1] + g[1:]) * body.ell
-        phi = np.concatenate([[0.0], np.cumsum(seg)])
-        k = body.le  # node index: the panels k-1 and k meet there
-        phi_le_rel = phi[k - 1] + 0.5 * g[k - 1] * body.length[k - 1]
-        phi_le = 0.5 * self.chord * float(np.dot(_GL_W, ray_u / (_GL_T * _GL_T)))
-        return phi - phi_le_rel + phi_le
-
-    def _ray(self, body):
-        """Quadrature points on the ray upstream of the leading edge (chord frame)."""
-        k = body.le
-        px = body.x[k] - 0.5 * self.chord * (1.0 / _GL_T - 1.0)
-        return px, np.full(px.size, body.y[k])
-
-    def _field_velocity(self, body, px, py, sigma, gamma, shed, gamma_w, wcx, wcy):
-        """Perturbation velocity at chord-frame points from body, shed panel and wake [m/s]."""
-        bu, bv = body.panel_velocity(px, py, sigma, gamma)
-        su, sv = vortex_panel_at_points(px, py, shed[0][0], shed[1][0], shed[0][1], shed[1][1])
-        vu, vv = vortex_velocity(px, py, wcx, wcy, self._s.wake.g, self.core, self.core_model)
-        return bu + gamma_w * su + vu, bv + gamma_w * sv + vv
 
     def step(self, dt: float, u: float, w: float, q: float, theta: float,
              delta: float = 0.0) -> UnsteadyStep:
@@ -411,63 +371,92 @@ class UnsteadyPanelSolver:
             self.initialize(u, w, q, theta, delta)
         saved = self.get_state()
         try:
-            return self._step(float(dt), float(u), float(w), float(q), float(theta), float(delta))
+            return self._step(float(dt), (float(u), float(w), float(q)), float(theta), float(delta))
         except Exception:
             self.set_state(saved)  # a failed step loses nothing
             raise
 
-    def _step(self, dt, u, w, q, theta, delta):
+    def _step(self, dt, kinematics, theta, delta):
         s = self._s
         body = self.body(delta)
         mid = np.stack([body.xm, body.ym])
-        v_flap = (mid - s.mid) / dt  # surface velocity of a moving flap (body frame)
-
         # 1. Release the last shed panel as a point vortex and convect the wake to t + dt.
         self._advance_wake(dt)
-        # 2. Move the body to its pose at t + dt.
-        v_new = self._inertial_velocity(u, w, theta)
+        # 2. Move the body to its pose at t + dt; the wake as the body sees it.
+        frame = self._move(dt, kinematics, theta)
+        wcx, wcy = frame.to_chord(s.wake.x, s.wake.y)
+        # 3. The known part of the boundary conditions: the air's motion relative to the
+        #    surface (a moving flap included) and the wake's velocity at the midpoints.
+        bc = self._boundary(body, kinematics, (mid - s.mid) / dt, wcx, wcy)
+        rate = _PotentialRate.of(s, dt)
+        # 4. Shed panel iterations (Basu & Hancock): fixed point on its length and angle.
+        sh = self._shed_panel(body, bc, rate, dt, kinematics, wcx, wcy)
+        # 5. Surface velocity, potential and its rate; the field velocities at t + dt.
+        qt = bc.kt + bc.wt + body.a_t @ sh.sigma + sh.gamma * body.vt + sh.gamma_w * sh.s_t
+        fu, fv = self._field(body, sh, wcx, wcy)
+        nr = body.ray_x.size
+        phi = body.potential(qt - bc.kt, fu[:nr])
+        dphi = rate.c_now * phi + rate.c_1 * rate.phi_1 + rate.c_0 * rate.phi_0
+        # 6. Bookkeeping and loads at t + dt.
+        self._commit(body, dt, delta, mid, phi, sh)
+        result = self._loads(body, kinematics[0], kinematics[1], qt, bc.ku, bc.kv, dphi, sh.g_shed, sh.gamma,
+                             sh.iterations, s.wake.size)
+        self._impulse(body, qt, (sh.mx, sh.my, sh.g_shed), kinematics, result)
+        # 7. Wake velocities at t + dt, for the next convection step.
+        if self.wake_model == "free":
+            self._store_wake_velocities(body, sh, fu[nr:], fv[nr:])
+        self.last = result
+        return result
+
+    def _move(self, dt, kinematics, theta) -> Frame:
+        """Move the reference point to t + dt (trapezoidal rule on its inertial velocity)."""
+        s = self._s
+        v_new = inertial_velocity(kinematics[0], kinematics[1], theta)
         s.x_ref = s.x_ref + 0.5 * dt * (s.v_ref + v_new)
         s.v_ref = v_new
         s.theta = theta
-        wcx, wcy = self._to_chord(s.wake.x, s.wake.y)
+        return self._frame()
 
-        # 3. Right-hand side: kinematics and the free wake at the midpoints.
-        ku, kv = self._kinematic(body.xm, body.ym, u, w, q)
+    def _boundary(self, body, kinematics, v_flap, wcx, wcy) -> _Boundary:
+        """Terms of the boundary conditions that do not depend on the shed panel."""
+        ku, kv = self._air(body.xm, body.ym, kinematics)
         ku, kv = ku - v_flap[0], kv - v_flap[1]
         kn = ku * body.nx + kv * body.ny
         kt = ku * body.cos_t + kv * body.sin_t
-        wu, wv = vortex_velocity(body.xm, body.ym, wcx, wcy, s.wake.g, self.core, self.core_model)
+        wu, wv = vortex_velocity(body.xm, body.ym, wcx, wcy, self._s.wake.g, self.core, self.core_model)
         wn = wu * body.nx + wv * body.ny
         wt = wu * body.cos_t + wv * body.sin_t
-        b0 = body.minv @ (-kn - wn)
+        # |V_p|^2 of the two trailing-edge panels (V_p = -(relative velocity)).
+        dvp2 = (ku[-1] ** 2 + kv[-1] ** 2) - (ku[0] ** 2 + kv[0] ** 2)
+        return _Boundary(ku, kv, kt, wt, body.minv @ (-kn - wn), dvp2)
+
+    def _first_guess(self, body, dt, kinematics):
+        """The shed panel's length [m] and angle [rad] to start the iterations from: the last
+        two converged panels extrapolated linearly (the trailing edge's own motion at an
+        impulsive start)."""
+        s = self._s
+        if s.steps == 0 and self.start == "impulsive":
+            kte = self._air(body.te[0], body.te[1], kinematics)
+            s.shed_len, s.shed_ang = math.hypot(*kte), math.atan2(kte[1], kte[0])
+        if s.shed_hist is not None:
+            (sp0, an0), _ = s.shed_hist
+            return (2.0 * s.shed_len - sp0) * dt, 2.0 * s.shed_ang - an0
+        return s.shed_len * dt, s.shed_ang
+
+    def _shed_panel(self, body, bc, rate, dt, kinematics, wcx, wcy) -> _Shed:
+        """Solve the body with the shed panel, iterating its geometry to the local flow.
+
+        For a trial length and angle the flow tangency, Kelvin's theorem and the unsteady
+        Kutta condition give the body's strengths in closed form; the panel is then aligned
+        with the relative velocity at its midpoint times dt, until both move by < tol.
+        """
+        s = self._s
+        te = body.te
+        length, ang = self._first_guess(body, dt, kinematics)
         g_c = s.gamma_bound + s.pending  # circulation available to the body and the shed panel
         perim = body.perimeter
-        # |V_p|^2 of the two trailing-edge panels (V_p = -(relative velocity)).
-        vp2_ends = np.array([ku[0] ** 2 + kv[0] ** 2, ku[-1] ** 2 + kv[-1] ** 2])
-        te = body.te
-        if s.steps == 0 and self.start == "impulsive":
-            kte = self._kinematic(te[0], te[1], u, w, q)
-            s.shed_len, s.shed_ang = math.hypot(*kte), math.atan2(kte[1], kte[0])
-        # First guess: the last two converged panels, extrapolated linearly.
-        if s.shed_hist is not None:
-            (sp0, an0), (sp1, an1) = s.shed_hist
-            length, ang = (2.0 * s.shed_len - sp0) * dt, 2.0 * s.shed_ang - an0
-        else:
-            length, ang = s.shed_len * dt, s.shed_ang
-        # d/dt of the surface potential: second-order backward differences
-        # (first order on the first step), the same in the Kutta condition and Cp.
-        if s.phi_prev is None:
-            c_now, c_1, c_0 = 1.0 / dt, -1.0 / dt, 0.0
-        else:
-            c_now, c_1, c_0 = backward_difference(s.last_dt, dt)
-        phi_1 = s.phi
-        phi_0 = s.phi_prev if s.phi_prev is not None else s.phi
-        rest = c_1 * (phi_1[-1] - phi_1[0]) + c_0 * (phi_0[-1] - phi_0[0])
-
-        # 4. Shed panel iterations (Basu & Hancock): fixed point on its length and angle.
-        kt_wt_ends = np.array([kt[0] + wt[0], kt[-1] + wt[-1]])
-        w_wt = body.w_path @ wt
-        dvp2 = vp2_ends[1] - vp2_ends[0]
+        kt_wt_ends = np.array([bc.kt[0] + bc.wt[0], bc.kt[-1] + bc.wt[-1]])
+        w_wt = body.w_path @ bc.wt
         for it in range(1, self.max_iter + 1):  # noqa: B007 - the count is reported after the loop
             ex, ey = te[0] + length * math.cos(ang), te[1] + length * math.sin(ang)
             su, sv = vortex_panel_at_points(body.xm, body.ym, te[0], te[1], ex, ey)
@@ -475,7 +464,8 @@ class UnsteadyPanelSolver:
             s_t = su * body.cos_t + sv * body.sin_t
             ms = body.minv @ s_n
             inv_len = 1.0 / length
-            q0 = b0 - (g_c * inv_len) * ms
+            # Strengths linear in gamma: sigma = q0 + gamma q1 (tangency and Kelvin).
+            q0 = bc.b0 - (g_c * inv_len) * ms
             q1 = (perim * inv_len) * ms - body.minv_vn
             st_ends = s_t[[0, -1]]
             a_ends = kt_wt_ends + body.a_t_ends @ q0 + (g_c * inv_len) * st_ends
@@ -483,7 +473,7 @@ class UnsteadyPanelSolver:
             w_st = body.w_path @ s_t
             phi_a = w_wt + body.w_at @ q0 + (g_c * inv_len) * w_st
             phi_b = body.w_at @ q1 + body.w_vt - (perim * inv_len) * w_st
-            gamma = _kutta_root(a_ends, b_ends, phi_a, phi_b, c_now, rest, dvp2)
+            gamma = _kutta_root(a_ends, b_ends, phi_a, phi_b, rate.c_now, rate.rest, bc.dvp2)
             sigma = q0 + gamma * q1
             g_shed = g_c - gamma * perim
             gamma_w = g_shed * inv_len
@@ -491,7 +481,7 @@ class UnsteadyPanelSolver:
             mx, my = 0.5 * (te[0] + ex), 0.5 * (te[1] + ey)
             pu, pv = panels_at_point(mx, my, body.x, body.y, body.cos_t, body.sin_t)
             vu, vv = vortex_velocity_at(mx, my, wcx, wcy, s.wake.g, self.core, self.core_model)
-            kmx, kmy = self._kinematic(mx, my, u, w, q)
+            kmx, kmy = self._air(mx, my, kinematics)
             rel_x = kmx + pu @ sigma + gamma * pv.sum() + vu
             rel_y = kmy + pv @ sigma - gamma * pu.sum() + vv
             new_len = math.hypot(rel_x, rel_y) * dt
@@ -503,24 +493,26 @@ class UnsteadyPanelSolver:
             raise ShedPanelConvergenceError(
                 f"shed wake panel did not converge in {self.max_iter} iterations at t = "
                 f"{s.time + dt:g} s (length {length:.3g} m, angle {math.degrees(ang):.3g} deg)")
-        shed = (np.array([te[0], ex]), np.array([te[1], ey]))
+        return _Shed(length, ang, ex, ey, mx, my, sigma, gamma, g_shed, gamma_w, s_t, it)
 
-        # 5. Surface velocity, potential, pressure and loads.
-        qt = kt + wt + body.a_t @ sigma + gamma * body.vt + gamma_w * s_t
-        # One evaluation of the perturbation velocity at the leading-edge ray,
-        # and (free wake) at the vortices and the shed panel's midpoint.
-        rx, ry = self._ray(body)
-        smx, smy = 0.5 * (te[0] + ex), 0.5 * (te[1] + ey)
-        free = self.wake_model == "free"
-        if free:
-            px = np.concatenate([rx, wcx, [smx]])
-            py = np.concatenate([ry, wcy, [smy]])
+    def _field(self, body, sh, wcx, wcy):
+        """Perturbation velocity [m/s] from body, shed panel and wake, in one evaluation: at the
+        leading-edge ray (for the potential) and, with a free wake, at the vortices and the shed
+        panel's midpoint (chord frame)."""
+        if self.wake_model == "free":
+            px = np.concatenate([body.ray_x, wcx, [sh.mx]])
+            py = np.concatenate([body.ray_y, wcy, [sh.my]])
         else:
-            px, py = rx, ry
-        fu, fv = self._field_velocity(body, px, py, sigma, gamma, shed, gamma_w, wcx, wcy)
-        phi = self._potential(body, qt - kt, fu[:rx.size])
-        dphi = c_now * phi + c_1 * phi_1 + c_0 * phi_0
-        # 6. Bookkeeping at t + dt.
+            px, py = body.ray_x, body.ray_y
+        te = body.te
+        bu, bv = body.panel_velocity(px, py, sh.sigma, sh.gamma)
+        su, sv = vortex_panel_at_points(px, py, te[0], te[1], sh.ex, sh.ey)
+        vu, vv = vortex_velocity(px, py, wcx, wcy, self._s.wake.g, self.core, self.core_model)
+        return bu + sh.gamma_w * su + vu, bv + sh.gamma_w * sv + vv
+
+    def _commit(self, body, dt, delta, mid, phi, sh):
+        """The state at t + dt."""
+        s = self._s
         s.time += dt
         s.steps += 1
         s.delta = delta
@@ -528,26 +520,23 @@ class UnsteadyPanelSolver:
         s.phi_prev = s.phi
         s.phi = phi
         s.last_dt = dt
-        s.gamma_bound = gamma * perim
+        s.gamma_bound = sh.gamma * body.perimeter
         s.pending = 0.0
-        s.shed_hist = ((s.shed_len, s.shed_ang), (length / dt, ang)) if s.steps > 1 else None
-        s.shed_len, s.shed_ang, s.shed_gamma = length / dt, ang, g_shed
-        s.shed_mid = np.array(self._to_inertial(smx, smy))
+        s.shed_hist = ((s.shed_len, s.shed_ang), (sh.length / dt, sh.angle)) if s.steps > 1 else None
+        s.shed_len, s.shed_ang, s.shed_gamma = sh.length / dt, sh.angle, sh.g_shed
+        s.shed_mid = np.array(self._frame().to_inertial(sh.mx, sh.my))
         s.has_shed = True
-        result = self._loads(body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, s.wake.size)
-        self._impulse(body, qt, (smx, smy, g_shed), (u, w, q), result)
-        # 7. Wake velocities at t + dt, for the next convection step. The shed
-        # panel's own induction at its midpoint is tangential and averages to zero.
-        if free:
-            nr = rx.size
-            su, sv = vortex_panel_at_points(np.array([smx]), np.array([smy]), te[0], te[1], ex, ey)
-            fu[-1] -= gamma_w * su[0]
-            fv[-1] -= gamma_w * sv[0]
-            iu, iv = self._vec_to_inertial(fu[nr:], fv[nr:])
-            s.wake.set_velocities(iu[:-1], iv[:-1])
-            s.shed_vel = np.array([iu[-1], iv[-1]])
-        self.last = result
-        return result
+
+    def _store_wake_velocities(self, body, sh, fu, fv):
+        """Keep the inertial velocities of the vortices and the shed panel's midpoint. The shed
+        panel's own induction at its midpoint is tangential and averages to zero: removed."""
+        te = body.te
+        su, sv = vortex_panel_at_points(np.array([sh.mx]), np.array([sh.my]), te[0], te[1], sh.ex, sh.ey)
+        fu[-1] -= sh.gamma_w * su[0]
+        fv[-1] -= sh.gamma_w * sv[0]
+        iu, iv = self._frame().vector_to_inertial(fu, fv)
+        self._s.wake.set_velocities(iu[:-1], iv[:-1])
+        self._s.shed_vel = np.array([iu[-1], iv[-1]])
 
     def _loads(self, body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, nw):
         """Pressure coefficients and load coefficients about the reference point."""
@@ -567,16 +556,17 @@ class UnsteadyPanelSolver:
         velocity V_c): exact for potential flow, independent of the pressure.
         """
         s = self._s
+        frame = self._frame()
         q_rate = kinematics[2]
-        bx, by = self._to_inertial(body.xm, body.ym)
+        bx, by = frame.to_inertial(body.xm, body.ym)
         g_b = qt * body.length
         # The discrete sheet carries the bound circulation exactly (Kelvin), so
         # the impulse does not depend on the origin; the rest is spread evenly.
         g_b += (result.gamma_bound - g_b.sum() - 2.0 * q_rate * body.area) / body.perimeter * body.length
-        sx, sy = self._to_inertial(shed[0], shed[1])
-        cx, cy = self._to_inertial(body.xc, body.yc)
+        sx, sy = frame.to_inertial(shed[0], shed[1])
+        cx, cy = frame.to_inertial(body.xc, body.yc)
         g_int = 2.0 * q_rate * body.area  # clockwise circulation of the interior's rotation
-        vcx, vcy = self._vec_to_inertial(*(-np.array(self._kinematic(body.xc, body.yc, *kinematics))))
+        vcx, vcy = frame.vector_to_inertial(*(-np.array(self._air(body.xc, body.yc, kinematics))))
         wake = s.wake
         px = -(g_b @ by + shed[2] * sy + wake.g @ wake.y + g_int * cy) - body.area * vcx
         py = g_b @ bx + shed[2] * sx + wake.g @ wake.x + g_int * cx - body.area * vcy
@@ -606,7 +596,7 @@ class UnsteadyPanelSolver:
 
     def _merge(self):
         s = self._s
-        te = self._to_inertial(*self.body(s.delta).te)
+        te = self._frame().to_inertial(*self.body(s.delta).te)
         for offset in (s.merges % 2, 1 - s.merges % 2):
             s.wake.merge(te, self.chord, self.merge, offset)
         s.merges += 1
@@ -650,7 +640,7 @@ class UnsteadyPanelSolver:
         """
         s = self._s
         if frame == "chord":
-            x, y = self._to_chord(s.wake.x, s.wake.y)
+            x, y = self._frame().to_chord(s.wake.x, s.wake.y)
             return x, y, s.wake.g.copy()
         return s.wake.x.copy(), s.wake.y.copy(), s.wake.g.copy()
 

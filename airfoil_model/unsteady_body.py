@@ -1,0 +1,99 @@
+"""The panel body of the unsteady solver at one flap angle: geometry, factored influence
+matrices, and the surface potential.
+
+Built on the steady solver's :class:`~airfoil_model.panels.Panels` (the same panels and
+influence coefficients), in metres, chord frame (x aft, y up, nodes clockwise from the
+trailing edge along the lower surface).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import AirfoilError
+from .geometry import Airfoil
+from .influence import source_panel_velocity
+from .panels import Panels
+
+# Gauss-Legendre nodes on (0, 1) for the potential of the leading edge,
+# integrated along the ray to upstream infinity (mapped x = LE - l (1/t - 1)).
+_GL_T, _GL_W = np.polynomial.legendre.leggauss(16)
+_GL_T, _GL_W = 0.5 * (_GL_T + 1.0), 0.5 * _GL_W
+
+
+class UnsteadyBody:
+    """Panel geometry and factored influence matrices of one flap angle (metres).
+
+    Parameters
+    ----------
+    airfoil : Airfoil
+        The (deflected) section, chord units.
+    chord : float
+        Chord [m].
+    """
+
+    def __init__(self, airfoil: Airfoil, chord: float):
+        p = Panels.of(airfoil.x * chord, airfoil.y * chord)  # the steady solver's panels, in metres
+        x, y = p.x, p.y
+        self.chord = chord
+        self.x, self.y = x, y
+        self.length, self.cos_t, self.sin_t, self.xm, self.ym = p.length, p.cos_t, p.sin_t, p.xm, p.ym
+        self.nx, self.ny = -self.sin_t, self.cos_t
+        a_n, a_t = p.a_n, p.a_t
+        self.a_t = a_t
+        self.a_t_ends = a_t[[0, -1]]
+        self.vn = -a_t.sum(axis=1)  # uniform unit clockwise vortex: normal ...
+        self.vt = a_n.sum(axis=1)  # ... and tangential velocity
+        self.vt_ends = self.vt[[0, -1]]
+        self.a_n = a_n
+        try:
+            self.minv = np.linalg.inv(a_n)
+        except np.linalg.LinAlgError:
+            raise AirfoilError(f"{airfoil.name}: singular source matrix (degenerate geometry)") from None
+        self.minv_vn = self.minv @ self.vn
+        self.perimeter = float(self.length.sum())
+        # Trapezoid weights of Phi_N - Phi_1 along the surface between midpoints.
+        ell = 0.5 * (self.length[:-1] + self.length[1:])
+        self.ell = ell
+        w = np.zeros(x.size - 1)
+        w[:-1] += 0.5 * ell
+        w[1:] += 0.5 * ell
+        self.w_path = w
+        self.w_at = w @ a_t
+        self.w_vt = float(w @ self.vt)
+        self.te = (0.5 * (x[0] + x[-1]), 0.5 * (y[0] + y[-1]))
+        # Area and centroid of the contour (shoelace; the nodes run clockwise).
+        cross = x[:-1] * y[1:] - x[1:] * y[:-1]
+        self.area = -0.5 * float(cross.sum())
+        self.xc = float(((x[:-1] + x[1:]) * cross).sum() / (-6.0 * self.area))
+        self.yc = float(((y[:-1] + y[1:]) * cross).sum() / (-6.0 * self.area))
+        self.le = int(np.argmin(np.hypot(airfoil.x, airfoil.y)))
+        # Quadrature points on the ray upstream of the leading edge.
+        self.ray_x = x[self.le] - 0.5 * chord * (1.0 / _GL_T - 1.0)
+        self.ray_y = np.full(self.ray_x.size, y[self.le])
+
+    def panel_velocity(self, px, py, sigma, gamma):
+        """Velocity [m/s] at chord-frame points [m] from the source strengths sigma [m/s]
+        and the uniform clockwise vortex strength gamma [m/s]."""
+        us, vs = source_panel_velocity(px, py, self.x, self.y)
+        return us @ sigma + gamma * vs.sum(axis=1), vs @ sigma - gamma * us.sum(axis=1)
+
+    def potential(self, g, ray_u):
+        """Perturbation potential at the midpoints [m^2/s].
+
+        Integrated along the surface from the leading-edge node with the perturbation
+        tangential velocity ``g`` [m/s]; the node's own potential is the integral of the
+        perturbation velocity ``ray_u`` [m/s] (x component, at ``ray_x``, ``ray_y``) along
+        the ray from upstream infinity (16-point Gauss–Legendre on the mapped ray).
+        """
+        seg = 0.5 * (g[:-1] + g[1:]) * self.ell
+        phi = np.concatenate([[0.0], np.cumsum(seg)])
+        k = self.le  # node index: the panels k-1 and k meet there
+        phi_le_rel = phi[k - 1] + 0.5 * g[k - 1] * self.length[k - 1]
+        phi_le = 0.5 * self.chord * float(np.dot(_GL_W, ray_u / (_GL_T * _GL_T)))
+        return phi - phi_le_rel + phi_le
+
+    def te_velocity(self, qt):
+        """Mean relative velocity leaving the trailing edge (chord frame) [m/s], from the
+        tangential velocity ``qt`` [m/s] on the two trailing-edge panels."""
+        return (0.5 * (qt[0] * self.cos_t[0] + qt[-1] * self.cos_t[-1]),
+                0.5 * (qt[0] * self.sin_t[0] + qt[-1] * self.sin_t[-1]))
