@@ -31,28 +31,11 @@ class _Parser(argparse.ArgumentParser):
 
 def parse_alpha(text: str) -> list[float]:
     """Angles [deg] from ``START:STOP:STEP`` (STOP included) or ``A,B,C``."""
-    text = text.strip()
+    from .sweep import SweepError, parse_range
     try:
-        if ":" in text:
-            parts = [float(p) for p in text.split(":")]
-            if len(parts) != 3:
-                raise ValueError
-            start, stop, step = parts
-            if step == 0 or not all(map(math.isfinite, parts)):
-                raise CliError(f"--alpha {text!r}: STEP must be finite and non-zero")
-            count = (stop - start) / step
-            if count < -1e-9:
-                raise CliError(f"--alpha {text!r}: STEP {step:g} does not go from {start:g} to {stop:g}")
-            n = int(math.floor(count + 1e-9)) + 1
-            if n > 100000:
-                raise CliError(f"--alpha {text!r}: {n} angles is more than 100000")
-            return [round(start + k * step, 12) for k in range(n)]
-        values = [float(p) for p in text.split(",") if p.strip()]
-    except ValueError:
-        raise CliError(f"--alpha {text!r}: expected START:STOP:STEP or A,B,C in degrees") from None
-    if not values or not all(map(math.isfinite, values)):
-        raise CliError(f"--alpha {text!r}: expected finite angles in degrees")
-    return values
+        return parse_range(text, "--alpha")
+    except SweepError as exc:
+        raise CliError(str(exc)) from None
 
 
 def _build_parser() -> argparse.ArgumentParser:
@@ -100,6 +83,8 @@ def _build_parser() -> argparse.ArgumentParser:
     ssp.add_argument("scenario", help="scenario name or .toml path")
     ssp.add_argument("-o", "--output", default="system.ssp", help="archive to write (default system.ssp)")
     ssp.add_argument("--fmu-dir", default="build/fmus", help="where the FMUs are built (default build/fmus)")
+    from .sweep_command import add_parser as add_sweep_parser
+    add_sweep_parser(sub)
     build = sub.add_parser("build", help="build Aerodynamics.fmu, BodyDynamics.fmu, Controller.fmu",
                            description="Build the three FMI 2.0 co-simulation FMUs.")
     build.add_argument("--out", default="build/fmus", help="output folder (default build/fmus)")
@@ -251,8 +236,8 @@ def run_scenario(args) -> int:
     failed = None
     try:
         if "sweep" in info:
-            from .sweep import run_sweep
-            result = run_sweep(system, info["sweep"])
+            from .fmu_polar import run_polar_sweep
+            result = run_polar_sweep(system, info["sweep"])
         else:
             import signal
             master = Master(system)
@@ -329,6 +314,9 @@ def main(argv: list[str] | None = None) -> int:
             return run_scenario(args)
         if args.command == "export-ssp":
             return run_export_ssp(args)
+        if args.command == "sweep":
+            from .sweep_command import run as run_sweep
+            return run_sweep(args)
         return run_polar(args)
     except (CliError, AirfoilError) as exc:
         print(f"airfoil-cosim: error: {' '.join(str(exc).split())}", file=sys.stderr)

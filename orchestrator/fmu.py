@@ -77,6 +77,8 @@ class Variable:
     variability: str
     unit: str | None
     start: object
+    min: float | None = None  # declared limits, SI (None: none declared)
+    max: float | None = None
 
 
 @dataclass
@@ -94,13 +96,7 @@ class Instance:
     @property
     def feedthrough_inputs(self) -> set[str]:
         """Inputs some output depends on directly (ModelStructure/Outputs dependencies)."""
-        md = self.model_description
-        out = set()
-        for unknown in md.outputs:
-            for dep in unknown.dependencies or []:
-                if dep.causality == "input":
-                    out.add(dep.name)
-        return out
+        return _feedthrough(self.model_description)
 
     def call(self, name: str, fn, *args, time=None):
         t0 = _clock()
@@ -128,6 +124,32 @@ class Instance:
 _clock = time.perf_counter
 
 
+def _limit(text):
+    return None if text in (None, "") else float(text)
+
+
+def _variables(md) -> dict[str, Variable]:
+    return {v.name: Variable(v.name, v.valueReference, v.type, v.causality, v.variability,
+                             getattr(v, "unit", None) or (v.declaredType.unit if v.declaredType else None),
+                             v.start, _limit(v.min), _limit(v.max)) for v in md.modelVariables}
+
+
+def _feedthrough(md) -> set[str]:
+    out = set()
+    for unknown in md.outputs:
+        for dep in unknown.dependencies or []:
+            if dep.causality == "input":
+                out.add(dep.name)
+    return out
+
+
+def describe(path: str | os.PathLike) -> tuple[dict[str, Variable], set[str]]:
+    """The variables of an FMU (``.fmu`` file or extracted folder) and its direct-feedthrough
+    inputs, from its modelDescription alone (nothing is instantiated)."""
+    md = read_model_description(os.fspath(path))
+    return _variables(md), _feedthrough(md)
+
+
 def load(path: str | os.PathLike, name: str) -> Instance:
     """Instantiate an FMU: a ``.fmu`` file (extracted once per file version) or the folder of
     one already extracted."""
@@ -141,9 +163,7 @@ def load(path: str | os.PathLike, name: str) -> Instance:
         md, unzipdir = _EXTRACTED[key]
     if md.coSimulation is None:
         raise FMUCallError(name, "instantiate", 3, None, [f"{path} has no co-simulation interface"])
-    variables = {v.name: Variable(v.name, v.valueReference, v.type, v.causality, v.variability,
-                                  getattr(v, "unit", None) or (v.declaredType.unit if v.declaredType else None),
-                                  v.start) for v in md.modelVariables}
+    variables = _variables(md)
     inst = Instance(name, path, md, None, variables)
     callbacks = callbacks_for(inst.messages)
     slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,

@@ -38,3 +38,60 @@ def plot_result(result, out_dir, stem: str) -> list[Path]:
         plt.close(fig)
         written.append(path)
     return written
+
+
+def plot_sweep(rows: list[dict], varied: list[str], metrics: list[str], out_dir, grid: bool) -> list[Path]:
+    """Metric maps of a sweep: for a one-name grid a line plot, for a two-name grid a heat map
+    with the varied names on the axes, for a design (or more names) a scatter plot against each
+    varied name; one PNG per metric (failed variants left out); returns their paths."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    ok = [r for r in rows if r.get("status") == "ok"]
+    written = []
+    folder = Path(out_dir)
+    for metric in metrics:
+        values = np.array([float(r.get(metric, np.nan)) for r in ok], dtype=float)
+        if grid and len(varied) == 1:
+            x = np.array([float(r[varied[0]]) for r in ok])
+            order = np.argsort(x)
+            fig, ax = plt.subplots(figsize=(6, 3.6))
+            ax.plot(x[order], values[order], "o-")
+            ax.set_xlabel(varied[0])
+            ax.set_ylabel(metric)
+            ax.grid(True, alpha=0.3)
+        elif grid and len(varied) == 2:
+            xs = sorted({float(r[varied[0]]) for r in ok})
+            ys = sorted({float(r[varied[1]]) for r in ok})
+            z = np.full((len(ys), len(xs)), np.nan)
+            for r, v in zip(ok, values):
+                z[ys.index(float(r[varied[1]])), xs.index(float(r[varied[0]]))] = v
+            fig, ax = plt.subplots(figsize=(6.4, 4.8))
+            mesh = ax.pcolormesh(_edges(xs), _edges(ys), np.ma.masked_invalid(z), shading="flat")
+            fig.colorbar(mesh, ax=ax, label=metric)
+            ax.set_xlabel(varied[0])
+            ax.set_ylabel(varied[1])
+        else:
+            fig, axes = plt.subplots(1, len(varied), figsize=(3.6 * len(varied), 3.4), squeeze=False, sharey=True)
+            for ax, name in zip(axes[0], varied):
+                ax.scatter([float(r[name]) for r in ok], values, s=12)
+                ax.set_xlabel(name)
+                ax.grid(True, alpha=0.3)
+            axes[0, 0].set_ylabel(metric)
+            fig = axes[0, 0].figure
+        fig.suptitle(metric, fontsize=10)
+        fig.tight_layout()
+        path = folder / f"sweep_{metric.replace('/', '_')}.png"
+        fig.savefig(path, dpi=90)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def _edges(centres: list[float]) -> np.ndarray:
+    """Cell edges around sorted centres (half-way between neighbours)."""
+    c = np.asarray(centres, dtype=float)
+    if c.size == 1:
+        return np.array([c[0] - 0.5, c[0] + 0.5])
+    mid = 0.5 * (c[1:] + c[:-1])
+    return np.concatenate([[2 * c[0] - mid[0]], mid, [2 * c[-1] - mid[-1]]])

@@ -83,13 +83,14 @@ def write_mat(result, path: str | os.PathLike) -> Path:
     return path
 
 
-def _clean(obj):
+def json_safe(obj):
+    """``obj`` with non-finite floats as None and keys as text (for JSON)."""
     if isinstance(obj, float):
         return obj if math.isfinite(obj) else None
     if isinstance(obj, dict):
-        return {str(k): _clean(v) for k, v in obj.items()}
+        return {str(k): json_safe(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
+        return [json_safe(v) for v in obj]
     return obj
 
 
@@ -102,7 +103,7 @@ def write_summary(result, path: str | os.PathLike, extra: dict | None = None) ->
            "final": final}
     if extra:
         doc.update(extra)
-    path.write_text(json.dumps(_clean(doc), indent=1) + "\n")
+    path.write_text(json.dumps(json_safe(doc), indent=1) + "\n")
     return path
 
 
