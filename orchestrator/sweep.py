@@ -37,6 +37,14 @@ SAMPLING = ("sobol", "lhs")
 # Suffix, factor to SI, and the SI unit the variable must have.
 _DEGREE_SUFFIXES = (("_deg_s", math.pi / 180, "rad/s"), ("_deg", math.pi / 180, "rad"))
 MAX_VARIANTS = 1_000_000
+# The local cluster's settings: a variant that kills its worker fails once, not on every worker
+# in turn; the workers' sampling profiler (every 10 ms) and their frequent monitors take the GIL
+# from the run (the profiler alone slows it by about a third).
+LOCAL_CONFIG = {"distributed.scheduler.allowed-failures": 0,
+                "distributed.worker.profile.enabled": False,
+                "distributed.admin.tick.interval": "500ms",
+                "distributed.worker.memory.monitor-interval": "1s",
+                "distributed.admin.system-monitor.interval": "2s"}
 
 
 class SweepError(ScenarioError):
@@ -443,8 +451,7 @@ class Engine:
         if n < 1:
             raise SweepError(f"workers = {workers!r}: expected 1 or more")
         import logging
-        # A variant that kills its worker fails once, not on every worker in turn.
-        with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        with dask.config.set(LOCAL_CONFIG):
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                                    dashboard_address=None, silence_logs=logging.ERROR)
         client = Client(cluster, timeout=timeout)

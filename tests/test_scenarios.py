@@ -63,8 +63,8 @@ def test_B2_circular_flapping_between_steady_extremes(runs):
 def test_C_flap_sweep_is_linear(built_fmus):
     """(C) At every alpha, CL falls linearly with delta (-0.06 to -0.09 per deg) and CM rises."""
     from orchestrator.cli import scenario_path
-    from orchestrator.scenario import load
     from orchestrator.fmu_polar import run_polar_sweep
+    from orchestrator.scenario import load
     system, info = load(scenario_path("C"), lambda fmu, base: built_fmus[fmu])
     r = run_polar_sweep(system, info["sweep"])
     alpha, delta, cl, cm = (r.column(n) for n in r.names)
