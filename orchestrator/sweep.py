@@ -452,8 +452,10 @@ class Engine:
             raise SweepError(f"workers = {workers!r}: expected 1 or more")
         import logging
         with dask.config.set(LOCAL_CONFIG):
+            # No dashboard; its HTTP server (health checks) on a free port, not on 8787.
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address=None, silence_logs=logging.ERROR)
+                                   dashboard_address=None, silence_logs=logging.ERROR,
+                                   scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
         client = Client(cluster, timeout=timeout)
         return cls(client, "local", cluster.scheduler_address, n, cluster)
 

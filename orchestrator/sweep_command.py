@@ -58,10 +58,10 @@ def _spec(args) -> SweepSpec:
 class _Progress:
     """variants done / total, failures, rate and ETA on a terminal; quiet otherwise."""
 
-    def __init__(self, total: int, stream=sys.stderr):
+    def __init__(self, total: int, stream=None):
         self.total, self.done, self.failed = total, 0, 0
-        self.stream, self.t0 = stream, time.perf_counter()
-        self.live = stream.isatty()
+        self.stream, self.t0 = stream or sys.stderr, time.perf_counter()
+        self.live = self.stream.isatty()
 
     def update(self, row):
         self.done += 1

@@ -2,6 +2,7 @@
 import csv
 import json
 import os
+import signal
 import socket
 import subprocess
 import sys
@@ -14,6 +15,7 @@ from orchestrator.cli import main
 from tests.factories import write
 
 STARTUP_S = 60.0  # the scheduler and workers must be up within this
+TEST_S = 300  # and a test using them must end within this
 SHORT = ["--stop", "0.5"]  # 50 coupled steps of E2 per variant
 
 
@@ -21,6 +23,10 @@ def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def _too_long(signum, frame):
+    raise TimeoutError(f"the sweep test took more than {TEST_S} s")
 
 
 def _stop(procs):
@@ -59,8 +65,11 @@ def dask_cluster(tmp_path):
                                           stdout=logs[k + 1], stderr=subprocess.STDOUT, cwd=tmp_path, env=env))
         with Client(address, timeout=STARTUP_S) as client:
             client.wait_for_workers(2, timeout=STARTUP_S)
+        signal.signal(signal.SIGALRM, _too_long)
+        signal.alarm(TEST_S)
         yield address
     finally:
+        signal.alarm(0)
         _stop(procs)
         for log in logs:
             log.close()
@@ -75,6 +84,7 @@ def _fmu_dir(built_fmus) -> str:
     return str(next(iter(built_fmus.values())).parent)
 
 
+@pytest.mark.slow
 def test_a_scheduler_and_two_workers_give_the_one_worker_results(built_fmus, dask_cluster, tmp_path):
     """Runs are deterministic: 8 variants on two remote workers give every metric of one local worker."""
     args = ["sweep", "E2", "--vary", "ctrl.delta_pos_deg=11:14:1", "--vary", "body.I=5e4,6.38e4",
@@ -94,6 +104,7 @@ def test_a_scheduler_and_two_workers_give_the_one_worker_results(built_fmus, das
     assert doc["totals"]["ok"] == 8 and doc["totals"]["failed"] == 0
 
 
+@pytest.mark.slow
 def test_python_api_takes_a_client(built_fmus, dask_cluster):
     """orchestrator.sweep on a given Client returns rows whose moment transfer is exact: dCM = CL dx."""
     from distributed import Client
@@ -115,6 +126,7 @@ def test_python_api_takes_a_client(built_fmus, dask_cluster):
         assert r["cm0"] - rows[0]["cm0"] == pytest.approx(rows[0]["cl0"] * dx, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_failed_variants_are_rows_and_resume_runs_only_them(built_fmus, tmp_path, capsys):
     """A variant that cannot fly (no airspeed) is a failed row naming the FMU and time; exit 1; resume reruns it."""
     out = tmp_path / "out"
@@ -137,6 +149,7 @@ def test_failed_variants_are_rows_and_resume_runs_only_them(built_fmus, tmp_path
     assert after[0]["status"] == "failed" and after[0]["worker"] != ""  # run again
 
 
+@pytest.mark.slow
 def test_sweep_file_with_metrics_and_plots(built_fmus, tmp_path):
     """A sweep file's windowed metric is the height change from h0 = 1000 m that the run records; its map is drawn."""
     pytest.importorskip("matplotlib")

@@ -146,3 +146,22 @@ def test_resume_keeps_ok_rows_and_refuses_another_sweeps_table(tmp_path):
         done_rows(tmp_path, cols, [{"ctrl.kp": 1.0}, {"ctrl.kp": 3.0}])
     with pytest.raises(SweepError, match="other columns"):
         done_rows(tmp_path, cols + ["x"], variants)
+
+
+@pytest.mark.parametrize("name", ["bang_bang", "pid_gains", "stability_map"])
+def test_the_example_studies_are_valid_sweeps(name, built_fmus):
+    """Each built-in study names parameters its scenario can vary, values in range, and recorded metrics."""
+    from pathlib import Path
+
+    from orchestrator.cli import scenario_path
+    from orchestrator.sweep import recorded_names
+    spec = load_sweep_file(Path(__file__).resolve().parents[1] / "examples" / "sweeps" / f"{name}.toml")
+    system = load(scenario_path(spec.scenario), lambda n, base: built_fmus[n])[0]
+    varied = resolve(system, list(spec.vary))
+    variants = spec.variants()
+    assert len(variants) >= 9
+    for v in variants:
+        for key, value in v.items():
+            check_value(varied[key], value)
+    recorded = recorded_names(system)
+    assert spec.metrics and all(m.of in recorded for m in spec.metrics)
