@@ -4,7 +4,7 @@ rigid-body dynamics and controllers, in plain numpy/scipy (no FMI here).
 Units: SI and radians inside; chord units for geometry; degrees only where a
 parameter name ends in ``_deg``.
 """
-from . import control, dynamics, flap, wake
+from . import control, dynamics, flap, typical_section, wake
 from .errors import AirfoilError
 from .geometry import Airfoil
 from .panel_steady import SteadyPanelSolver, SteadySolution
@@ -12,7 +12,4 @@ from .panel_unsteady import ShedPanelConvergenceError, UnsteadyPanelSolver, Unst
 
 # The submodules are part of the API: the FMUs use them by attribute.
 __all__ = ["AirfoilError", "Airfoil", "ShedPanelConvergenceError", "SteadyPanelSolver", "SteadySolution",
-           "UnsteadyPanelSolver", "UnsteadyStep", "control", "dynamics", "flap", "wake"]
-
-__all__ = ["Airfoil", "AirfoilError", "ShedPanelConvergenceError", "SteadyPanelSolver",
-           "SteadySolution", "UnsteadyPanelSolver", "UnsteadyStep"]
+           "UnsteadyPanelSolver", "UnsteadyStep", "control", "dynamics", "flap", "typical_section", "wake"]

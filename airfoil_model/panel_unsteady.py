@@ -45,6 +45,7 @@ from .errors import AirfoilError
 from .flap import FlapCache
 from .frames import Frame, air_velocity, inertial_velocity
 from .geometry import Airfoil
+from .gust import Gust
 from .influence import panels_at_point, vortex_panel_at_points
 from .panel_steady import kutta_system
 from .unsteady_body import UnsteadyBody
@@ -125,6 +126,7 @@ class _State:
     shed_vel: np.ndarray = field(default_factory=lambda: np.zeros(2))  # inertial, induced
     has_shed: bool = False
     wake: Wake = field(default_factory=Wake)  # the free vortices (inertial)
+    gust: Gust = field(default_factory=Gust)  # the vertical gust field met so far (inertial)
     impulse: list = field(default_factory=list)  # last three (time, Px, Py)
     steps: int = 0
     merges: int = 0
@@ -276,9 +278,20 @@ class UnsteadyPanelSolver:
         """Velocity of the air relative to the rigid chord frame at chord-frame points [m/s]."""
         return air_velocity(px, py, *kinematics, self._pivot)
 
+    def _gust(self, px, py):
+        """The gust's velocity at chord-frame points, in chord-frame components [m/s]."""
+        frame = self._frame()
+        return _gust_in_chord_frame(frame, self._s.gust.at(frame.to_inertial(px, py)[0]))
+
+    def _gust_on_panels(self, body):
+        """The gust's mean velocity over each panel, in chord-frame components [m/s]."""
+        frame = self._frame()
+        xn = frame.to_inertial(body.x, body.y)[0]
+        return _gust_in_chord_frame(frame, self._s.gust.mean_over(xn[:-1], xn[1:]))
+
     # ------------------------------------------------------------------ steps
     def initialize(self, u: float, w: float, q: float = 0.0, theta: float = 0.0,
-                   delta: float = 0.0) -> UnsteadyStep | None:
+                   delta: float = 0.0, w_gust: float = 0.0) -> UnsteadyStep | None:
         """Set the kinematics at t = 0 and the starting flow.
 
         Parameters
@@ -291,6 +304,8 @@ class UnsteadyPanelSolver:
             Pitch angle [rad].
         delta : float
             Flap angle [rad].
+        w_gust : float
+            Upward velocity of the air [m/s], here everywhere (a steady start inside a gust).
 
         Returns
         -------
@@ -298,7 +313,7 @@ class UnsteadyPanelSolver:
             The loads at t = 0 of the steady start; None for an impulsive start
             (the fluid at rest has no loads).
         """
-        _check_inputs(u, w, q, theta, delta)
+        _check_inputs(u, w, q, theta, delta, w_gust)
         s = self._s = _State()
         s.theta = float(theta)
         s.v_ref = inertial_velocity(u, w, theta)
@@ -306,6 +321,7 @@ class UnsteadyPanelSolver:
         body = self.body(delta)
         s.mid = np.stack([body.xm, body.ym])
         s.started = True
+        s.gust.uniform(self._frame().to_inertial(body.x[body.le], body.y[body.le])[0], float(w_gust))
         if self.start == "impulsive":
             s.phi = np.zeros(body.xm.size)
             s.gamma_bound = 0.0
@@ -316,6 +332,9 @@ class UnsteadyPanelSolver:
         # condition, no shed panel): the fixed point of constant conditions.
         kinematics = (u, w, q)
         ku, kv = self._air(body.xm, body.ym, kinematics)
+        if s.gust.active:
+            gu, gv = self._gust_on_panels(body)
+            ku, kv = ku + gu, kv + gv
         kn = ku * body.nx + kv * body.ny
         kt = ku * body.cos_t + kv * body.sin_t
         n = body.xm.size
@@ -335,7 +354,7 @@ class UnsteadyPanelSolver:
         return self.last
 
     def step(self, dt: float, u: float, w: float, q: float, theta: float,
-             delta: float = 0.0) -> UnsteadyStep:
+             delta: float = 0.0, w_gust: float = 0.0) -> UnsteadyStep:
         """Advance from t to t + dt, given the kinematics at t + dt.
 
         Parameters
@@ -350,6 +369,9 @@ class UnsteadyPanelSolver:
             Pitch angle [rad], positive nose up.
         delta : float
             Flap angle [rad], positive trailing edge up.
+        w_gust : float
+            Upward velocity of the air arriving at the leading edge [m/s] (frozen and convected:
+            a point x behind the leading edge meets it x / V later); it raises the incidence.
 
         Returns
         -------
@@ -362,29 +384,32 @@ class UnsteadyPanelSolver:
             geometric range; ShedPanelConvergenceError when the shed panel
             does not converge. The state is unchanged in every case.
         """
-        _check_inputs(u, w, q, theta, delta)
+        _check_inputs(u, w, q, theta, delta, w_gust)
         if not (math.isfinite(dt) and dt > 0):
             raise AirfoilError(f"step dt = {dt!r} must be finite and > 0")
         if math.hypot(u, w) <= 0.0:
             raise AirfoilError(f"airspeed is zero (u = {u!r}, w = {w!r}): coefficients undefined")
         if not self._s.started:
-            self.initialize(u, w, q, theta, delta)
+            self.initialize(u, w, q, theta, delta, w_gust)
         saved = self.get_state()
         try:
-            return self._step(float(dt), (float(u), float(w), float(q)), float(theta), float(delta))
+            return self._step(float(dt), (float(u), float(w), float(q)), float(theta), float(delta), float(w_gust))
         except Exception:
             self.set_state(saved)  # a failed step loses nothing
             raise
 
-    def _step(self, dt, kinematics, theta, delta):
+    def _step(self, dt, kinematics, theta, delta, w_gust):
         s = self._s
         body = self.body(delta)
         mid = np.stack([body.xm, body.ym])
         # 1. Release the last shed panel as a point vortex and convect the wake to t + dt.
         self._advance_wake(dt)
-        # 2. Move the body to its pose at t + dt; the wake as the body sees it.
+        # 2. Move the body to its pose at t + dt; the wake as the body sees it; the gust the
+        #    leading edge meets there.
+        le_before = self._frame().to_inertial(body.x[body.le], body.y[body.le])[0]
         frame = self._move(dt, kinematics, theta)
         wcx, wcy = frame.to_chord(s.wake.x, s.wake.y)
+        s.gust.record(frame.to_inertial(body.x[body.le], body.y[body.le])[0], w_gust, le_before)
         # 3. The known part of the boundary conditions: the air's motion relative to the
         #    surface (a moving flap included) and the wake's velocity at the midpoints.
         bc = self._boundary(body, kinematics, (mid - s.mid) / dt, wcx, wcy)
@@ -421,6 +446,9 @@ class UnsteadyPanelSolver:
         """Terms of the boundary conditions that do not depend on the shed panel."""
         ku, kv = self._air(body.xm, body.ym, kinematics)
         ku, kv = ku - v_flap[0], kv - v_flap[1]
+        if self._s.gust.active:  # the gust's air moves with the rest of the air at infinity
+            gu, gv = self._gust_on_panels(body)
+            ku, kv = ku + gu, kv + gv
         kn = ku * body.nx + kv * body.ny
         kt = ku * body.cos_t + kv * body.sin_t
         wu, wv = vortex_velocity(body.xm, body.ym, wcx, wcy, self._s.wake.g, self.core, self.core_model)
@@ -482,6 +510,9 @@ class UnsteadyPanelSolver:
             pu, pv = panels_at_point(mx, my, body.x, body.y, body.cos_t, body.sin_t)
             vu, vv = vortex_velocity_at(mx, my, wcx, wcy, s.wake.g, self.core, self.core_model)
             kmx, kmy = self._air(mx, my, kinematics)
+            if s.gust.active:
+                gu, gv = self._gust(np.array([mx]), np.array([my]))
+                kmx, kmy = kmx + gu[0], kmy + gv[0]
             rel_x = kmx + pu @ sigma + gamma * pv.sum() + vu
             rel_y = kmy + pv @ sigma - gamma * pu.sum() + vv
             new_len = math.hypot(rel_x, rel_y) * dt
@@ -534,7 +565,14 @@ class UnsteadyPanelSolver:
         su, sv = vortex_panel_at_points(np.array([sh.mx]), np.array([sh.my]), te[0], te[1], sh.ex, sh.ey)
         fu[-1] -= sh.gamma_w * su[0]
         fv[-1] -= sh.gamma_w * sv[0]
-        iu, iv = self._frame().vector_to_inertial(fu, fv)
+        frame = self._frame()
+        iu, iv = frame.vector_to_inertial(fu, fv)
+        gust = self._s.gust
+        if gust.active:  # the gust carries the wake with it
+            wake = self._s.wake
+            iv = iv + gust.at(np.concatenate([wake.x, [frame.to_inertial(sh.mx, sh.my)[0]]]))
+            te_x = frame.to_inertial(*body.te)[0]
+            gust.forget_beyond(max(float(wake.x.max()) if wake.size else te_x, te_x) + self.chord)
         self._s.wake.set_velocities(iu[:-1], iv[:-1])
         self._s.shed_vel = np.array([iu[-1], iv[-1]])
 
@@ -571,7 +609,9 @@ class UnsteadyPanelSolver:
         px = -(g_b @ by + shed[2] * sy + wake.g @ wake.y + g_int * cy) - body.area * vcx
         py = g_b @ bx + shed[2] * sx + wake.g @ wake.x + g_int * cx - body.area * vcy
         s.impulse = (s.impulse + [(s.time, px, py)])[-3:]
-        result.cl_impulse = impulse_lift(s.impulse, s.theta, result.alpha, result.speed, self.chord)
+        # The impulse of the vorticity alone: with a gust the air at infinity is not at rest.
+        result.cl_impulse = math.nan if s.gust.active else \
+            impulse_lift(s.impulse, s.theta, result.alpha, result.speed, self.chord)
 
     def _advance_wake(self, dt):
         """Move every free vortex over dt, then turn the last shed panel into a vortex."""
@@ -607,7 +647,7 @@ class UnsteadyPanelSolver:
         out = {}
         for k, v in vars(self._s).items():
             out[k] = v.copy() if isinstance(v, np.ndarray) else list(v) if isinstance(v, list) else \
-                v.to_dict() if isinstance(v, Wake) else v
+                v.to_dict() if isinstance(v, (Wake, Gust)) else v
         return out
 
     def set_state(self, state: dict) -> None:
@@ -619,7 +659,7 @@ class UnsteadyPanelSolver:
             raise AirfoilError(f"not a state of this solver: unknown fields {unknown}")
         for k, v in state.items():
             setattr(s, k, v.copy() if isinstance(v, np.ndarray) else list(v) if isinstance(v, list) else
-                    Wake.from_dict(v) if k == "wake" else v)
+                    Wake.from_dict(v) if k == "wake" else Gust.from_dict(v) if k == "gust" else v)
         self._s = s
 
     @property
@@ -670,7 +710,12 @@ def _kutta_root(a, b, phi_a, phi_b, c_now, rest, dvp2):
     return min(roots, key=lambda g: abs(g - lin))
 
 
-def _check_inputs(u, w, q, theta, delta):
-    for name, value in (("u", u), ("w", w), ("q", q), ("theta", theta), ("delta", delta)):
+def _gust_in_chord_frame(frame, wg):
+    """The inertial vector (0, wg) in chord-frame components (the inverse of vector_to_inertial)."""
+    return -math.sin(frame.theta) * wg, math.cos(frame.theta) * wg
+
+
+def _check_inputs(u, w, q, theta, delta, w_gust=0.0):
+    for name, value in (("u", u), ("w", w), ("q", q), ("theta", theta), ("delta", delta), ("w_gust", w_gust)):
         if not isinstance(value, (int, float, np.floating)) or not math.isfinite(value):
             raise AirfoilError(f"input {name} = {value!r} is not finite")

@@ -1,6 +1,6 @@
 """Sweep benchmark: 8 variants of E2 (30 s, 3000 coupled steps each) on 1 and 2 local workers.
 
-Run: ``python benchmarks/sweep.py [--variants 8] [--stop 30] [--repeats 1]``. Prints the cluster
+Run: ``python benchmarks/sweep.py [--variants 8] [--stop 30] [--repeats 1]``. Prints, per repeat, the cluster
 start time, the sweep's wall time on 1 and 2 workers (without the start), the speed-up, and the
 overhead per variant beyond the run itself: the 1-worker sweep time per variant minus the median
 time of the same runs made in this process by the master alone (each run's own FMU loading and
@@ -37,36 +37,36 @@ def main() -> None:
     variants = [{"ctrl.delta_pos_deg": 12.0 + 0.5 * k} for k in range(args.variants)]
     varied = resolve(system, ["ctrl.delta_pos_deg"])
 
-    direct = []
-    for v in variants:
-        t0 = time.perf_counter()
-        Master(apply(system, v, varied)).run()
-        direct.append(time.perf_counter() - t0)
-    run_s = statistics.median(direct)
-    print(f"E2 to t = {args.stop:g} s, {args.variants} variants; direct run in this process: median {run_s:.3f} s "
-          f"(min {min(direct):.3f}, max {max(direct):.3f})")
-
-    walls, starts = {}, {}
-    for n in (1, 2):
-        for _ in range(args.repeats):
+    speedups, overheads = [], []
+    for rep in range(args.repeats):
+        direct = []
+        for v in variants:
+            t0 = time.perf_counter()
+            Master(apply(system, v, varied)).run()
+            direct.append(time.perf_counter() - t0)
+        run_s = statistics.median(direct)
+        wall, start, inside = {}, {}, {}
+        for n in (1, 2):
             t0 = time.perf_counter()
             engine = Engine.start(n)
-            starts.setdefault(n, []).append(time.perf_counter() - t0)
+            start[n] = time.perf_counter() - t0
             with engine:
                 t0 = time.perf_counter()
                 rows = sweep(system, variants, client=engine.client)
-                walls.setdefault(n, []).append(time.perf_counter() - t0)
+                wall[n] = time.perf_counter() - t0
             assert all(r["status"] == "ok" for r in rows), [r["message"] for r in rows]
-            inside = statistics.median(r["wall_s"] for r in rows)
-        w, s = statistics.median(walls[n]), statistics.median(starts[n])
-        print(f"{n} worker(s): cluster start {s:.2f} s, sweep {w:.2f} s ({w / args.variants:.3f} s per variant), "
-              f"with the start {w + s:.2f} s; a run on a worker: median {inside:.3f} s")
-    w1, w2 = statistics.median(walls[1]), statistics.median(walls[2])
-    s1, s2 = statistics.median(starts[1]), statistics.median(starts[2])
-    print(f"speed-up 2 vs 1 worker: {w1 / w2:.2f}x (goal >= 1.8x); with the cluster start {(w1 + s1) / (w2 + s2):.2f}x")
-    print(f"overhead per variant beyond the run: {w1 / args.variants - run_s:+.3f} s (goal <= 0.2 s); "
-          f"with the cluster start spread over the variants {(w1 + s1) / args.variants - run_s:+.3f} s")
-
+            inside[n] = statistics.median(r["wall_s"] for r in rows)
+        speedups.append(wall[1] / wall[2])
+        overheads.append(wall[1] / args.variants - run_s)
+        print(f"repeat {rep + 1}: direct run median {run_s:.3f} s; 1 worker: start {start[1]:.2f} s, sweep "
+              f"{wall[1]:.2f} s, a run on the worker {inside[1]:.3f} s; 2 workers: start {start[2]:.2f} s, sweep "
+              f"{wall[2]:.2f} s, a run {inside[2]:.3f} s; speed-up {speedups[-1]:.2f}x, overhead per variant "
+              f"{overheads[-1]:+.3f} s, with the start {(wall[1] + start[1]) / args.variants - run_s:+.3f} s")
+    print(f"E2 to t = {args.stop:g} s, {args.variants} variants, {args.repeats} repeat(s), medians:")
+    print(f"  speed-up 2 vs 1 worker: {statistics.median(speedups):.2f}x (range {min(speedups):.2f}-"
+          f"{max(speedups):.2f}; goal >= 1.8x)")
+    print(f"  overhead per variant beyond the run: {statistics.median(overheads):+.3f} s (range "
+          f"{min(overheads):+.3f} to {max(overheads):+.3f}; goal <= 0.2 s)")
 
 if __name__ == "__main__":
     main()

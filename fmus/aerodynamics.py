@@ -9,8 +9,8 @@ from .glue import PARAMETERS, ModelSlave, StepDiscard, Var
 R, DEG = "rad", "deg"
 # The loads after doStep(t, h) follow the kinematics set for t + h (direct feedthrough); the
 # starting flow (Initialization Mode) does not depend on the pitch angle.
-KINEMATICS = ("u", "w", "q", "theta", "delta")
-LOADS = dict(depends=KINEMATICS, initial_depends=("u", "w", "q", "delta", PARAMETERS))
+KINEMATICS = ("u", "w", "q", "theta", "delta", "w_gust")
+LOADS = dict(depends=KINEMATICS, initial_depends=("u", "w", "q", "delta", "w_gust", PARAMETERS))
 WIND = dict(depends=("u", "w"), initial_depends=("u", "w"))
 VARIABLES = (
     Var("airfoil", "fixed", "String", "NACA4415", description="NACA designation or path to a .dat file"),
@@ -35,6 +35,9 @@ VARIABLES = (
     Var("theta", "input", start=0.0, unit=R, display_unit=DEG, description="pitch angle, nose up"),
     Var("delta", "input", start=0.0, unit=R, display_unit=DEG,
         description="flap angle, trailing edge up", min=-lib.flap.DELTA_MAX, max=lib.flap.DELTA_MAX),
+    Var("w_gust", "input", start=0.0, unit="m/s",
+        description="upward gust velocity of the air arriving at the leading edge (frozen, convected: "
+                    "x behind the leading edge meets it x/V later)"),
     Var("CL", "output", **LOADS, unit="1", description="lift coefficient (pressure)"),
     Var("CD", "output", **LOADS, unit="1", description="drag coefficient (pressure)"),
     Var("CM", "output", **LOADS, unit="1", description="moment coefficient about the reference point, nose up"),

@@ -24,7 +24,8 @@ from xml.etree import ElementTree as ET
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-MODELS = {"Aerodynamics": "aerodynamics", "BodyDynamics": "body_dynamics", "Controller": "controller"}
+MODELS = {"Aerodynamics": "aerodynamics", "BodyDynamics": "body_dynamics", "Controller": "controller",
+          "TypicalSection": "typical_section"}
 
 # SI base-unit exponents of every unit the FMUs use, and display units.
 UNITS = {
@@ -33,7 +34,9 @@ UNITS = {
     "kg.m2": {"kg": 1, "m": 2}, "N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2},
     "m2/s": {"m": 2, "s": -1}, "rad/s": {"rad": 1, "s": -1}, "1/s": {"s": -1},
     "rad/m": {"rad": 1, "m": -1}, "rad.s/m": {"rad": 1, "s": 1, "m": -1},
-    "rad/(m.s)": {"rad": 1, "m": -1, "s": -1},
+    "rad/(m.s)": {"rad": 1, "m": -1, "s": -1}, "kg.m": {"kg": 1, "m": 1}, "N/m": {"kg": 1, "s": -2},
+    "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1}, "N.s/m": {"kg": 1, "s": -1},
+    "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1},
 }
 DISPLAY = {"rad": ("deg", 180.0 / math.pi), "rad/s": ("deg/s", 180.0 / math.pi)}
 

@@ -18,7 +18,7 @@ from ctypes import CFUNCTYPE, c_double, c_int, c_size_t, c_void_p, cast
 from fmpy.fmi2 import fmi2Real, fmi2ValueReference
 
 from . import fmu as fmulib
-from .algorithms import ALGORITHMS
+from .algorithms import ALGORITHMS, CouplingError
 from .results import Result
 from .system import ScenarioError, System, check
 from .wiring import plan
@@ -98,9 +98,12 @@ class Master:
             port.copies = [(k, self._ports[src].out, j) for k, src, j in w.ports[n].copies]
             port.signals = w.ports[n].signals
         self._seq = [self._ports[n] for n in self.order]
-        # The coupling variables (connected Real outputs), for the adaptive step's error.
+        # The coupling variables (connected Real outputs), for the adaptive step's error and
+        # the iterative step's fixed point.
+        sources = list(dict.fromkeys(c.src for c in self.system.connections))
+        self.coupling_names = [f"{comp}.{var}" for comp, var in sources]
         self._coupling = [(self._ports[comp].out, w.ports[comp].out_position(self.instances[comp].variables[var].vr))
-                          for comp, var in dict.fromkeys(c.src for c in self.system.connections)]
+                          for comp, var in sources]
 
     def _make_recording(self):
         """Each point stores the raw bytes of the arrays the wiring's layout names, then any
@@ -144,11 +147,16 @@ class Master:
             values.append(float(inst.call("get", getter, [v.vr])[0]))
 
     # --------------------------------------------------------------- stepping
-    def step_all(self, t: float, h: float, jacobi: bool) -> str | None:
-        """One macro step from t of every FMU; the name of the first that discarded, or None."""
+    def step_all(self, t: float, h: float, jacobi: bool, signals_at_end: bool = False) -> str | None:
+        """One macro step from t of every FMU; the name of the first that discarded, or None.
+
+        ``jacobi``: every input is set from the cached outputs before any FMU steps (signals at
+        t, or like Gauss–Seidel with ``signals_at_end``); else each FMU's inputs are set just
+        before it steps, from the latest outputs.
+        """
         if jacobi:
             for port in self._seq:
-                self._feed(port, t, t)
+                self._feed(port, t, t + h if signals_at_end else t)
         failed = None
         clock = time.perf_counter
         no_prior = self._no_prior
@@ -186,6 +194,11 @@ class Master:
     def coupling_outputs(self):
         """The coupling variables: the connected outputs (Real), from the cache."""
         return [out[j] for out, j in self._coupling]
+
+    def set_coupling_outputs(self, values) -> None:
+        """Overwrite the cached coupling outputs (what the next Jacobi exchange feeds)."""
+        for (out, j), value in zip(self._coupling, values):
+            out[j] = value
 
     # -------------------------------------------------------------------- run
     def run(self, progress=None) -> Result:
@@ -225,7 +238,8 @@ class Master:
             finally:
                 stats["step_time"] = time.perf_counter() - loop0
                 stats["rejected"] = getattr(self.algorithm, "rejected", 0)
-        except (fmulib.FMUCallError, ScenarioError) as exc:
+                stats.update(self.algorithm.statistics() if hasattr(self.algorithm, "statistics") else {})
+        except (fmulib.FMUCallError, ScenarioError, CouplingError) as exc:
             result.failure = str(exc)
             self._finish(result, stats, wall0)
             raise RunError(str(exc), result) from None
@@ -247,7 +261,8 @@ class Master:
         result.stats = stats
         s = self.system
         result.settings = {"start": s.start, "stop": s.stop, "step": s.step, "algorithm": s.algorithm,
-                           "tolerance": s.tolerance, "order": getattr(self, "order", []),
+                           "tolerance": s.tolerance, "max_iterations": s.max_iterations,
+                           "order": getattr(self, "order", []),
                            "components": {c.name: {"fmu": c.fmu, "parameters": c.parameters}
                                           for c in s.components},
                            "connections": [str(c) for c in s.connections]}

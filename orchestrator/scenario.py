@@ -7,8 +7,9 @@ Format::
     start = 0.0            # [s]
     stop = 30.0            # [s]
     step = 0.01            # [s]
-    algorithm = "gauss-seidel"     # or "jacobi", "adaptive"
-    tolerance = 1e-4       # adaptive only
+    algorithm = "gauss-seidel"     # or "jacobi", "adaptive", "iterative"
+    tolerance = 1e-4       # adaptive and iterative
+    max_iterations = 30    # iterative only
     record = ["aero.n_wake"]        # more variables to record
 
     [components.aero]
@@ -17,7 +18,7 @@ Format::
 
     connections = [["body.u", "aero.u"], ...]   # output -> input, before the tables
 
-    [signals."aero.w"]     # prescribed input: kind table | step | harmonic
+    [signals."aero.w"]     # prescribed input: kind table | step | harmonic | one_minus_cosine
     kind = "step"
     time = 0.0
     value = 0.0
@@ -37,9 +38,10 @@ from . import expect
 from .system import Component, Connection, ScenarioError, Signal, System
 
 _TOP = {"name", "description", "start", "stop", "step", "algorithm", "tolerance", "min_step",
-        "max_step", "record", "components", "connections", "signals", "expect", "sweep"}
+        "max_step", "max_iterations", "record", "components", "connections", "signals", "expect", "sweep"}
 _SIGNAL_KEYS = {"table": {"time", "value"}, "step": {"time", "value", "after"},
-                "harmonic": {"amplitude", "frequency", "phase", "offset"}}
+                "harmonic": {"amplitude", "frequency", "phase", "offset"},
+                "one_minus_cosine": {"amplitude", "length", "speed", "time"}}
 
 
 def _si(key: str, value, where: str):
@@ -136,6 +138,15 @@ def load(path: str | os.PathLike, resolve_fmu=None) -> tuple[System, dict]:
         bad = set(params) - allowed
         if bad:
             raise ScenarioError(f"{where}: unknown key(s) {', '.join(sorted(bad))} for kind {spec['kind']}")
+        if spec["kind"] == "one_minus_cosine":
+            missing = {"amplitude", "length", "speed", "time"} - set(params)
+            if missing:
+                raise ScenarioError(f"{where}: a one_minus_cosine gust needs {', '.join(sorted(missing))}")
+            for key in ("amplitude", "length", "speed", "time"):
+                if not isinstance(params[key], (int, float)) or not math.isfinite(params[key]):
+                    raise ScenarioError(f"{where}: {key} = {params[key]!r} is not a finite number")
+            if params["length"] <= 0 or params["speed"] <= 0:
+                raise ScenarioError(f"{where}: length [m] and speed [m/s] must be > 0")
         if spec["kind"] == "table":
             t, v = params.get("time"), params.get("value")
             if not (isinstance(t, list) and isinstance(v, list) and len(t) == len(v) >= 1):
@@ -149,7 +160,8 @@ def load(path: str | os.PathLike, resolve_fmu=None) -> tuple[System, dict]:
                         step=float(doc.get("step", 0.01)), algorithm=str(doc.get("algorithm", "gauss-seidel")),
                         record=[_ref(r, f"{label}: record") for r in doc.get("record", [])],
                         tolerance=float(doc.get("tolerance", 1e-4)),
-                        min_step=doc.get("min_step"), max_step=doc.get("max_step"))
+                        min_step=doc.get("min_step"), max_step=doc.get("max_step"),
+                        max_iterations=doc.get("max_iterations", 30))
     except (TypeError, ValueError) as exc:
         raise ScenarioError(f"{label}: {exc}") from None
     info = {"name": doc.get("name", Path(label).stem), "description": doc.get("description", ""),

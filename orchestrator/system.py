@@ -40,11 +40,14 @@ class Connection:
 
 @dataclass
 class Signal:
-    """A prescribed input: piecewise-linear table, step, or harmonic (values in SI units).
+    """A prescribed input: piecewise-linear table, step, harmonic or 1 - cos gust (SI units).
 
     kind "table": ``time`` [s], ``value``; a repeated time makes a jump.
     kind "step": ``value`` before ``time`` and ``after`` from it on.
     kind "harmonic": offset + amplitude sin(2 pi frequency t + phase) [phase in rad].
+    kind "one_minus_cosine": the discrete gust (amplitude / 2)(1 - cos(2 pi speed (t - time) /
+    length)) from ``time`` [s] for ``length`` [m] flown at ``speed`` [m/s], 0 before and after:
+    ``amplitude`` is its peak.
     """
 
     kind: str
@@ -63,6 +66,11 @@ class Signal:
             return float(v0 + (v1 - v0) * (t - t0) / (t1 - t0)) if t1 > t0 else float(v1)
         if self.kind == "step":
             return float(p["after"] if t >= p["time"] else p["value"])
+        if self.kind == "one_minus_cosine":
+            x = p["speed"] * (t - p["time"])  # metres of the gust flown through
+            if x <= 0.0 or x >= p["length"]:
+                return 0.0
+            return float(0.5 * p["amplitude"] * (1.0 - math.cos(2.0 * math.pi * x / p["length"])))
         if self.kind == "harmonic":
             return float(p.get("offset", 0.0) + p["amplitude"] *
                          math.sin(2 * math.pi * p["frequency"] * t + p.get("phase", 0.0)))
@@ -71,7 +79,11 @@ class Signal:
 
 @dataclass
 class System:
-    """Components, connections, signals {(component, input): Signal}, times [s], algorithm."""
+    """Components, connections, signals {(component, input): Signal}, times [s], algorithm.
+
+    ``tolerance`` is the adaptive step's error bound and the iterative step's convergence bound
+    (relative, on the coupling variables); ``max_iterations`` the iterative step's limit.
+    """
 
     components: list[Component]
     connections: list[Connection] = field(default_factory=list)
@@ -84,6 +96,7 @@ class System:
     tolerance: float = 1e-4
     min_step: float | None = None
     max_step: float | None = None
+    max_iterations: int = 30
 
 
 def check(system: System, variables: dict[str, dict]) -> None:
@@ -114,6 +127,10 @@ def check(system: System, variables: dict[str, dict]) -> None:
         raise ScenarioError(f"stop = {system.stop} must be after start = {system.start}")
     if not system.step > 0:
         raise ScenarioError(f"step = {system.step} must be > 0")
+    if not (math.isfinite(system.tolerance) and system.tolerance > 0):
+        raise ScenarioError(f"tolerance = {system.tolerance!r} must be finite and > 0")
+    if not (isinstance(system.max_iterations, int) and system.max_iterations >= 1):
+        raise ScenarioError(f"max_iterations = {system.max_iterations!r} must be a whole number >= 1")
 
     def var(comp, name, what):
         if comp not in variables:

@@ -6,7 +6,7 @@ import pytest
 
 @pytest.fixture(scope="session")
 def built_fmus(tmp_path_factory):
-    """The three FMUs, built once per test session: {model name: path}."""
+    """The FMUs, built once per test session: {model name: path}."""
     from fmus.build import build_fmus
     out = tmp_path_factory.mktemp("fmus")
     return {p.stem: p for p in build_fmus(out)}
@@ -35,6 +35,12 @@ def body(built_fmus):
 def controller(built_fmus):
     """A fresh Controller instance (closed after the test)."""
     yield from _opened(built_fmus, "Controller")
+
+
+@pytest.fixture
+def section(built_fmus):
+    """A fresh TypicalSection instance (closed after the test)."""
+    yield from _opened(built_fmus, "TypicalSection")
 
 
 def pytest_sessionfinish(session, exitstatus):

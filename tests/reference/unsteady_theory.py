@@ -68,3 +68,30 @@ def wagner_from_f(s: float) -> float:
         near, _ = quad(f_over_k, 0.0, 1.0, weight="sin", wvar=s, limit=400)
     far, _ = quad(f_over_k, 1.0, np.inf, weight="sin", wvar=s, limit=400)
     return 2.0 / np.pi * (near + far)
+
+
+def sears(k: float) -> complex:
+    """Sears' function S(k) = [J0(k) - i J1(k)] C(k) + i J1(k): lift per sinusoidal gust of
+    reduced frequency k, the gust's phase taken at mid-chord (Sears, J. Aero. Sci. 8, 1941)."""
+    from scipy.special import j0, j1
+    return (j0(k) - 1j * j1(k)) * theodorsen(k) + 1j * j1(k)
+
+
+def kussner(s: float) -> float:
+    """Küssner's function: the lift of a sharp-edged gust over its steady value, at s semi-chords
+    after the front reached the leading edge, as the step response of the leading-edge
+    referenced Sears function S(k) exp(-i k) (the mid-chord meets the gust one semi-chord later):
+
+        psi(s) = (2/pi) int_0^inf Re[S(k) exp(-i k)] / k sin(k s) dk   (s > 0).
+    """
+    f = lambda k: (sears(max(k, 1e-14)) * np.exp(-1j * max(k, 1e-14))).real / max(k, 1e-14)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IntegrationWarning)
+        near, _ = quad(f, 0.0, 1.0, weight="sin", wvar=s, limit=400)
+        far, _ = quad(f, 1.0, np.inf, weight="sin", wvar=s, limit=400)
+    return 2.0 / np.pi * (near + far)
+
+
+def sears_sparks_kussner(s: float) -> float:
+    """The two-exponential approximation 1 - 0.5 exp(-0.13 s) - 0.5 exp(-s) (comparison only)."""
+    return 1.0 - 0.5 * np.exp(-0.13 * s) - 0.5 * np.exp(-s)
