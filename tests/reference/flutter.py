@@ -44,26 +44,27 @@ def aero_matrix(k: float, a: float, mu: float) -> np.ndarray:
 
 def flutter_k_method(a: float, x_alpha: float, r2: float, sigma: float, mu: float,
                      k_range=(0.05, 2.0)) -> tuple[float, float]:
-    """Flutter speed U_F / (b w_alpha) and frequency w_F / w_alpha by the k-method."""
+    """Flutter speed U_F / (b w_alpha) and frequency w_F / w_alpha by the k-method: the lowest
+    speed at which the damping g of a branch (modes ordered by frequency) crosses zero."""
     mass = np.array([[1.0, x_alpha], [x_alpha, r2]])
     stiff = np.diag([sigma * sigma, r2])
 
-    def modes(k):
-        lam = eig(mass + aero_matrix(k, a, mu), stiff, right=False)  # (1 + i g) / (w/w_a)^2
-        return [(lv.imag / lv.real, 1.0 / np.sqrt(lv.real)) for lv in lam if lv.real > 0]
+    def branch(k, j):
+        lam = eig(mass + aero_matrix(k, a, mu), stiff, right=False)  # (1 + i g) / (w / w_a)^2
+        modes = sorted(((lv.imag / lv.real, 1.0 / np.sqrt(lv.real)) for lv in lam if lv.real > 0),
+                       key=lambda m: m[1])
+        return modes[j]
 
     ks = np.geomspace(k_range[1], k_range[0], 400)
-    best = None
-    for branch in range(2):
-        g = [sorted(modes(k), key=lambda m: m[1])[branch][0] for k in ks]
-        for j in range(len(ks) - 1):
-            if g[j] < 0.0 <= g[j + 1] or g[j] > 0.0 >= g[j + 1]:
-                kf = brentq(lambda k: sorted(modes(k), key=lambda m: m[1])[branch][0], ks[j + 1], ks[j])
-                wf = sorted(modes(kf), key=lambda m: m[1])[branch][1]
-                speed = wf / kf
-                if best is None or speed < best[0]:
-                    best = (speed, wf)
+    crossings = []
+    for j in range(2):
+        g = [branch(k, j)[0] for k in ks]
+        for i in range(len(ks) - 1):
+            if (g[i] < 0.0) != (g[i + 1] < 0.0):
+                kf = brentq(lambda k, j=j: branch(k, j)[0], ks[i + 1], ks[i])
+                wf = branch(kf, j)[1]
+                crossings.append((wf / kf, wf))
                 break
-    if best is None:
+    if not crossings:
         raise ValueError("no flutter crossing in the k range")
-    return best
+    return min(crossings)
