@@ -253,7 +253,8 @@ def apply(system: System, variant: dict, varied: dict[str, Varied]) -> System:
 
 
 # ---------------------------------------------------------------------------- metrics
-STATS = ("final", "initial", "min", "max", "mean", "rms", "change", "range", "absmax", "std")
+STATS = ("final", "initial", "min", "max", "mean", "rms", "change", "range", "absmax", "std", "decrement",
+         "frequency")
 
 
 @dataclass(frozen=True)
@@ -268,7 +269,9 @@ class Metric:
         Recorded variable, ``component.variable``.
     stat : str
         One of :data:`STATS`: final, initial, min, max, mean and rms (time-weighted), change
-        (final - initial), range (max - min), absmax, std (time-weighted).
+        (final - initial), range (max - min), absmax, std (time-weighted), decrement (the
+        logarithmic decrement of the oscillation's peaks about the mean: positive when it decays,
+        negative when it grows [1]) and frequency (of those peaks [rad/s]).
     window : (float, float), optional
         Times [s] (inclusive); default the whole run.
     """
@@ -293,6 +296,18 @@ def _time_mean(t, x):
     return float(np.trapezoid(x, t) / (t[-1] - t[0]))
 
 
+def _peaks(t, x) -> tuple[float, float]:
+    """(logarithmic decrement [1], angular frequency [rad/s]) of the peaks of x - mean(x): a line
+    fitted to the logarithm of the peak values against their times; NaN with fewer than 3."""
+    y = x - x.mean()
+    k = np.flatnonzero((y[1:-1] > y[:-2]) & (y[1:-1] >= y[2:]) & (y[1:-1] > 0)) + 1
+    if k.size < 3:
+        return math.nan, math.nan
+    slope = np.polyfit(t[k], np.log(y[k]), 1)[0]
+    period = float(np.mean(np.diff(t[k])))
+    return float(-slope * period), 2 * math.pi / period
+
+
 def statistic(t, x, stat: str) -> float:
     """One of :data:`STATS` of the series x(t) (time-weighted by the trapezoid rule)."""
     if x.size == 0:
@@ -315,6 +330,8 @@ def statistic(t, x, stat: str) -> float:
         return float(x.max() - x.min())
     if stat == "absmax":
         return float(np.abs(x).max())
+    if stat in ("decrement", "frequency"):
+        return _peaks(t, x)[0 if stat == "decrement" else 1]
     mean = _time_mean(t, x)
     return math.sqrt(max(_time_mean(t, (x - mean) ** 2), 0.0))
 
