@@ -88,6 +88,16 @@ def aero_to_body(lift: float, drag: float, alpha: float) -> tuple[float, float]:
     return lift * s - drag * c, -lift * c - drag * s
 
 
+def load_factor(state, cl: float, cd: float, p: BodyParameters) -> float:
+    """Normal load factor n_z [1]: the aerodynamic force along the body's -z axis (up, normal to
+    the chord) over the weight m g (standard gravity G0 where g = 0), at state [u, w, ...] under
+    coefficients CL, CD: 1 in level flight, 1 + Delta n in a gust or a pull-up."""
+    u, w = state[0], state[1]
+    qbar_s = 0.5 * p.rho * (u * u + w * w) * p.area
+    _, z_force = aero_to_body(qbar_s * cl, qbar_s * cd, math.atan2(w, u))
+    return -z_force / (p.mass * (p.g if p.g > 0 else G0))
+
+
 def derivatives(state, cl: float, cd: float, cm: float, p: BodyParameters) -> np.ndarray:
     """Time derivative of [u, w, q, theta, x_e, z_e] (SI units, rad) under coefficients CL, CD, CM.
 

@@ -34,6 +34,9 @@ VARIABLES = (
     Var("h_dot", "output", initial_depends=('u0', 'w0', 'theta0'), unit="m/s", description="climb rate"),
     Var("alpha", "output", initial_depends=('u0', 'w0'), unit=R, display_unit=DEG, description="angle of attack"),
     Var("V", "output", initial_depends=('u0', 'w0'), unit="m/s", description="airspeed", min=0.0),
+    # The loads held over the last step (no direct feedthrough: set inputs act at the next step).
+    Var("n_z", "output", initial_depends=("u0", "w0", "CL", "CD", "m", "g", "rho", "chord", "span"), unit="1",
+        description="normal load factor: aerodynamic force normal to the chord over the weight, last step's loads"),
 )
 
 
@@ -50,7 +53,12 @@ class BodyDynamics(ModelSlave):
         self.model = lib.dynamics.RigidBody2D(params, v["u0"], v["w0"], v["q0"], v["theta0"], v["x0"],
                                                v["h0"], max_substep=v["max_substep"])
         self.values.update(self.model.outputs())  # the initial state, known in Initialization Mode
+        self.values["n_z"] = self._load_factor()
 
     def advance(self, t, h):
         self.model.step(h, *self.inputs())  # CL, CD, CM
-        self.publish(**self.model.outputs())
+        self.publish(**self.model.outputs(), n_z=self._load_factor())
+
+    def _load_factor(self):
+        cl, cd, _ = self.inputs()
+        return lib.dynamics.load_factor(self.model.state, cl, cd, self.model.params)

@@ -12,6 +12,11 @@ FIGURES = [
     ("trajectory", "Altitude and displacement", [("body.h", "h [m]", 1.0), ("body.x", "x [m]", 1.0)]),
     ("control", "Control action", [("ctrl.delta", "delta [deg]", 180 / np.pi)]),
 ]
+# Drawn when a gust input is recorded and non-zero, over the gust and what follows it.
+GUST_FIGURE = ("gust", "Gust response", [("aero.w_gust", "w_gust [m/s]", 1.0), ("body.n_z", "n_z [1]", 1.0),
+                                         ("body.theta", "theta [deg]", 180 / np.pi), ("body.h", "h [m]", 1.0),
+                                         ("sec.pitch", "pitch [deg]", 180 / np.pi), ("aero.CL", "CL [1]", 1.0)])
+GUST_AFTER = 10.0  # seconds shown after the gust ends
 
 
 def plot_result(result, out_dir, stem: str) -> list[Path]:
@@ -21,13 +26,18 @@ def plot_result(result, out_dir, stem: str) -> list[Path]:
     import matplotlib.pyplot as plt
     written = []
     t = result.time
-    for key, title, panels in FIGURES:
+    figures = [(key, title, panels, slice(None)) for key, title, panels in FIGURES]
+    if "aero.w_gust" in result.names and np.any(result.column("aero.w_gust")):
+        on = np.flatnonzero(result.column("aero.w_gust"))
+        t0, t1 = t[max(on[0] - 1, 0)], t[on[-1]] + GUST_AFTER
+        figures.append((*GUST_FIGURE, (t >= t0) & (t <= t1)))
+    for key, title, panels, window in figures:
         panels = [p for p in panels if p[0] in result.names]
         if not panels:
             continue
         fig, axes = plt.subplots(len(panels), 1, figsize=(7, 2.2 * len(panels)), sharex=True, squeeze=False)
         for ax, (name, label, scale) in zip(axes[:, 0], panels):
-            ax.plot(t, result.column(name) * scale)
+            ax.plot(t[window], result.column(name)[window] * scale)
             ax.set_ylabel(label)
             ax.grid(True, alpha=0.3)
         axes[-1, 0].set_xlabel("t [s]")

@@ -142,9 +142,9 @@ def load(path: str | os.PathLike, resolve_fmu=None) -> tuple[System, dict]:
             missing = {"amplitude", "length", "speed", "time"} - set(params)
             if missing:
                 raise ScenarioError(f"{where}: a one_minus_cosine gust needs {', '.join(sorted(missing))}")
-            for key in ("amplitude", "length", "speed", "time"):
-                if not isinstance(params[key], (int, float)) or not math.isfinite(params[key]):
-                    raise ScenarioError(f"{where}: {key} = {params[key]!r} is not a finite number")
+            for name in ("amplitude", "length", "speed", "time"):
+                if not isinstance(params[name], (int, float)) or not math.isfinite(params[name]):
+                    raise ScenarioError(f"{where}: {name} = {params[name]!r} is not a finite number")
             if params["length"] <= 0 or params["speed"] <= 0:
                 raise ScenarioError(f"{where}: length [m] and speed [m/s] must be > 0")
         if spec["kind"] == "table":
