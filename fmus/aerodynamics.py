@@ -35,7 +35,7 @@ VARIABLES = (
     Var("theta", "input", start=0.0, unit=R, display_unit=DEG, description="pitch angle, nose up"),
     Var("delta", "input", start=0.0, unit=R, display_unit=DEG,
         description="flap angle, trailing edge up", min=-lib.flap.DELTA_MAX, max=lib.flap.DELTA_MAX),
-    Var("w_gust", "input", start=0.0, unit="m/s",
+    Var("w_gust", "input", start=0.0, unit="m/s", optional=True,
         description="upward gust velocity of the air arriving at the leading edge (frozen, convected: "
                     "x behind the leading edge meets it x/V later)"),
     Var("CL", "output", **LOADS, unit="1", description="lift coefficient (pressure)"),

@@ -39,6 +39,7 @@ UNITS = {
     "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1},
 }
 DISPLAY = {"rad": ("deg", 180.0 / math.pi), "rad/s": ("deg/s", 180.0 / math.pi)}
+TOOL = "airfoil-cosim"  # the name of our ScalarVariable annotations
 
 
 class BuildError(RuntimeError):
@@ -217,6 +218,9 @@ def _model_description(model: str, cls, guid: str, digest: str) -> bytes:
             if v.max is not None:
                 typed["max"] = fmt(v.max)
         ET.SubElement(node, v.type, typed)
+        if v.optional:  # a master may leave it at its start value (read by orchestrator.fmu)
+            tool = ET.SubElement(ET.SubElement(node, "Annotations"), "Tool", {"name": TOOL})
+            ET.SubElement(tool, "Input", {"optional": "true"})
     # ModelStructure from the declarations: the index of a variable is its value reference + 1
     # (fmu_status comes first).
     index = {v.name: vr + 1 for vr, v in enumerate(cls.VARIABLES, start=1)}

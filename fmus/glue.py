@@ -74,6 +74,9 @@ class Var:
         Outputs: the inputs and parameters it is computed from in Initialization
         Mode (ModelStructure/InitialUnknowns); ``PARAMETERS`` stands for all
         parameters; None (default) for every input and parameter.
+    optional : bool
+        Inputs: leaving it at its start value is a meaningful use (still air for a gust),
+        so a master need not connect it (an annotation of the ScalarVariable).
     """
 
     name: str
@@ -87,6 +90,7 @@ class Var:
     max: float | None = None
     depends: tuple[str, ...] = ()
     initial_depends: tuple[str, ...] | None = None
+    optional: bool = False
 
     def __post_init__(self):
         if self.kind not in ("fixed", "input", "output"):
@@ -95,6 +99,8 @@ class Var:
             raise ValueError(f"variable {self.name}: type {self.type!r} is not Real, Integer, String or Boolean")
         if self.kind != "output" and (self.depends or self.initial_depends is not None):
             raise ValueError(f"variable {self.name}: only outputs have dependencies")
+        if self.optional and self.kind != "input":
+            raise ValueError(f"variable {self.name}: only inputs are optional")
 
     @property
     def causality(self) -> str:

@@ -25,7 +25,7 @@ VARIABLES = (
     Var("max_substep", "fixed", start=0.001, unit="s", description="largest internal RK4 step", min=1e-12),
     Var("L", "input", start=0.0, unit="N", description="lift, normal to the relative wind"),
     Var("M", "input", start=0.0, unit="N.m", description="aerodynamic moment about the elastic axis, nose up"),
-    Var("D", "input", start=0.0, unit="N", description="drag, along the relative wind (optional)"),
+    Var("D", "input", start=0.0, unit="N", optional=True, description="drag, along the relative wind"),
     Var("u", "output", initial_depends=KINEMATICS, unit="m/s", description="body-axis x velocity at the EA"),
     Var("w", "output", initial_depends=KINEMATICS, unit="m/s", description="body-axis z velocity (down) at the EA"),
     Var("q", "output", initial_depends=("alpha_dot0",), unit="rad/s", display_unit="deg/s",

@@ -13,8 +13,10 @@ from __future__ import annotations
 import itertools
 import os
 import time
+import zipfile
 from ctypes import byref
 from dataclasses import dataclass, field
+from xml.etree import ElementTree as ET
 
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException, calloc, free
@@ -26,6 +28,8 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
 )
 from fmpy.logging import addLoggerProxy
+
+TOOL = "airfoil-cosim"  # the Tool name of the ScalarVariable annotations our FMUs write
 
 STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pending"}
 _EXTRACTED: dict[tuple[str, float], tuple] = {}
@@ -79,6 +83,7 @@ class Variable:
     start: object
     min: float | None = None  # declared limits, SI (None: none declared)
     max: float | None = None
+    optional: bool = False  # an input the FMU allows to stay at its start value
 
 
 @dataclass
@@ -128,10 +133,27 @@ def _limit(text):
     return None if text in (None, "") else float(text)
 
 
-def _variables(md) -> dict[str, Variable]:
+def _optional_inputs(path: str) -> set[str]:
+    """Inputs annotated ``<Tool name="airfoil-cosim"><Input optional="true"/>`` in the
+    modelDescription of an .fmu file or an extracted folder (fmpy does not read annotations)."""
+    try:
+        if os.path.isdir(path):
+            text = open(os.path.join(path, "modelDescription.xml"), "rb").read()
+        else:
+            with zipfile.ZipFile(path) as z:
+                text = z.read("modelDescription.xml")
+        root = ET.fromstring(text)
+    except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError):
+        return set()
+    return {sv.get("name") for sv in root.iter("ScalarVariable")
+            if sv.find(f"Annotations/Tool[@name='{TOOL}']/Input[@optional='true']") is not None}
+
+
+def _variables(md, path: str) -> dict[str, Variable]:
+    optional = _optional_inputs(path)
     return {v.name: Variable(v.name, v.valueReference, v.type, v.causality, v.variability,
                              getattr(v, "unit", None) or (v.declaredType.unit if v.declaredType else None),
-                             v.start, _limit(v.min), _limit(v.max)) for v in md.modelVariables}
+                             v.start, _limit(v.min), _limit(v.max), v.name in optional) for v in md.modelVariables}
 
 
 def _feedthrough(md) -> set[str]:
@@ -147,7 +169,7 @@ def describe(path: str | os.PathLike) -> tuple[dict[str, Variable], set[str]]:
     """The variables of an FMU (``.fmu`` file or extracted folder) and its direct-feedthrough
     inputs, from its modelDescription alone (nothing is instantiated)."""
     md = read_model_description(os.fspath(path))
-    return _variables(md), _feedthrough(md)
+    return _variables(md, os.fspath(path)), _feedthrough(md)
 
 
 def load(path: str | os.PathLike, name: str) -> Instance:
@@ -163,7 +185,7 @@ def load(path: str | os.PathLike, name: str) -> Instance:
         md, unzipdir = _EXTRACTED[key]
     if md.coSimulation is None:
         raise FMUCallError(name, "instantiate", 3, None, [f"{path} has no co-simulation interface"])
-    variables = _variables(md)
+    variables = _variables(md, path)
     inst = Instance(name, path, md, None, variables)
     callbacks = callbacks_for(inst.messages)
     slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,

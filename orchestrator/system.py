@@ -173,7 +173,7 @@ def check(system: System, variables: dict[str, dict]) -> None:
             raise ScenarioError(f"signal {comp}.{name}: the input is already connected")
     for c in system.components:
         for name, v in variables[c.name].items():
-            if v.causality == "input" and (c.name, name) not in fed and \
+            if v.causality == "input" and not v.optional and (c.name, name) not in fed and \
                     (c.name, name) not in system.signals and name not in c.parameters:
                 raise ScenarioError(f"input {c.name}.{name} is not connected, driven by a signal, "
                                    "or given a value")

@@ -7,9 +7,8 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
+from fmus.build import MODELS  # every FMU of the project
 from tests.fmu_helpers import OpenFMU
-
-MODELS = ("Aerodynamics", "BodyDynamics", "Controller")
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -67,7 +66,7 @@ def test_code_is_vendored_under_a_build_hash(built_fmus):
 
 
 def test_three_fmus_in_one_process(built_fmus):
-    """All three FMUs instantiate side by side in one interpreter."""
+    """All the FMUs instantiate side by side in one interpreter."""
     opened = [OpenFMU(p, f"i{k}").initialize() for k, p in enumerate(built_fmus.values())]
     for f in opened:
         f.fmu.doStep(0.0, 0.01)
@@ -89,7 +88,7 @@ def test_hundreds_of_instances_in_one_process(built_fmus):
 
 
 def test_cli_build(tmp_path):
-    """`airfoil-cosim build --out DIR` writes the three FMUs and says where."""
+    """`airfoil-cosim build --out DIR` writes every FMU and says where."""
     from orchestrator.cli import main
     assert main(["build", "--out", str(tmp_path)]) == 0
     assert sorted(p.name for p in tmp_path.glob("*.fmu")) == [f"{m}.fmu" for m in sorted(MODELS)]

@@ -23,7 +23,7 @@ def unzipped(built_fmus, tmp_path_factory):
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_random_fmi_calls_never_kill_the_host(unzipped, seed):
-    """A child process drives 3000 random FMI calls into the three FMUs (NULLs, huge and unknown
+    """A child process drives 3000 random FMI calls into every FMU (NULLs, huge and unknown
     value references, NaN times, negative steps, freed instances, garbage, truncated and foreign
     states): it lives, ends normally within the time bound, and every status is an FMI status."""
     done = subprocess.run([sys.executable, "-W", "ignore", "-m", "tests.fuzz_fmi", str(seed), str(CALLS),
@@ -32,7 +32,7 @@ def test_random_fmi_calls_never_kill_the_host(unzipped, seed):
     assert done.stdout.rstrip().endswith("done"), done.stdout[-2000:]
     assert "bad status" not in done.stdout, done.stdout
     lines = [ln for ln in done.stdout.splitlines() if ln.startswith("fmu ")]
-    assert len(lines) == 3
+    assert len(lines) == len(unzipped)
     for line in lines:  # each FMU saw successes, discards and refusals
         statuses = ast.literal_eval(line.split("statuses ", 1)[1])
         assert {0, 3} <= set(statuses), line

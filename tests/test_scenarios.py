@@ -25,9 +25,9 @@ def runs(built_fmus):
 
 
 def test_the_built_in_set():
-    """The scenario set is the paper's section III plus F1 and F2."""
+    """The scenario set is the paper's section III, F1 and F2 beyond it, and the plug-in models G1-G3."""
     names = sorted(p.stem.split("_")[0] for p in SCENARIO_DIR.glob("*.toml"))
-    assert names == ["A", "B1", "B2", "C", "D", "E1", "E2", "F1", "F2"]
+    assert names == ["A", "B1", "B2", "C", "D", "E1", "E2", "F1", "F2", "G1", "G2", "G3"]
 
 
 def test_A_steady_flow_stays_constant(runs):
