@@ -3,8 +3,10 @@
 Run: ``python benchmarks/sweep.py [--variants 8] [--stop 30] [--repeats 1]``. Prints, per repeat, the cluster
 start time, the sweep's wall time on 1 and 2 workers (without the start), the speed-up, and the
 overhead per variant beyond the run itself: the 1-worker sweep time per variant minus the median
-time of the same runs made in this process by the master alone (each run's own FMU loading and
-instantiation count as the run).
+time of a run as the worker measured it (each run's own FMU loading and instantiation count as
+the run); and, against the same runs made in this process by the master alone just before, the
+ratio of a run's time on the worker to its time here (this shared machine drifts by 10-20 %
+between minutes, so that ratio is noisy).
 """
 from __future__ import annotations
 
@@ -37,7 +39,7 @@ def main() -> None:
     variants = [{"ctrl.delta_pos_deg": 12.0 + 0.5 * k} for k in range(args.variants)]
     varied = resolve(system, ["ctrl.delta_pos_deg"])
 
-    speedups, overheads = [], []
+    speedups, overheads, ratios = [], [], []
     for rep in range(args.repeats):
         direct = []
         for v in variants:
@@ -57,16 +59,19 @@ def main() -> None:
             assert all(r["status"] == "ok" for r in rows), [r["message"] for r in rows]
             inside[n] = statistics.median(r["wall_s"] for r in rows)
         speedups.append(wall[1] / wall[2])
-        overheads.append(wall[1] / args.variants - run_s)
+        overheads.append(wall[1] / args.variants - inside[1])
+        ratios.append(inside[1] / run_s)
         print(f"repeat {rep + 1}: direct run median {run_s:.3f} s; 1 worker: start {start[1]:.2f} s, sweep "
               f"{wall[1]:.2f} s, a run on the worker {inside[1]:.3f} s; 2 workers: start {start[2]:.2f} s, sweep "
               f"{wall[2]:.2f} s, a run {inside[2]:.3f} s; speed-up {speedups[-1]:.2f}x, overhead per variant "
-              f"{overheads[-1]:+.3f} s, with the start {(wall[1] + start[1]) / args.variants - run_s:+.3f} s")
+              f"{overheads[-1]:+.3f} s, with the start {(wall[1] + start[1]) / args.variants - inside[1]:+.3f} s")
     print(f"E2 to t = {args.stop:g} s, {args.variants} variants, {args.repeats} repeat(s), medians:")
     print(f"  speed-up 2 vs 1 worker: {statistics.median(speedups):.2f}x (range {min(speedups):.2f}-"
           f"{max(speedups):.2f}; goal >= 1.8x)")
     print(f"  overhead per variant beyond the run: {statistics.median(overheads):+.3f} s (range "
           f"{min(overheads):+.3f} to {max(overheads):+.3f}; goal <= 0.2 s)")
+    print(f"  a run on a worker / the same run in this process: {statistics.median(ratios):.2f} (range "
+          f"{min(ratios):.2f}-{max(ratios):.2f})")
 
 if __name__ == "__main__":
     main()

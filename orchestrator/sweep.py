@@ -471,7 +471,7 @@ class Engine:
         with dask.config.set(LOCAL_CONFIG):
             # No dashboard; its HTTP server (health checks) on a free port, not on 8787.
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address=None, silence_logs=logging.ERROR,
+                                   dashboard_address=None, silence_logs=logging.CRITICAL,
                                    scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
         client = Client(cluster, timeout=timeout)
         return cls(client, "local", cluster.scheduler_address, n, cluster)

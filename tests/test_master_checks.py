@@ -75,3 +75,15 @@ def test_cli_errors_are_one_line(capsys, tmp_path):
     assert err.count("\n") == 1 and "invalid TOML" in err
     assert main(["run", "Z9"]) == 1
     assert "unknown scenario 'Z9'" in capsys.readouterr().err
+
+
+def test_optional_inputs_may_stay_at_their_start(built_fmus):
+    """An input its FMU annotates optional (the gust: still air) may be left unconnected; others may not."""
+    from fmus.build import TOOL as BUILD_TOOL
+    from orchestrator.fmu import TOOL, describe
+    assert TOOL == BUILD_TOOL  # the annotation the build writes is the one the master reads
+    variables = describe(built_fmus["Aerodynamics"])[0]
+    assert variables["w_gust"].optional and not variables["u"].optional
+    assert describe(built_fmus["TypicalSection"])[0]["D"].optional
+    r = Master(aero_body(built_fmus, LOOP, stop=0.02)).run()  # w_gust unconnected: runs
+    assert r.stats["accepted"] == 2
