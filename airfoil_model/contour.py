@@ -23,7 +23,8 @@ def segments_cross(x: np.ndarray, y: np.ndarray) -> tuple[int, int] | None:
     """First pair (i, j) of non-adjacent panels of an open polyline that cross.
 
     Panel ``i`` joins nodes ``i`` and ``i + 1``. The first and last panels of a
-    closed contour share the trailing-edge node and are treated as adjacent.
+    closed contour (its ends within DUPLICATE_TOL of its size) share the trailing-edge node
+    and are treated as adjacent.
     Vectorised: bounding boxes first, then exact orientation tests on the
     few overlapping pairs.
     """
@@ -41,7 +42,9 @@ def segments_cross(x: np.ndarray, y: np.ndarray) -> tuple[int, int] | None:
     b = a + 1 + (np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts))
     i, j = order[a], order[b]
     keep = (ymin[i] <= ymax[j]) & (ymin[j] <= ymax[i]) & (np.abs(i - j) > 1)
-    closed = x[0] == x[-1] and y[0] == y[-1]
+    # Closed within rounding: the two trailing-edge panels share their end node.
+    scale = max(float(np.ptp(x)), float(np.ptp(y)), 1e-300)
+    closed = float(np.hypot(x[-1] - x[0], y[-1] - y[0])) <= DUPLICATE_TOL * scale
     if closed:
         keep &= ~(((i == 0) & (j == n - 1)) | ((j == 0) & (i == n - 1)))
     i, j = i[keep], j[keep]

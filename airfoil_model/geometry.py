@@ -28,7 +28,17 @@ def _normalise(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     z = (x - x[k]) + 1j * (y - y[k])
     zt = complex(xt - x[k], yt - y[k])
     z = z / zt  # rotation and scale in one complex division
-    return z.real.copy(), z.imag.copy()
+    return _exact_ends(z.real.copy(), z.imag.copy(), closed=x[0] == x[-1] and y[0] == y[-1], le=k)
+
+
+def _exact_ends(x: np.ndarray, y: np.ndarray, closed: bool, le: int) -> tuple[np.ndarray, np.ndarray]:
+    """The normalised leading edge exactly at (0, 0) and a sharp trailing edge exactly at (1, 0):
+    the complex division leaves them off by rounding (1e-21), which would open a closed contour."""
+    x[le], y[le] = 0.0, 0.0
+    if closed:
+        x[0] = x[-1] = 1.0
+        y[0] = y[-1] = 0.0
+    return x, y
 
 
 def _cosine_params(s0: float, s1: float, n: int) -> np.ndarray:
@@ -271,4 +281,4 @@ def _repanel(x: np.ndarray, y: np.ndarray, n_panels: int) -> tuple[np.ndarray, n
     k = n_lower  # the spline leading edge is a node: normalise on it exactly
     z = (xn - xn[k]) + 1j * (yn - yn[k])
     z = z / complex(0.5 * (xn[0] + xn[-1]) - xn[k], 0.5 * (yn[0] + yn[-1]) - yn[k])
-    return z.real.copy(), z.imag.copy()
+    return _exact_ends(z.real.copy(), z.imag.copy(), closed=x[0] == x[-1] and y[0] == y[-1], le=k)
