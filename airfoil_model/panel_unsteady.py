@@ -117,6 +117,10 @@ class _State:
     phi: np.ndarray | None = None
     phi_prev: np.ndarray | None = None  # the step before (BDF2); None: first order
     last_dt: float = 0.0
+    motion: np.ndarray | None = None  # the inputs (u, w, q, theta, delta, w_gust) of the last step
+    motion_rate: np.ndarray | None = None  # their rate over it; None: unknown (just started)
+    rate_scale: np.ndarray = field(default_factory=lambda: np.zeros(6))  # recent largest |rate|
+    smooth: bool = False  # the last step's motion continued the one before smoothly
     mid: np.ndarray | None = None  # (2, N) chord-frame midpoints of the last step
     shed_len: float = 0.0
     shed_hist: tuple | None = None
@@ -144,10 +148,37 @@ class _Boundary:
     dvp2: float  # |V_p|^2 at the last trailing-edge panel minus at the first [m^2/s^2]
 
 
+# A step whose input rates change by more than KINK times their recent largest rate (decaying by
+# RATE_MEMORY per step) follows a kink in the motion (a start, a flap or gust step, a ramp that
+# stops) — if the change is also significant: the increment of the step differs from the last
+# one's by more than SIGNIFICANT of the airspeed (u, w, w_gust), of airspeed / chord (q) or of a
+# radian (theta, delta); smaller changes (rounding, the start of a smooth motion) are smooth.
+KINK, RATE_MEMORY, SIGNIFICANT = 0.5, 0.98, 1e-4
+
+
+def _motion_step(s: _State, new: np.ndarray, dt: float, chord: float):
+    """(smooth, rate, scale): whether the inputs ``new`` continue the last step's rates smoothly,
+    their rates over this step, and the updated rate scale."""
+    if s.motion is None:
+        return False, None, s.rate_scale
+    rate = (new - s.motion) / dt
+    scale = np.maximum(np.abs(rate), RATE_MEMORY * s.rate_scale)
+    if s.motion_rate is None:
+        return False, rate, scale
+    change = np.abs(rate - s.motion_rate)
+    speed = math.hypot(new[0], new[1])
+    significant = SIGNIFICANT * np.array([speed, speed, speed / chord, 1.0, 1.0, speed]) / dt
+    kink = (change > KINK * scale) & (change > significant)
+    return not bool(kink.any()), rate, scale
+
+
 @dataclass
 class _PotentialRate:
-    """d/dt of the surface potential by backward differences (second order; first order on the
-    first step), the same in the Kutta condition and in the pressure."""
+    """d/dt of the surface potential by backward differences, the same in the Kutta condition and
+    in the pressure: second order where the motion is smooth; first order on the first step and
+    on the steps whose three-point stencil spans a kink in the motion, where a second-order
+    difference across the jump of the potential would ring (its impulse then falls in the steps
+    where it happens)."""
 
     c_now: float  # weights of the new, last and second-to-last potentials [1/s]
     c_1: float
@@ -157,8 +188,8 @@ class _PotentialRate:
     rest: float  # the old potentials' part of d(Phi_N - Phi_1)/dt [m^2/s^2]
 
     @classmethod
-    def of(cls, s: _State, dt: float) -> _PotentialRate:
-        if s.phi_prev is None:
+    def of(cls, s: _State, dt: float, smooth: bool) -> _PotentialRate:
+        if s.phi_prev is None or not smooth:
             c_now, c_1, c_0 = 1.0 / dt, -1.0 / dt, 0.0
         else:
             c_now, c_1, c_0 = backward_difference(s.last_dt, dt)
@@ -322,14 +353,16 @@ class UnsteadyPanelSolver:
         s.mid = np.stack([body.xm, body.ym])
         s.started = True
         s.gust.uniform(self._frame().to_inertial(body.x[body.le], body.y[body.le])[0], float(w_gust))
-        if self.start == "impulsive":
+        if self.start == "impulsive":  # the fluid starts with the first step: a kink
             s.phi = np.zeros(body.xm.size)
             s.gamma_bound = 0.0
             s.gamma_total = 0.0
             self.last = None
             return None
         # Converged steady solution at the initial kinematics (linear Kutta
-        # condition, no shed panel): the fixed point of constant conditions.
+        # condition, no shed panel): the fixed point of constant conditions, held before t = 0.
+        s.motion, s.motion_rate = np.array([u, w, q, theta, delta, w_gust], dtype=float), np.zeros(6)
+        s.smooth = True
         kinematics = (u, w, q)
         ku, kv = self._air(body.xm, body.ym, kinematics)
         if s.gust.active:
@@ -413,7 +446,10 @@ class UnsteadyPanelSolver:
         # 3. The known part of the boundary conditions: the air's motion relative to the
         #    surface (a moving flap included) and the wake's velocity at the midpoints.
         bc = self._boundary(body, kinematics, (mid - s.mid) / dt, wcx, wcy)
-        rate = _PotentialRate.of(s, dt)
+        motion = np.array([*kinematics, theta, delta, w_gust])
+        smooth, motion_rate, rate_scale = _motion_step(s, motion, dt, self.chord)
+        # BDF2 reaches two steps back: both this step and the last must be smooth.
+        rate = _PotentialRate.of(s, dt, smooth and s.smooth)
         # 4. Shed panel iterations (Basu & Hancock): fixed point on its length and angle.
         sh = self._shed_panel(body, bc, rate, dt, kinematics, wcx, wcy)
         # 5. Surface velocity, potential and its rate; the field velocities at t + dt.
@@ -424,6 +460,7 @@ class UnsteadyPanelSolver:
         dphi = rate.c_now * phi + rate.c_1 * rate.phi_1 + rate.c_0 * rate.phi_0
         # 6. Bookkeeping and loads at t + dt.
         self._commit(body, dt, delta, mid, phi, sh)
+        s.motion, s.motion_rate, s.rate_scale, s.smooth = motion, motion_rate, rate_scale, smooth
         result = self._loads(body, kinematics[0], kinematics[1], qt, bc.ku, bc.kv, dphi, sh.g_shed, sh.gamma,
                              sh.iterations, s.wake.size)
         self._impulse(body, qt, (sh.mx, sh.my, sh.g_shed), kinematics, result)

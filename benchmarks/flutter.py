@@ -3,7 +3,7 @@
 Run: ``python benchmarks/flutter.py``. (1) Scenario G1 (NACA 0004, 160 panels, mu = 20) at speeds
 around Theodorsen's flutter speed (k-method, tests/reference/flutter.py): the logarithmic decrement
 and frequency of the pitch peaks after 1 s, the interpolated zero crossing against theory. (2) The
-same section made light (mu = 5 and 1, V = 10 m/s) with Gauss–Seidel and the iterative algorithm
+same section made light (mu = 5 and 1 at 10 m/s, 1/2 at 8 m/s) with Gauss–Seidel and the iterative algorithm
 at several steps: stable or not, the largest pitch error against the iterative run at ds = 0.025
 semi-chords, and iterations per step.
 """
@@ -60,12 +60,12 @@ def flutter(fmus) -> None:
 
 
 def coupling(fmus) -> None:
-    for mu in (5.0, 1.0):
-        ref = Master(light_section(fmus, mu, 0.025, stop=0.5)).run()
-        print(f"light section mu = {mu:g}, V = 10 m/s, 0.5 s:")
+    for mu, speed in ((5.0, 10.0), (1.0, 10.0), (0.5, 8.0)):
+        ref = Master(light_section(fmus, mu, 0.025, stop=0.5, speed=speed)).run()
+        print(f"light section mu = {mu:g}, V = {speed:g} m/s, 0.5 s:")
         for algorithm in ("gauss-seidel", "iterative"):
             for ds in (0.025, 0.1, 0.2, 0.5):
-                system = light_section(fmus, mu, ds, stop=0.5, algorithm=algorithm)
+                system = light_section(fmus, mu, ds, stop=0.5, algorithm=algorithm, speed=speed)
                 t0 = time.perf_counter()
                 try:
                     r = Master(system).run()
