@@ -56,3 +56,9 @@ def test_fmpy_example_runs(tmp_path):
                           capture_output=True, text=True, timeout=300)
     out = (tmp_path / "aero.csv").read_text().splitlines()
     assert out[0].replace('"', "").startswith("time,CL,CM,alpha") and len(out) > 90, done.stderr
+
+
+def test_the_python_sweep_example_is_the_example_script():
+    """The README's sweep script is examples/sweep_from_python.py (which the example tests run)."""
+    body = (ROOT / "examples" / "sweep_from_python.py").read_text()
+    assert body[body.index("from fmus.build import ensure_built"):] in README
