@@ -451,7 +451,7 @@ class Engine:
     _cluster: object = field(default=None, repr=False)
 
     @classmethod
-    def start(cls, workers: int | None = None, scheduler: str | None = None, timeout: float = 60.0) -> Engine:
+    def start(cls, workers: int | None = None, scheduler: str | None = None, timeout: float = 10.0) -> Engine:
         """A LocalCluster of ``workers`` processes (default: the CPU count), or a client of the
         running scheduler at ``scheduler`` (``tcp://HOST:PORT``)."""
         import dask
@@ -463,6 +463,10 @@ class Engine:
             except (OSError, TimeoutError) as exc:
                 raise SweepError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
             n = len(client.scheduler_info(n_workers=-1)["workers"])
+            if n == 0:
+                client.close()
+                raise SweepError(f"the Dask scheduler at {scheduler} has no workers: start some with "
+                                 f"'dask worker {scheduler} --nthreads 1'")
             return cls(client, "scheduler", scheduler, n)
         n = (os.cpu_count() or 1) if workers is None else int(workers)
         if n < 1:

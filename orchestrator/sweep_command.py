@@ -115,17 +115,17 @@ def run(args) -> int:
             import matplotlib  # noqa: F401 - checked before the runs, used after
         except ImportError:
             raise CliError("--plot needs matplotlib: pip install 'airfoil-cosim[plot]'") from None
+    try:  # the engine first: an unreachable scheduler is bad input, and nothing is written
+        engine = sw.Engine.start(args.workers, args.scheduler)
+    except sw.SweepError as exc:
+        raise CliError(str(exc)) from None
     table = files.SweepTable(out, columns, kept)
     progress = _Progress(len(variants) - len(kept))
     wall0 = time.perf_counter()
-    doc = {"spec": spec.to_dict(), "scenario_file": str(path), "columns": columns}
+    doc = {"spec": spec.to_dict(), "scenario_file": str(path), "columns": columns,
+           "engine": {"kind": engine.kind, "address": engine.address, "workers": engine.workers}}
     interrupted = False
     try:
-        try:
-            engine = sw.Engine.start(args.workers, args.scheduler)
-        except sw.SweepError as exc:
-            raise CliError(str(exc)) from None
-        doc["engine"] = {"kind": engine.kind, "address": engine.address, "workers": engine.workers}
         with engine:
             def finished(row, series):
                 table.add(row)

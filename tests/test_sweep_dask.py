@@ -180,3 +180,14 @@ def test_bad_sweeps_are_refused_before_anything_runs(built_fmus, tmp_path, capsy
         assert main(["sweep", *argv, "--fmu-dir", fmu_dir, "--out", str(out)]) == 1
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and needle in err and not out.exists()
+
+
+@pytest.mark.slow
+def test_an_unreachable_scheduler_is_one_line_and_writes_nothing(built_fmus, tmp_path, capsys):
+    """A scheduler address where nothing listens: one line naming it, exit 1, no results folder."""
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    out = tmp_path / "never"
+    assert main(["sweep", "E2", "--vary", "ctrl.kp=1,2", "--scheduler", address, "--fmu-dir", _fmu_dir(built_fmus),
+                 "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"cannot reach the Dask scheduler at {address}" in err and not out.exists()
