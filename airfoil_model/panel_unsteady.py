@@ -69,8 +69,9 @@ class UnsteadyStep:
         Lift, drag and moment (about the reference point, nose up) coefficients
         from the pressure [1], on the airspeed of the reference point.
     cl_impulse : float
-        Lift coefficient from the rate of change of the vortex impulse [1]
-        (NaN for the first two steps).
+        Lift coefficient from the rate of change of the vortex impulse [1]: from t = 0 on after
+        a steady start in translation (then the steady far-field lift), NaN for the first two
+        steps after an impulsive or a rotating start, and while a gust is in the field.
     alpha : float
         Angle of attack atan2(w, u) [rad].
     speed : float
@@ -384,7 +385,20 @@ class UnsteadyPanelSolver:
         s.shed_ang = math.atan2(v_te[1], v_te[0])
         self.last = self._loads(body, u, w, qt, ku, kv, np.zeros(n), 0.0, gamma, 0, 0)
         self._impulse(body, qt, (0.0, 0.0, 0.0), kinematics, self.last)
+        if q == 0.0:
+            self._seed_impulse(math.hypot(u, w))
         return self.last
+
+    def _seed_impulse(self, speed: float) -> None:
+        """The impulse history before a steady start in pure translation: the vortex system moves
+        with the body, so the impulse grows linearly, dP/dt = (-Gamma v_y, Gamma v_x); two earlier
+        points on that line make the impulse lift the steady one from t = 0 on."""
+        s = self._s
+        (t0, px, py), = s.impulse
+        dpx, dpy = -s.gamma_bound * s.v_ref[1], s.gamma_bound * s.v_ref[0]
+        tau = self.chord / speed
+        s.impulse = [(t0 - k * tau, px - k * tau * dpx, py - k * tau * dpy) for k in (2, 1)] + [(t0, px, py)]
+        self.last.cl_impulse = impulse_lift(s.impulse, s.theta, self.last.alpha, self.last.speed, self.chord)
 
     def step(self, dt: float, u: float, w: float, q: float, theta: float,
              delta: float = 0.0, w_gust: float = 0.0) -> UnsteadyStep:

@@ -56,3 +56,15 @@ def test_smooth_motion_keeps_the_second_order_difference():
             kinks.append(k)
         s.step(0.05, *m[:5])
     assert set(kinks) <= {1}  # at most the start from the steady flow held before t = 0
+
+
+def test_impulse_lift_is_the_steady_far_field_lift_from_the_start():
+    """After a steady start in translation, the vortex-impulse lift is Kutta–Joukowski's from t = 0, constant."""
+    from airfoil_model import SteadyPanelSolver
+    af = Airfoil.naca("4415", 100)
+    a = math.radians(6.0)
+    s = UnsteadyPanelSolver(af)
+    rows = [s.initialize(55.7 * math.cos(a), 55.7 * math.sin(a))]
+    rows += [s.step(0.01, 55.7 * math.cos(a), 55.7 * math.sin(a), 0.0, 0.0) for _ in range(5)]
+    far_field = SteadyPanelSolver(af).solve(6.0).cl
+    np.testing.assert_allclose([r.cl_impulse for r in rows], far_field, rtol=1e-9)
