@@ -128,6 +128,35 @@ def rk4_step(f, y: np.ndarray, dt: float) -> np.ndarray:
     return y + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
+def integrate_held(f, y: np.ndarray, dt: float, max_substep: float, held: dict, what: str,
+                   time: float) -> np.ndarray:
+    """The state after dt [s] of dy/dt = f(y) with inputs held: RK4 in ceil(dt / max_substep)
+    equal substeps (max_substep [s]).
+
+    Raises
+    ------
+    AirfoilError
+        A non-positive or non-finite dt, a non-finite held input (``held``: name -> value), more
+        than MAX_SUBSTEPS substeps, or a state that became non-finite (``what`` names the model,
+        ``time`` [s] is the start of the step).
+    """
+    if not (math.isfinite(dt) and dt > 0):
+        raise AirfoilError(f"step dt = {dt!r} must be finite and > 0")
+    for name, value in held.items():
+        if not math.isfinite(value):
+            raise AirfoilError(f"input {name} = {value!r} is not finite")
+    n = max(1, math.ceil(dt / max_substep - 1e-12))
+    if n > MAX_SUBSTEPS:
+        raise AirfoilError(f"step dt = {dt!r} s needs {n} RK4 substeps of at most max_substep = "
+                           f"{max_substep!r} s (limit {MAX_SUBSTEPS})")
+    h = dt / n
+    for _ in range(n):
+        y = rk4_step(f, y, h)
+    if not np.all(np.isfinite(y)):
+        raise AirfoilError(f"{what} state became non-finite at t = {time + dt:g} s")
+    return y
+
+
 class RigidBody2D:
     """Longitudinal rigid body stepped with RK4, loads held over each call.
 
@@ -163,25 +192,11 @@ class RigidBody2D:
 
     def step(self, dt: float, cl: float, cd: float, cm: float) -> np.ndarray:
         """Advance by dt [s] with CL, CD, CM (about the c.g.) held; returns the new state."""
-        if not (math.isfinite(dt) and dt > 0):
-            raise AirfoilError(f"step dt = {dt!r} must be finite and > 0")
-        for name, value in (("CL", cl), ("CD", cd), ("CM", cm)):
-            if not math.isfinite(value):
-                raise AirfoilError(f"input {name} = {value!r} is not finite")
-        n = max(1, math.ceil(dt / self.max_substep - 1e-12))
-        if n > MAX_SUBSTEPS:
-            raise AirfoilError(f"step dt = {dt!r} s needs {n} RK4 substeps of at most max_substep = "
-                               f"{self.max_substep!r} s (limit {MAX_SUBSTEPS})")
-        h = dt / n
         f = lambda y: derivatives(y, cl, cd, cm, self.params)
-        y = self.state
-        for _ in range(n):
-            y = rk4_step(f, y, h)
-        if not np.all(np.isfinite(y)):
-            raise AirfoilError(f"body state became non-finite at t = {self.time + dt:g} s")
-        self.state = y
+        self.state = integrate_held(f, self.state, dt, self.max_substep, {"CL": cl, "CD": cd, "CM": cm},
+                                    "body", self.time)
         self.time += dt
-        return y
+        return self.state
 
     # Outputs
     @property

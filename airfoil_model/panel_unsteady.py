@@ -453,10 +453,12 @@ class UnsteadyPanelSolver:
         self._advance_wake(dt)
         # 2. Move the body to its pose at t + dt; the wake as the body sees it; the gust the
         #    leading edge meets there.
-        le_before = self._frame().to_inertial(body.x[body.le], body.y[body.le])[0]
+        gusty = w_gust != 0.0 or s.gust.active  # still air costs nothing
+        le_before = self._frame().to_inertial(body.x[body.le], body.y[body.le])[0] if gusty else 0.0
         frame = self._move(dt, kinematics, theta)
         wcx, wcy = frame.to_chord(s.wake.x, s.wake.y)
-        s.gust.record(frame.to_inertial(body.x[body.le], body.y[body.le])[0], w_gust, le_before)
+        if gusty:
+            s.gust.record(frame.to_inertial(body.x[body.le], body.y[body.le])[0], w_gust, le_before)
         # 3. The known part of the boundary conditions: the air's motion relative to the
         #    surface (a moving flap included) and the wake's velocity at the midpoints.
         bc = self._boundary(body, kinematics, (mid - s.mid) / dt, wcx, wcy)

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics import MAX_SUBSTEPS, rk4_step
+from .dynamics import integrate_held
 from .errors import AirfoilError
 
 STATE_NAMES = ("h", "alpha", "h_dot", "alpha_dot")
@@ -124,24 +124,11 @@ class TypicalSection:
 
     def step(self, dt: float, lift: float, moment: float, drag: float = 0.0) -> np.ndarray:
         """Advance by dt [s] with lift [N], moment about the EA [N m] and drag [N] held."""
-        if not (math.isfinite(dt) and dt > 0):
-            raise AirfoilError(f"step dt = {dt!r} must be finite and > 0")
-        for name, value in (("L", lift), ("M", moment), ("D", drag)):
-            if not math.isfinite(value):
-                raise AirfoilError(f"input {name} = {value!r} is not finite")
-        n = max(1, math.ceil(dt / self.max_substep - 1e-12))
-        if n > MAX_SUBSTEPS:
-            raise AirfoilError(f"step dt = {dt!r} s needs {n} RK4 substeps of at most max_substep = "
-                               f"{self.max_substep!r} s (limit {MAX_SUBSTEPS})")
         f = lambda y: derivatives(y, lift, drag, moment, self.params, self._inv_mass)
-        y = self.state
-        for _ in range(n):
-            y = rk4_step(f, y, dt / n)
-        if not np.all(np.isfinite(y)):
-            raise AirfoilError(f"typical section state became non-finite at t = {self.time + dt:g} s")
-        self.state = y
+        self.state = integrate_held(f, self.state, dt, self.max_substep, {"L": lift, "M": moment, "D": drag},
+                                    "typical section", self.time)
         self.time += dt
-        return y
+        return self.state
 
     def outputs(self) -> dict[str, float]:
         """The Aerodynamics FMU's kinematics at the EA — body-axis u, w [m/s] (x forward, z down),

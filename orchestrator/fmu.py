@@ -10,6 +10,7 @@ instance that logged it.
 """
 from __future__ import annotations
 
+import functools
 import itertools
 import os
 import time
@@ -133,9 +134,18 @@ def _limit(text):
     return None if text in (None, "") else float(text)
 
 
-def _optional_inputs(path: str) -> set[str]:
+def _optional_inputs(path: str) -> frozenset[str]:
     """Inputs annotated ``<Tool name="airfoil-cosim"><Input optional="true"/>`` in the
-    modelDescription of an .fmu file or an extracted folder (fmpy does not read annotations)."""
+    modelDescription of an .fmu file or an extracted folder (fmpy does not read annotations),
+    read once per file version."""
+    try:
+        return _annotated(os.path.abspath(path), os.path.getmtime(path))
+    except OSError:
+        return frozenset()
+
+
+@functools.lru_cache(maxsize=64)
+def _annotated(path: str, mtime: float) -> frozenset[str]:
     try:
         if os.path.isdir(path):
             text = open(os.path.join(path, "modelDescription.xml"), "rb").read()
@@ -144,9 +154,9 @@ def _optional_inputs(path: str) -> set[str]:
                 text = z.read("modelDescription.xml")
         root = ET.fromstring(text)
     except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError):
-        return set()
-    return {sv.get("name") for sv in root.iter("ScalarVariable")
-            if sv.find(f"Annotations/Tool[@name='{TOOL}']/Input[@optional='true']") is not None}
+        return frozenset()
+    return frozenset(sv.get("name") for sv in root.iter("ScalarVariable")
+                     if sv.find(f"Annotations/Tool[@name='{TOOL}']/Input[@optional='true']") is not None)
 
 
 def _variables(md, path: str) -> dict[str, Variable]:

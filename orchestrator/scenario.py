@@ -65,6 +65,19 @@ def _ref(text, where):
     return comp, var
 
 
+def read_toml(path: str | os.PathLike, what: str, error=ScenarioError) -> dict:
+    """A TOML file as data; ``error`` (naming the file, and the line for bad TOML) if it cannot
+    be read or parsed, ``what`` saying what it should have been."""
+    label = os.fspath(path)
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except OSError as exc:
+        raise error(f"{label}: cannot read {what} ({exc.strerror or exc})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{label}: invalid TOML: {exc}") from None
+
+
 def load(path: str | os.PathLike, resolve_fmu=None) -> tuple[System, dict]:
     """Read a scenario file.
 
@@ -86,13 +99,7 @@ def load(path: str | os.PathLike, resolve_fmu=None) -> tuple[System, dict]:
         Unreadable or malformed file (with the TOML line), unknown keys, bad values.
     """
     label = os.fspath(path)
-    try:
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
-    except OSError as exc:
-        raise ScenarioError(f"{label}: cannot read scenario ({exc.strerror or exc})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{label}: invalid TOML: {exc}") from None
+    doc = read_toml(path, "scenario")
     unknown = set(doc) - _TOP
     if unknown:
         raise ScenarioError(f"{label}: unknown key(s) {', '.join(sorted(unknown))}")

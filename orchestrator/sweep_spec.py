@@ -23,10 +23,10 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .scenario import read_toml
 from .sweep import SAMPLING, Metric, SweepError, grid, parse_range, sample
 
 _KEYS = {"scenario", "stop", "samples", "method", "seed", "vary", "metrics"}
@@ -154,9 +154,8 @@ def _flatten(table: dict, where: str) -> dict:
 def is_sweep_file(path) -> bool:
     """A TOML file with a [vary] table or a ``scenario`` key (a scenario has [components])."""
     try:
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
-    except (OSError, tomllib.TOMLDecodeError):
+        doc = read_toml(path, "sweep file", SweepError)
+    except SweepError:
         return False
     return "components" not in doc and ("vary" in doc or "scenario" in doc)
 
@@ -170,13 +169,7 @@ def load_sweep_file(path: str | os.PathLike) -> SweepSpec:
         Unreadable or malformed file (with the TOML line), unknown keys, bad values.
     """
     label = os.fspath(path)
-    try:
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
-    except OSError as exc:
-        raise SweepError(f"{label}: cannot read sweep file ({exc.strerror or exc})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise SweepError(f"{label}: invalid TOML: {exc}") from None
+    doc = read_toml(path, "sweep file", SweepError)
     unknown = set(doc) - _KEYS
     if unknown:
         raise SweepError(f"{label}: unknown key(s) {', '.join(sorted(unknown))} (expected {', '.join(sorted(_KEYS))})")
