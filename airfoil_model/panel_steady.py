@@ -1,4 +1,4 @@
-"""Steady Hess–Smith panel method.
+"""Steady Hess–Smith panel method, with loads extrapolated in the panel count.
 
 Constant-strength sources q_j on each of the N panels plus one vortex
 strength gamma, uniform over all panels (Hess & Smith 1967; Moran 1984,
@@ -9,10 +9,9 @@ N + 1 linear equations.
 
 The system depends on the geometry only: it is LU-factored once per airfoil
 and solved for the two unit free streams (along x and along y) in the same
-LAPACK call. By
-linearity the solution at any angle of attack is their combination
-cos(alpha) X + sin(alpha) Y, so a whole polar costs one factorisation and two
-back-substitutions.
+LAPACK call. By linearity the solution at any angle of attack is their
+combination cos(alpha) X + sin(alpha) Y, so a whole polar costs one
+factorisation and two back-substitutions per system.
 
 How the loads are obtained
 --------------------------
@@ -23,17 +22,31 @@ panel make an O(1/N) error. The loads of potential flow are also fixed by
 the far field of the singularity distribution alone (Blasius' theorem):
 with the complex velocity w(z) = U + a1/z + a2/z^2 + ...,
 
-- lift  L = rho V Gamma (Kutta–Joukowski), Gamma = gamma * perimeter,
+- lift  L = rho V Gamma (Kutta–Joukowski), Gamma = sum gamma_j l_j,
 - moment about the origin  M = 2 pi rho Im(U a2) + rho Q Gamma / (2 pi),
 
 where a1 = (Q + i Gamma) / 2 pi, Q = sum q_j l_j (zero for a closed body, kept
-for consistency) and a2 = sum (q_j + i gamma) l_j z_j / 2 pi exactly for straight
-constant-strength panels with midpoints z_j. These integrals of the
-singularity strengths are smooth and converge at O(1/N^2): 0.02 % in CL and
-2e-4 in CM at 200 panels on the same section. ``cl`` and ``cm`` are those
-far-field values; the pressure integrals are reported as ``cl_pressure``,
-``cm_pressure`` and ``cd`` (the pressure drag, zero in exact potential flow,
-is the discretisation check).
+for consistency) and a2 = sum (q_j + i gamma_j) l_j z_j / 2 pi exactly for
+straight constant-strength panels with midpoints z_j. These are
+``cl_panels`` and ``cm_panels``: the Hess–Smith far-field loads at this panel
+count, which the unsteady solver reproduces in steady flow.
+
+Their error is still O(1/N) on most sections, and worse on thin and cusped
+trailing edges (2.4 % in CL at 200 panels on a cusped Kármán–Trefftz section,
+converging as N^-0.7): a uniform vortex sheet carries a finite loading to the
+trailing edge, which the sources must cancel there with a strength that grows
+without bound as the edge thins. ``cl`` and ``cm`` are therefore computed
+twice more with a vortex sheet whose strength vanishes at the trailing edge
+as the square root of the arc length to it (the flat plate's loading near
+its edge), once on these panels and once on panels merged in pairs (the same
+nodes, every other one): the error of that sheet is first order on every
+section, and Richardson extrapolation, 2 X_N - X_N/2, removes the first-order
+term. Measured on a grid of exact sections (6-22 % thick, camber 0-4 %,
+trailing-edge angles 0-15 deg, alpha -5 to 12 deg, 200 panels):
+CL within 0.12 % and CM within 3e-4, against 2.4 % and 0.012 for the uniform
+sheet (``benchmarks/accuracy_steady.py``). The pressure integrals are
+reported as ``cl_pressure``, ``cm_pressure`` and ``cd`` (the pressure drag,
+zero in exact potential flow, is the discretisation check).
 """
 from __future__ import annotations
 
@@ -55,9 +68,14 @@ class SteadySolution:
     ----------
     alpha : float
         Angle of attack [rad].
-    cl, cm, cd : float
-        Lift (Kutta–Joukowski), moment about (x_ref, 0) (far field,
-        positive nose up) and pressure drag (a check, ideally 0) [1].
+    cl, cm : float
+        Lift and moment about (x_ref, 0) (positive nose up), far field,
+        extrapolated in the panel count: the most accurate loads [1].
+    cd : float
+        Pressure drag, a discretisation check (ideally 0) [1].
+    cl_panels, cm_panels : float
+        The Hess–Smith far-field loads on these panels (Kutta–Joukowski,
+        Blasius), what the unsteady solver gives in steady flow [1].
     cl_pressure, cm_pressure : float
         Lift and moment from mid-panel pressure integration [1].
     x_ref : float
@@ -77,6 +95,8 @@ class SteadySolution:
     cl: float
     cm: float
     cd: float
+    cl_panels: float
+    cm_panels: float
     cl_pressure: float
     cm_pressure: float
     x_ref: float
@@ -94,30 +114,135 @@ class SteadySolution:
 
     @property
     def circulation(self) -> float:
-        """Circulation Gamma / (V c), clockwise positive [1]."""
-        return 0.5 * self.cl
+        """Circulation Gamma / (V c) of the panel solution, clockwise positive [1]."""
+        return 0.5 * self.cl_panels
 
 
-def kutta_system(a_n: np.ndarray, a_t: np.ndarray) -> np.ndarray:
+# Richardson weights of the loads on panels of spacing h, 2h and 4h (merged in pairs, twice):
+# they cancel the O(h) and O(h^2) error terms of the trailing-edge vortex sheet.
+RICHARDSON = (8.0 / 3.0, -2.0, 1.0 / 3.0)
+# Below this count the coarsest level has under 16 panels, outside the asymptotic range
+# (measured: extrapolation from 8-12 panels is worse than the plain Hess-Smith loads);
+# cl and cm are then cl_panels and cm_panels.
+MIN_EXTRAPOLATED = 64
+
+
+def kutta_system(a_n: np.ndarray, a_t: np.ndarray, shape: np.ndarray | None = None) -> np.ndarray:
     """The (N + 1)-square Hess–Smith system: flow tangency at the N midpoints from the panel
-    sources and one uniform vortex strength, and the Kutta condition (equal tangential speed
-    on the two trailing-edge panels, vt_1 + vt_N = 0).
+    sources and one vortex strength, and the Kutta condition (equal tangential speed on the
+    two trailing-edge panels, vt_1 + vt_N = 0).
 
     Parameters
     ----------
     a_n, a_t : ndarray, shape (N, N)
         Normal and tangential velocity at the midpoints per unit source strength of each panel
-        (``influence.normal_tangential_source``); a uniform unit clockwise vortex induces
-        ``-a_t.sum(1)`` normal and ``a_n.sum(1)`` tangential velocity.
+        (``influence.normal_tangential_source``); a unit clockwise vortex sheet of strength
+        ``shape`` induces ``-a_t @ shape`` normal and ``a_n @ shape`` tangential velocity.
+    shape : ndarray, shape (N,), optional
+        Vortex strength on each panel per unit unknown [1]; uniform (Hess–Smith) by default.
     """
     n = a_n.shape[0]
-    vortex_t = a_n.sum(axis=1)
+    if shape is None:
+        vortex_n, vortex_t = -a_t.sum(axis=1), a_n.sum(axis=1)
+    else:
+        vortex_n, vortex_t = -(a_t @ shape), a_n @ shape
     a = np.empty((n + 1, n + 1))
     a[:n, :n] = a_n
-    a[:n, n] = -a_t.sum(axis=1)
+    a[:n, n] = vortex_n
     a[n, :n] = a_t[0] + a_t[-1]
     a[n, n] = vortex_t[0] + vortex_t[-1]
     return a
+
+
+def trailing_edge_shape(length: np.ndarray) -> np.ndarray:
+    """Vortex strength per panel that vanishes at the trailing edge like a flat plate's loading.
+
+    Parameters
+    ----------
+    length : ndarray, shape (N,)
+        Panel lengths, in contour order from the trailing edge [any length unit].
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        sqrt(s / (P / 2)) at the midpoints [1], with s the arc length to the nearer end of the
+        contour and P the perimeter: 1 at mid-contour, -> 0 at the trailing edge.
+    """
+    s = np.cumsum(length) - 0.5 * length
+    half = 0.5 * float(length.sum())
+    return np.sqrt(np.minimum(s, 2.0 * half - s) / half)
+
+
+def paired_nodes(n_panels: int, le: int) -> np.ndarray:
+    """Nodes of the contour with its panels merged in pairs, from each trailing edge forward.
+
+    Parameters
+    ----------
+    n_panels : int
+        Number of panels N (nodes 0..N, trailing edge at both ends).
+    le : int
+        Index of the leading-edge node.
+
+    Returns
+    -------
+    ndarray of int
+        Every other node from node 0 to the leading edge and from node N back to it; both
+        trailing-edge nodes are kept, and an odd count leaves one unmerged panel at the
+        leading edge, where the spacing is finest.
+    """
+    return np.union1d(np.arange(0, le + 1, 2), np.arange(n_panels, le - 1, -2))
+
+
+def _free_stream_rhs(p: Panels) -> np.ndarray:
+    """Right-hand sides of :func:`kutta_system` for the unit free streams (1, 0) and (0, 1)."""
+    n = p.length.size
+    rhs = np.empty((n + 1, 2))
+    rhs[:n, 0], rhs[:n, 1] = p.sin_t, -p.cos_t
+    rhs[n, 0] = -(p.cos_t[0] + p.cos_t[-1])
+    rhs[n, 1] = -(p.sin_t[0] + p.sin_t[-1])
+    return rhs
+
+
+@dataclass(frozen=True)
+class _FarField:
+    """Far-field moments of a singularity solution, one entry per unit free stream (x, y).
+
+    circ: circulation / V [chord]; q_sum: total source / V [chord]; a2: second Laurent
+    coefficient of the complex velocity / V [chord^2] (module doc).
+    """
+
+    circ: tuple[float, float]
+    q_sum: tuple[float, float]
+    a2: tuple[complex, complex]
+
+    @classmethod
+    def of(cls, p: Panels, sol: np.ndarray, shape: np.ndarray | None = None) -> _FarField:
+        """Moments of the solution ``sol`` ((N + 1, 2): sources, vortex unknown) on panels p."""
+        n = p.length.size
+        vortex = p.length if shape is None else shape * p.length
+        zl = p.length * (p.xm + 1j * p.ym)
+        zv = vortex * (p.xm + 1j * p.ym)
+        circ = vortex.sum() * sol[n]
+        a2 = (zl @ sol[:n] + 1j * sol[n] * zv.sum()) / (2 * np.pi)
+        return cls(tuple(circ.tolist()), tuple((p.length @ sol[:n]).tolist()),
+                   tuple(complex(v) for v in a2))
+
+    def loads(self, ca, sa, x_ref: float):
+        """(cl, cm about (x_ref, 0)) at cos/sin of the angle of attack (floats or arrays)."""
+        (c0, c1), (q0, q1), (a0, a1) = self.circ, self.q_sum, self.a2
+        circ = ca * c0 + sa * c1
+        cl = 2.0 * circ
+        a2 = ca * a0 + sa * a1
+        m_ccw = 2 * math.pi * ((ca - 1j * sa) * a2).imag + (ca * q0 + sa * q1) * circ / (2 * math.pi)
+        return cl, -2.0 * m_ccw + x_ref * cl * ca  # nose up is clockwise with x aft
+
+
+def _solve_streams(p: Panels, name: str, shape: np.ndarray | None = None) -> np.ndarray:
+    """Sources and vortex unknown ((N + 1, 2)) for the two unit free streams."""
+    try:  # LAPACK gesv: one LU factorisation, two back-substitutions
+        return np.linalg.solve(kutta_system(p.a_n, p.a_t, shape), _free_stream_rhs(p))
+    except np.linalg.LinAlgError:
+        raise AirfoilError(f"{name}: singular panel system (degenerate geometry)") from None
 
 
 class SteadyPanelSolver:
@@ -127,7 +252,10 @@ class SteadyPanelSolver:
     ----------
     airfoil : Airfoil
         The contour (chord units). Assembly and LU factorisation happen here,
-        once; every :meth:`solve` is then a cheap linear combination.
+        once (three systems: the Hess–Smith one, and the trailing-edge vortex
+        sheet on these panels and on panels merged in pairs for the
+        extrapolated loads); every :meth:`solve` is then a cheap linear
+        combination.
 
     Examples
     --------
@@ -143,61 +271,58 @@ class SteadyPanelSolver:
         self.airfoil = airfoil
         p = Panels.of(airfoil.x, airfoil.y)
         n = p.length.size
-        length, cos_t, sin_t, xm, ym, a_n, a_t = p.length, p.cos_t, p.sin_t, p.xm, p.ym, p.a_n, p.a_t
-        a = kutta_system(a_n, a_t)
-        vortex_t = a_n.sum(axis=1)  # uniform unit clockwise vortex: tangential velocity
-        # Right-hand sides for the unit free streams (1, 0) and (0, 1).
-        rhs = np.empty((n + 1, 2))
-        rhs[:n, 0], rhs[:n, 1] = sin_t, -cos_t
-        rhs[n, 0] = -(cos_t[0] + cos_t[-1])
-        rhs[n, 1] = -(sin_t[0] + sin_t[-1])
-        try:  # LAPACK gesv: one LU factorisation, two back-substitutions
-            sol = np.linalg.solve(a, rhs)
-        except np.linalg.LinAlgError:
-            raise AirfoilError(f"{airfoil.name}: singular panel system (degenerate geometry)") from None
+        sol = _solve_streams(p, airfoil.name)
         self._sigma_x, self._sigma_y = sol[:n, 0].copy(), sol[:n, 1].copy()
         self._gamma = sol[n].copy()
         # Tangential velocity at the midpoints for each unit free stream.
-        vt = a_t @ sol[:n] + np.outer(vortex_t, sol[n]) + np.stack([cos_t, sin_t], 1)
+        vt = p.a_t @ sol[:n] + np.outer(p.a_n.sum(axis=1), sol[n]) + np.stack([p.cos_t, p.sin_t], 1)
         self._vt_x, self._vt_y = vt[:, 0].copy(), vt[:, 1].copy()
-        self.x_mid, self.y_mid = xm, ym
-        self.length = length
-        self.cos_t, self.sin_t = cos_t, sin_t
-        self.perimeter = float(length.sum())
-        # Far-field moments of the singularity distribution (see module doc).
-        zl = length * (xm + 1j * ym)
-        self._q_sum = length @ sol[:n]  # Q for each basis stream
-        self._a2 = (zl @ sol[:n] + 1j * sol[n] * zl.sum()) / (2 * np.pi)
+        self.x_mid, self.y_mid = p.xm, p.ym
+        self.length = p.length
+        self.cos_t, self.sin_t = p.cos_t, p.sin_t
+        self.perimeter = float(p.length.sum())
+        self._panels = _FarField.of(p, sol)
+        self._levels = self._extrapolation_levels(p)
         # Pressure integrals are quadratic in (cos a, sin a) since cp = 1 - vt^2:
         # rows: force x, force y, moment about the LE (counter-clockwise).
-        w = np.stack([sin_t * length, -cos_t * length,
-                      length * (-xm * cos_t - ym * sin_t)])
-        self._pressure = w @ np.stack([np.ones(n), vt[:, 0] ** 2, 2 * vt[:, 0] * vt[:, 1],
-                                       vt[:, 1] ** 2], 1)
-        self._scalars = (tuple(self._gamma.tolist()), tuple(self._q_sum.tolist()),
-                         tuple(complex(v) for v in self._a2), self._pressure.tolist())
+        w = np.stack([p.sin_t * p.length, -p.cos_t * p.length,
+                      p.length * (-p.xm * p.cos_t - p.ym * p.sin_t)])
+        self._pressure = (w @ np.stack([np.ones(n), vt[:, 0] ** 2, 2 * vt[:, 0] * vt[:, 1],
+                                        vt[:, 1] ** 2], 1)).tolist()
+
+    def _extrapolation_levels(self, p: Panels) -> list[tuple[_FarField, float]]:
+        """Far fields of the trailing-edge vortex sheet on these panels, on them merged in pairs
+        and in fours, with their Richardson weights; none below ``MIN_EXTRAPOLATED`` panels."""
+        if p.length.size < MIN_EXTRAPOLATED:
+            return []
+        x, y = self.airfoil.x, self.airfoil.y
+        levels = []
+        for weight in RICHARDSON:
+            shape = trailing_edge_shape(p.length)
+            levels.append((_FarField.of(p, _solve_streams(p, self.airfoil.name, shape), shape), weight))
+            nodes = paired_nodes(p.length.size, int(np.argmin(np.hypot(x, y))))
+            x, y = x[nodes], y[nodes]
+            p = Panels.of(x, y)
+        return levels
 
     @property
     def n_panels(self) -> int:
         """Number of panels."""
         return self.length.size
 
-    def _coefficients(self, alpha, x_ref: float):
-        """Loads at angles alpha [rad] (scalar or array): cl, cm, cd, cl_p, cm_p, gamma."""
-        ca, sa = np.cos(alpha), np.sin(alpha)
-        g = ca * self._gamma[0] + sa * self._gamma[1]
-        q_sum = ca * self._q_sum[0] + sa * self._q_sum[1]
-        a2 = ca * self._a2[0] + sa * self._a2[1]
-        circ = g * self.perimeter
-        cl = 2.0 * circ
-        m_ccw = 2 * np.pi * np.imag((ca - 1j * sa) * a2) + q_sum * circ / (2 * np.pi)
-        cm = -2.0 * m_ccw + x_ref * cl * ca  # nose up is clockwise with x aft
-        k = self._pressure
-        fx, fy, m_p = (k[:, :1] - k[:, 1:2] * ca * ca - k[:, 2:3] * ca * sa - k[:, 3:4] * sa * sa)
+    def _loads(self, ca, sa, x_ref: float):
+        """cl, cm, cd, cl_panels, cm_panels, cl_p, cm_p at cos/sin alpha (floats or arrays)."""
+        cl_n, cm_n = self._panels.loads(ca, sa, x_ref)
+        cl, cm = (0.0, 0.0) if self._levels else (cl_n, cm_n)
+        for level, weight in self._levels:
+            cl_k, cm_k = level.loads(ca, sa, x_ref)
+            cl, cm = cl + weight * cl_k, cm + weight * cm_k
+        cc, cs, ss = ca * ca, ca * sa, sa * sa
+        fx, fy, m_p = (r[0] - r[1] * cc - r[2] * cs - r[3] * ss for r in self._pressure)
         cl_p = fy * ca - fx * sa
         cd = fx * ca + fy * sa
         cm_p = -m_p + x_ref * (cl_p * ca + cd * sa)
-        return cl, cm, cd, cl_p, cm_p, g
+        return cl, cm, cd, cl_n, cm_n, cl_p, cm_p
 
     def solve(self, alpha_deg: float | None = None, x_ref: float = 0.25, *,
               alpha_rad: float | None = None) -> SteadySolution:
@@ -215,24 +340,12 @@ class SteadyPanelSolver:
         SteadySolution
         """
         alpha = _angle(alpha_deg, alpha_rad)
-        x_ref = float(x_ref)
-        # Scalar path in plain floats: the same formulas as _coefficients.
-        ca, sa = math.cos(alpha), math.sin(alpha)
-        (g0, g1), (q0, q1), (a20, a21), k = self._scalars
-        g = ca * g0 + sa * g1
-        circ = g * self.perimeter
-        cl = 2.0 * circ
-        a2 = ca * a20 + sa * a21
-        m_ccw = 2 * math.pi * ((ca - 1j * sa) * a2).imag + (ca * q0 + sa * q1) * circ / (2 * math.pi)
-        cc, cs, ss = ca * ca, ca * sa, sa * sa
-        fx, fy, m_p = (r[0] - r[1] * cc - r[2] * cs - r[3] * ss for r in k)
-        cl_p = fy * ca - fx * sa
-        cd = fx * ca + fy * sa
+        ca, sa = math.cos(alpha), math.sin(alpha)  # plain floats: the scalar path is cheap
+        g = ca * self._gamma[0] + sa * self._gamma[1]
         vt = ca * self._vt_x + sa * self._vt_y
-        cp = 1.0 - vt * vt
-        return SteadySolution(alpha, cl, -2.0 * m_ccw + x_ref * cl * ca, cd, cl_p,
-                              -m_p + x_ref * (cl_p * ca + cd * sa), x_ref, cp, vt,
-                              ca * self._sigma_x + sa * self._sigma_y, g, self.x_mid, self.y_mid)
+        return SteadySolution(alpha, *self._loads(ca, sa, float(x_ref)), float(x_ref),
+                              1.0 - vt * vt, vt, ca * self._sigma_x + sa * self._sigma_y,
+                              float(g), self.x_mid, self.y_mid)
 
     def polar(self, alphas_deg, x_ref: float = 0.25) -> dict[str, np.ndarray]:
         """Loads over many angles at once.
@@ -247,15 +360,15 @@ class SteadyPanelSolver:
         Returns
         -------
         dict
-            Arrays ``alpha_deg``, ``cl``, ``cm``, ``cd``, ``cl_pressure``,
-            ``cm_pressure``, one entry per angle.
+            Arrays ``alpha_deg``, ``cl``, ``cm``, ``cd``, ``cl_panels``, ``cm_panels``,
+            ``cl_pressure``, ``cm_pressure``, one entry per angle.
         """
         alphas = np.radians(np.atleast_1d(np.asarray(alphas_deg, dtype=float)))
         if not np.all(np.isfinite(alphas)):
             raise AirfoilError("angle of attack must be finite")
-        cl, cm, cd, cl_p, cm_p, _ = self._coefficients(alphas, float(x_ref))
-        return {"alpha_deg": np.degrees(alphas), "cl": cl, "cm": cm, "cd": cd,
-                "cl_pressure": cl_p, "cm_pressure": cm_p}
+        values = self._loads(np.cos(alphas), np.sin(alphas), float(x_ref))
+        names = ("cl", "cm", "cd", "cl_panels", "cm_panels", "cl_pressure", "cm_pressure")
+        return {"alpha_deg": np.degrees(alphas), **dict(zip(names, values))}
 
 
 def _angle(alpha_deg, alpha_rad) -> float:

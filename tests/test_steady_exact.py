@@ -5,6 +5,7 @@ from numpy.testing import assert_allclose
 
 from airfoil_model import SteadyPanelSolver
 from tests.factories import circle, kt_airfoil, kt_section
+from tests.reference.karman_trefftz import KarmanTrefftz
 
 ALPHAS = [-4.0, 0.0, 5.0, 10.0]
 
@@ -26,42 +27,71 @@ def test_reference_section_is_fifteen_percent_thick():
     assert 0.145 < t < 0.155
 
 
-@pytest.mark.parametrize("alpha", [5.0, 10.0])
-def test_cl_within_three_tenths_percent_at_200_panels(kt, solvers, alpha):
-    """Kutta–Joukowski CL is within 0.3 % of the exact Kármán–Trefftz lift at 200 panels."""
-    exact = kt.cl(np.radians(alpha))
-    assert abs(solvers[200].solve(alpha).cl / exact - 1) < 3e-3
+# The family of exact sections: trailing-edge angle x circle offset (thickness) x camber.
+FAMILY_TE_DEG = (0.0, 5.0, 10.0, 15.0)
+FAMILY_MU = [complex(re, im) for re in (-0.045, -0.09, -0.14) for im in (0.0, 0.07, 0.14)]
+FAMILY_ALPHAS = np.array([-5.0, -2.0, 0.0, 4.0, 8.0, 12.0])
 
 
-@pytest.mark.parametrize("alpha", [-4.0, 0.0])
-def test_cl_within_absolute_band_at_200_panels(kt, solvers, alpha):
-    """Near zero lift, where a relative error means little, CL is within 0.002 absolute."""
-    assert abs(solvers[200].solve(alpha).cl - kt.cl(np.radians(alpha))) < 2e-3
+@pytest.mark.parametrize("te_angle", FAMILY_TE_DEG)
+def test_family_within_goal_at_200_panels(te_angle):
+    """Exact sections 6-21 % thick, camber 0-6.7 %, alpha -5..12 deg, 200 panels: CL within 0.15 %, CM within 0.002."""
+    thickness, camber = [], []
+    for mu in FAMILY_MU:
+        kt = KarmanTrefftz(mu, te_angle)
+        af = kt_airfoil(200, kt)
+        thickness.append(max(af.thickness_at(x) for x in np.linspace(0.05, 0.95, 91)))
+        camber.append(max(af.camber_at(x) for x in np.linspace(0.05, 0.95, 91)))
+        polar = SteadyPanelSolver(af).polar(FAMILY_ALPHAS)
+        cl = np.array([kt.cl(a) for a in np.radians(FAMILY_ALPHAS)])
+        cm = np.array([kt.cm(a) for a in np.radians(FAMILY_ALPHAS)])
+        assert np.all(np.abs(polar["cl"] - cl) <= 1.5e-3 * np.maximum(np.abs(cl), 0.4)), (mu, polar["cl"] - cl)
+        assert np.all(np.abs(polar["cm"] - cm) <= 2e-3), (mu, polar["cm"] - cm)
+    assert min(camber) < 1e-9 and max(camber) > 0.057
+    assert min(thickness) < 0.113 and max(thickness) > 0.159
+    if te_angle == 0.0:
+        assert min(thickness) < 0.06
 
 
-@pytest.mark.parametrize("alpha", ALPHAS)
-def test_cm_within_three_thousandths_at_200_panels(kt, solvers, alpha):
-    """Far-field CM about c/4 is within 0.003 of the exact moment at 200 panels."""
-    exact = kt.cm(np.radians(alpha), 0.25)
-    assert abs(solvers[200].solve(alpha, x_ref=0.25).cm - exact) < 3e-3
+def test_hess_smith_loads_are_first_order(kt, solvers):
+    """The plain Hess-Smith far-field loads (cl_panels) fall about 2x per doubling of panels: first order."""
+    a = np.radians(5.0)
+    err = [abs(solvers[n].solve(5.0).cl_panels - kt.cl(a)) for n in (100, 200, 400)]
+    assert 2.0 < err[0] / err[1] < 3.5 and 2.0 < err[1] / err[2] < 3.5
 
 
-@pytest.mark.parametrize("alpha", [0.0, 5.0])
-def test_loads_converge_as_panels_double(kt, solvers, alpha):
-    """CL and CM errors fall by at least 1.8x each time the panel count doubles."""
-    a = np.radians(alpha)
-    err_cl = [abs(solvers[n].solve(alpha).cl - kt.cl(a)) for n in (100, 200, 400)]
-    err_cm = [abs(solvers[n].solve(alpha).cm - kt.cm(a)) for n in (100, 200, 400)]
-    assert err_cl[0] > 1.8 * err_cl[1] > 1.8 * 1.8 * err_cl[2]
-    assert err_cm[0] > 1.8 * err_cm[1] > 1.8 * 1.8 * err_cm[2]
+def test_cusped_edge_extrapolated_converges():
+    """Cusped (Joukowski) section: extrapolated CL within 0.05 % from 100 panels; the uniform sheet 2 % off at 200."""
+    kt = KarmanTrefftz(complex(-0.1, 0.05), 0.0)
+    a = np.radians(6.0)
+    sols = [SteadyPanelSolver(kt_airfoil(n, kt)).solve(6.0) for n in (100, 200, 400)]
+    err = [abs(s.cl - kt.cl(a)) for s in sols]
+    err_panels = [abs(s.cl_panels - kt.cl(a)) for s in sols]
+    assert max(err) < 5e-4 * kt.cl(a) and err[0] > err[1] > 2 * err[2]
+    assert err_panels[0] / err_panels[1] < 1.8 and err_panels[1] / kt.cl(a) > 0.02
 
 
 def test_far_field_beats_pressure_integration(kt, solvers):
-    """The far-field loads are several times closer to exact than mid-panel pressure integration."""
+    """The extrapolated loads beat the Hess-Smith far-field loads, which beat mid-panel pressure integration."""
     a = np.radians(5.0)
     sol = solvers[200].solve(5.0)
-    assert abs(sol.cl - kt.cl(a)) * 4 < abs(sol.cl_pressure - kt.cl(a))
-    assert abs(sol.cm - kt.cm(a)) * 2.5 < abs(sol.cm_pressure - kt.cm(a))
+    assert abs(sol.cl - kt.cl(a)) * 4 < abs(sol.cl_panels - kt.cl(a)) * 1 < abs(sol.cl_pressure - kt.cl(a)) / 4
+    assert abs(sol.cm - kt.cm(a)) * 4 < abs(sol.cm_panels - kt.cm(a)) < abs(sol.cm_pressure - kt.cm(a)) / 2.5
+
+
+def test_few_panels_are_not_extrapolated():
+    """Below 64 panels (a coarsest level under 16) cl and cm are the Hess-Smith loads; from 64 they are extrapolated."""
+    for n, extrapolated in ((40, False), (63, False), (64, True)):
+        sol = SteadyPanelSolver(kt_airfoil(n)).solve(5.0)
+        assert (sol.cl != sol.cl_panels) == extrapolated
+        assert (sol.cm != sol.cm_panels) == extrapolated
+
+
+def test_odd_panel_counts_extrapolate_alike(kt):
+    """An odd panel count (one unmerged panel at the leading edge) is as accurate as its even neighbours."""
+    a = np.radians(5.0)
+    errs = [abs(SteadyPanelSolver(kt_airfoil(n)).solve(5.0).cl / kt.cl(a) - 1) for n in (199, 200, 201)]
+    assert max(errs) < 5e-4
 
 
 def test_moment_about_another_point(kt, solvers):
@@ -100,11 +130,12 @@ def test_circle_without_lift():
 
 
 def test_solution_fields_are_consistent():
-    """cp = 1 - vt^2, the circulation is gamma times the perimeter, and CL = 2 Gamma."""
+    """cp = 1 - vt^2, the circulation is gamma times the perimeter, and the Hess-Smith CL = 2 Gamma."""
     solver = SteadyPanelSolver(kt_airfoil(120))
     sol = solver.solve(3.0)
     assert_allclose(sol.cp, 1 - sol.vt**2, atol=1e-15)
-    assert_allclose(sol.cl, 2 * sol.gamma * solver.perimeter, rtol=1e-14)
+    assert_allclose(sol.cl_panels, 2 * sol.gamma * solver.perimeter, rtol=1e-14)
+    assert_allclose(sol.circulation, sol.gamma * solver.perimeter, rtol=1e-14)
     assert sol.sigma.shape == (120,) and sol.alpha_deg == pytest.approx(3.0)
 
 
@@ -114,8 +145,8 @@ def test_polar_matches_single_solves():
     polar = solver.polar([-2.0, 1.0, 7.5], x_ref=0.3)
     for k, a in enumerate([-2.0, 1.0, 7.5]):
         sol = solver.solve(a, x_ref=0.3)
-        assert_allclose([polar["cl"][k], polar["cm"][k], polar["cd"][k]],
-                        [sol.cl, sol.cm, sol.cd], rtol=1e-12, atol=1e-15)
+        for name in ("cl", "cm", "cd", "cl_panels", "cm_panels", "cl_pressure", "cm_pressure"):
+            assert_allclose(polar[name][k], getattr(sol, name), rtol=1e-12, atol=1e-15)
 
 
 def test_radian_input():

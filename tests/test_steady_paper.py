@@ -21,9 +21,9 @@ def test_lift_slope_close_to_thin_airfoil_value(naca4415):
 
 
 def test_moment_nearly_constant_and_nose_down(naca4415):
-    """Without deflection CM about c/4 is almost constant and negative (paper, Fig. 6 and 12)."""
+    """Without deflection CM about c/4 is negative and almost constant, moving 50x less than CL (paper, Fig. 6, 12)."""
     polar = SteadyPanelSolver(naca4415).polar(np.arange(-8.0, 8.5, 2.0))
-    assert np.all(polar["cm"] < -0.09) and np.ptp(polar["cm"]) < 0.03
+    assert np.all(polar["cm"] < -0.09) and np.ptp(polar["cm"]) < 0.02 * np.ptp(polar["cl"])
 
 
 def test_flap_steps_match_paper_magnitudes(naca4415):

@@ -66,5 +66,5 @@ def test_impulse_lift_is_the_steady_far_field_lift_from_the_start():
     s = UnsteadyPanelSolver(af)
     rows = [s.initialize(55.7 * math.cos(a), 55.7 * math.sin(a))]
     rows += [s.step(0.01, 55.7 * math.cos(a), 55.7 * math.sin(a), 0.0, 0.0) for _ in range(5)]
-    far_field = SteadyPanelSolver(af).solve(6.0).cl
+    far_field = SteadyPanelSolver(af).solve(6.0).cl_panels
     np.testing.assert_allclose([r.cl_impulse for r in rows], far_field, rtol=1e-9)
