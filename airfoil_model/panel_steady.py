@@ -230,11 +230,12 @@ class _FarField:
     def loads(self, ca, sa, x_ref: float):
         """(cl, cm about (x_ref, 0)) at cos/sin of the angle of attack (floats or arrays)."""
         (c0, c1), (q0, q1), (a0, a1) = self.circ, self.q_sum, self.a2
-        circ = ca * c0 + sa * c1
+        circ, q_sum = ca * c0 + sa * c1, ca * q0 + sa * q1
         cl = 2.0 * circ
         a2 = ca * a0 + sa * a1
-        m_ccw = 2 * math.pi * ((ca - 1j * sa) * a2).imag + (ca * q0 + sa * q1) * circ / (2 * math.pi)
-        return cl, -2.0 * m_ccw + x_ref * cl * ca  # nose up is clockwise with x aft
+        m_ccw = 2 * math.pi * ((ca - 1j * sa) * a2).imag + q_sum * circ / (2 * math.pi)
+        # About (x_ref, 0): a2 - x_ref (Q + i Gamma) / 2 pi. Nose up is clockwise with x aft.
+        return cl, -2.0 * m_ccw + x_ref * (cl * ca - 2.0 * q_sum * sa)
 
 
 def _solve_streams(p: Panels, name: str, shape: np.ndarray | None = None) -> np.ndarray:

@@ -49,7 +49,7 @@ from .gust import Gust
 from .influence import panels_at_point, vortex_panel_at_points
 from .panel_steady import kutta_system
 from .unsteady_body import UnsteadyBody
-from .unsteady_loads import backward_difference, impulse_lift, pressure_loads
+from .unsteady_loads import Impulses, at_rest, backward_difference, far_field_coefficients, pressure_loads
 from .wake import MergeSettings, Wake, vortex_velocity, vortex_velocity_at
 
 
@@ -66,12 +66,12 @@ class UnsteadyStep:
     time : float
         Time at the end of the step [s].
     cl, cd, cm : float
-        Lift, drag and moment (about the reference point, nose up) coefficients
-        from the pressure [1], on the airspeed of the reference point.
-    cl_impulse : float
-        Lift coefficient from the rate of change of the vortex impulse [1]: from t = 0 on after
-        a steady start in translation (then the steady far-field lift), NaN for the first two
-        steps after an impulsive or a rotating start, and while a gust is in the field.
+        Lift, drag and moment (about the reference point, nose up) coefficients from the rates
+        of the flow's linear and angular impulses [1], on the airspeed of the reference point:
+        the far-field loads, which in steady flow are the steady solver's Kutta–Joukowski lift
+        and Blasius moment on the same panels (``cl_panels``, ``cm_panels``) and drag Q V.
+    cl_pressure, cd_pressure, cm_pressure : float
+        The same from the integrated unsteady Bernoulli pressure [1].
     alpha : float
         Angle of attack atan2(w, u) [rad].
     speed : float
@@ -92,7 +92,9 @@ class UnsteadyStep:
     cl: float
     cd: float
     cm: float
-    cl_impulse: float
+    cl_pressure: float
+    cd_pressure: float
+    cm_pressure: float
     alpha: float
     speed: float
     cp: np.ndarray
@@ -132,7 +134,8 @@ class _State:
     has_shed: bool = False
     wake: Wake = field(default_factory=Wake)  # the free vortices (inertial)
     gust: Gust = field(default_factory=Gust)  # the vertical gust field met so far (inertial)
-    impulse: list = field(default_factory=list)  # last three (time, Px, Py)
+    # The impulses of the last two instants (unsteady_loads.Impulses.to_list), the older first.
+    impulses: list = field(default_factory=list)
     steps: int = 0
     merges: int = 0
 
@@ -358,6 +361,7 @@ class UnsteadyPanelSolver:
             s.phi = np.zeros(body.xm.size)
             s.gamma_bound = 0.0
             s.gamma_total = 0.0
+            s.impulses = [at_rest(complex(*s.x_ref)).to_list()]  # the fluid and the body at rest before t = 0
             self.last = None
             return None
         # Converged steady solution at the initial kinematics (linear Kutta
@@ -384,21 +388,14 @@ class UnsteadyPanelSolver:
         s.shed_len = math.hypot(*v_te)  # speed [m/s]: the first guess is this times dt
         s.shed_ang = math.atan2(v_te[1], v_te[0])
         self.last = self._loads(body, u, w, qt, ku, kv, np.zeros(n), 0.0, gamma, 0, 0)
-        self._impulse(body, qt, (0.0, 0.0, 0.0), kinematics, self.last)
-        if q == 0.0:
-            self._seed_impulse(math.hypot(u, w))
+        # The steady flow turns rigidly with the body (q) and keeps its angular impulse.
+        imp, gust = self._impulses(body, qt, sigma, gamma, None, q)
+        s.impulses = [imp.to_list()]
+        # The flow turns rigidly with the body (q) about the reference point moving at V_a.
+        v_a = complex(*s.v_ref)
+        d_pi = -1j * q * imp.pi + imp.q_gamma * v_a
+        self._far_field(imp, d_pi, (v_a.conjugate() * (imp.p_body + imp.p_wake)).imag, gust, self.last)
         return self.last
-
-    def _seed_impulse(self, speed: float) -> None:
-        """The impulse history before a steady start in pure translation: the vortex system moves
-        with the body, so the impulse grows linearly, dP/dt = (-Gamma v_y, Gamma v_x); two earlier
-        points on that line make the impulse lift the steady one from t = 0 on."""
-        s = self._s
-        (t0, px, py), = s.impulse
-        dpx, dpy = -s.gamma_bound * s.v_ref[1], s.gamma_bound * s.v_ref[0]
-        tau = self.chord / speed
-        s.impulse = [(t0 - k * tau, px - k * tau * dpx, py - k * tau * dpy) for k in (2, 1)] + [(t0, px, py)]
-        self.last.cl_impulse = impulse_lift(s.impulse, s.theta, self.last.alpha, self.last.speed, self.chord)
 
     def step(self, dt: float, u: float, w: float, q: float, theta: float,
              delta: float = 0.0, w_gust: float = 0.0) -> UnsteadyStep:
@@ -479,7 +476,13 @@ class UnsteadyPanelSolver:
         s.motion, s.motion_rate, s.rate_scale, s.smooth = motion, motion_rate, rate_scale, smooth
         result = self._loads(body, kinematics[0], kinematics[1], qt, bc.ku, bc.kv, dphi, sh.g_shed, sh.gamma,
                              sh.iterations, s.wake.size)
-        self._impulse(body, qt, (sh.mx, sh.my, sh.g_shed), kinematics, result)
+        imp, gust = self._impulses(body, qt, sh.sigma, sh.gamma, sh, kinematics[2])
+        # Rates about the reference point now, fixed: the same difference weights as dPhi/dt.
+        (pi, b), (pi_1, b_1), (pi_0, b_0) = (Impulses.from_list(v).about(imp.a) if v else imp.about(imp.a)
+                                            for v in (None, s.impulses[-1], s.impulses[0]))
+        d_pi = rate.c_now * pi + rate.c_1 * pi_1 + rate.c_0 * pi_0
+        self._far_field(imp, d_pi, rate.c_now * b + rate.c_1 * b_1 + rate.c_0 * b_0, gust, result)
+        s.impulses = [s.impulses[-1], imp.to_list()]
         # 7. Wake velocities at t + dt, for the next convection step.
         if self.wake_model == "free":
             self._store_wake_velocities(body, sh, fu[nr:], fv[nr:])
@@ -632,39 +635,69 @@ class UnsteadyPanelSolver:
     def _loads(self, body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, nw):
         """Pressure coefficients and load coefficients about the reference point."""
         cp, cl, cd, cm, alpha, speed = pressure_loads(body, self.chord, self.x_ref, u, w, qt, ku, kv, dphi)
-        return UnsteadyStep(self._s.time, cl, cd, cm, math.nan, alpha, speed, cp,
+        return UnsteadyStep(self._s.time, math.nan, math.nan, math.nan, cl, cd, cm, alpha, speed, cp,
                             float(gamma * body.perimeter), float(g_shed), int(it), int(nw))
 
-    def _impulse(self, body, qt, shed, kinematics, result):
-        """Lift from the rate of change of the vortex impulse (3-point backward differences).
-
-        The flow is seen as an unbounded fluid whose vorticity is the
-        equivalent surface sheet (strength Q_t, the tangential velocity
-        relative to the body), the shed panel, the wake, and the rigid
-        rotation 2 Omega of the fluid that fills the body. Then
-        F = -d/dt (P - rho A V_c), with P = rho sum G (-Y, X) for clockwise G
-        and A V_c the momentum of that interior fluid (area A, centroid
-        velocity V_c): exact for potential flow, independent of the pressure.
-        """
+    def _impulses(self, body, qt, sigma, gamma, shed, q_rate) -> tuple[Impulses, tuple[complex, float]]:
+        """The impulses of the flow now (``unsteady_loads.Impulses``), from the body's source
+        strengths sigma [m/s], vortex strength gamma [m/s] and tangential velocity relative to
+        the body qt [m/s] (its equivalent vortex sheet), the shed panel (or None) and the wake;
+        and the force [m^3/s^2] and moment [m^4/s^2] per unit density that a gust adds (its air
+        moving through the body's vorticity; the impulses assume the air at rest far away)."""
         s = self._s
         frame = self._frame()
-        q_rate = kinematics[2]
-        bx, by = frame.to_inertial(body.xm, body.ym)
+        a, v_a = complex(*s.x_ref), complex(*s.v_ref)
+        omega = -q_rate  # counter-clockwise rotation rate of the body in the inertial frame
+        zx, zy = frame.vector_to_inertial(body.xm - frame.pivot, body.ym)
+        z = zx + 1j * zy
+        zc = complex(*frame.vector_to_inertial(body.xc - frame.pivot, body.yc))
+        # The sheet carries the bound circulation less the interior's exactly (Kelvin): the rest of
+        # the midpoint sum is spread evenly.
         g_b = qt * body.length
-        # The discrete sheet carries the bound circulation exactly (Kelvin), so
-        # the impulse does not depend on the origin; the rest is spread evenly.
-        g_b += (result.gamma_bound - g_b.sum() - 2.0 * q_rate * body.area) / body.perimeter * body.length
-        sx, sy = frame.to_inertial(shed[0], shed[1])
-        cx, cy = frame.to_inertial(body.xc, body.yc)
-        g_int = 2.0 * q_rate * body.area  # clockwise circulation of the interior's rotation
-        vcx, vcy = frame.vector_to_inertial(*(-np.array(self._air(body.xc, body.yc, kinematics))))
-        wake = s.wake
-        px = -(g_b @ by + shed[2] * sy + wake.g @ wake.y + g_int * cy) - body.area * vcx
-        py = g_b @ bx + shed[2] * sx + wake.g @ wake.x + g_int * cx - body.area * vcy
-        s.impulse = (s.impulse + [(s.time, px, py)])[-3:]
-        # The impulse of the vorticity alone: with a gust the air at infinity is not at rest.
-        result.cl_impulse = math.nan if s.gust.active else \
-            impulse_lift(s.impulse, s.theta, result.alpha, result.speed, self.chord)
+        g_int = 2.0 * q_rate * body.area  # clockwise circulation of the interior's rigid rotation
+        g_b += (gamma * body.perimeter - g_b.sum() - g_int) / body.perimeter * body.length
+        inertia = body.j_c + body.area * abs(zc) ** 2  # polar moment of the area about a
+        b_body = 0.5 * (g_b @ (zx * zx + zy * zy + body.length ** 2 / 12.0)) + q_rate * inertia
+        p_body = 1j * (g_b @ z + g_int * zc)
+        d_body = (sigma * body.length) @ z + 1j * gamma * (body.length @ z)
+        circulation = gamma * body.perimeter
+        # The interior fluid moving with the body: momentum A V_c, angular momentum about a.
+        momentum = body.area * (v_a + 1j * omega * zc)
+        b_body -= body.area * (zc.conjugate() * v_a).imag + omega * inertia
+        p_body -= momentum
+        b_wake, p_wake = self._wake_impulses()
+        g_wake = float(s.wake.g.sum())
+        if shed is not None:  # free vorticity from here on: with the wake, as the point vortex it becomes
+            zs = complex(*frame.vector_to_inertial(shed.mx - frame.pivot, shed.my))
+            b_wake += 0.5 * shed.g_shed * abs(zs) ** 2
+            p_wake += 1j * shed.g_shed * zs
+            g_wake += shed.g_shed
+        gust = (0j, 0.0, 0j)
+        if s.gust.active:  # the gust's air through the vorticity (i G v_g) and the sources (q v_g)
+            xn = frame.to_inertial(body.x, body.y)[0]
+            w_g = s.gust.mean_over(xn[:-1], xn[1:])
+            g_all = np.concatenate([g_b, s.wake.g])
+            w_all = np.concatenate([w_g, s.gust.at(s.wake.x)])
+            y_all = np.concatenate([zy, s.wake.y - s.x_ref[1]])
+            if shed is not None:
+                g_all = np.append(g_all, shed.g_shed)
+                w_all = np.append(w_all, s.gust.at(np.array([frame.to_inertial(shed.mx, shed.my)[0]])))
+                y_all = np.append(y_all, zs.imag)
+            q_w = (sigma * body.length) @ w_g
+            w_ref = float(s.gust.at(np.array([s.x_ref[0]]))[0])
+            gust = (complex(-(g_all @ w_all), q_w), float(g_all @ (w_all * y_all)), 1j * w_ref)
+        imp = Impulses(a, d_body + p_wake - momentum, complex(sigma @ body.length, circulation + g_wake),
+                       float(b_body), p_body, b_wake, p_wake, g_wake)
+        return imp, gust
+
+    def _far_field(self, imp: Impulses, d_pi: complex, d_b: float, gust, result) -> None:
+        """The far-field loads from the rates of the impulses about the reference point held
+        fixed, d_pi [m^3/s^2] and d_b [m^4/s^2]: force -d_pi, moment -d_b plus the correction
+        to the far-field impulse of the body, and the gust's force and moment."""
+        force = -d_pi + gust[0]
+        moment = -d_b + imp.moment_correction(complex(*self._s.v_ref) - gust[2]) + gust[1]
+        result.cl, result.cd, result.cm = far_field_coefficients(
+            force, moment, self._s.theta, result.alpha, result.speed, self.chord)
 
     def _advance_wake(self, dt):
         """Move every free vortex over dt, then turn the last shed panel into a vortex."""
@@ -688,11 +721,24 @@ class UnsteadyPanelSolver:
             self._merge()
 
     def _merge(self):
+        """Merging passes; the impulses they change (a modelling step, not a motion of the air)
+        are changed alike in the history, so that no load sees them."""
         s = self._s
         te = self._frame().to_inertial(*self.body(s.delta).te)
+        before = self._wake_impulses()
         for offset in (s.merges % 2, 1 - s.merges % 2):
             s.wake.merge(te, self.chord, self.merge, offset)
         s.merges += 1
+        (b_after, p_after), (b_before, p_before) = self._wake_impulses(), before
+        a = complex(*s.x_ref)
+        s.impulses = [Impulses.from_list(v).with_wake_change(b_after - b_before, p_after - p_before, a).to_list()
+                      for v in s.impulses]
+
+    def _wake_impulses(self) -> tuple[float, complex]:
+        """The free wake's angular impulse and impulse about the reference point [m^4/s, m^3/s]."""
+        s = self._s
+        zx, zy = s.wake.x - s.x_ref[0], s.wake.y - s.x_ref[1]
+        return 0.5 * float(s.wake.g @ (zx * zx + zy * zy)), 1j * complex(s.wake.g @ zx, s.wake.g @ zy)
 
     # ----------------------------------------------------------------- state
     def get_state(self) -> dict:

@@ -17,6 +17,10 @@ from .flap import FlapCache
 from .geometry import Airfoil
 from .panel_steady import SteadyPanelSolver
 
+# The steady solution's lift and moment for each choice of loads.
+LOADS = {"extrapolated": ("cl", "cm"), "panels": ("cl_panels", "cm_panels"),
+         "pressure": ("cl_pressure", "cm_pressure")}
+
 
 class QuasiSteadyAero:
     """Steady CL and CM (about a chosen point) as functions of alpha and delta.
@@ -31,10 +35,11 @@ class QuasiSteadyAero:
         Moment reference point chord fraction [1] (the centre of gravity).
     cache_size : int
         How many flap angles keep a factored solver.
-    loads : {"far-field", "pressure"}
-        Which steady loads: the far-field ``cl``/``cm`` (most accurate) or the
-        pressure-integrated ``cl_pressure``/``cm_pressure`` (what the unsteady
-        solver and the Aerodynamics FMU give in steady flow).
+    loads : {"extrapolated", "panels", "pressure"}
+        Which steady loads: ``cl``/``cm`` extrapolated in the panel count (most accurate),
+        the Hess–Smith far-field ``cl_panels``/``cm_panels`` on these panels (what the
+        unsteady solver and the Aerodynamics FMU give in steady flow), or the
+        pressure-integrated ``cl_pressure``/``cm_pressure``.
     delta_step : float, optional
         When given [rad], flap angles between multiples of it are linearly
         interpolated between the two neighbouring exact solutions (the loads
@@ -43,7 +48,7 @@ class QuasiSteadyAero:
     """
 
     def __init__(self, airfoil: Airfoil, hinge_x: float = 0.75, x_ref: float = 0.25,
-                 cache_size: int = 256, delta_step: float | None = None, loads: str = "far-field"):
+                 cache_size: int = 256, delta_step: float | None = None, loads: str = "extrapolated"):
         self.airfoil = airfoil
         self.hinge_x = float(hinge_x)
         self.x_ref = float(x_ref)
@@ -51,9 +56,9 @@ class QuasiSteadyAero:
         if delta_step is not None and not (math.isfinite(delta_step) and delta_step > 0):
             raise AirfoilError(f"delta_step = {delta_step!r} must be finite and > 0")
         self.delta_step = delta_step
-        if loads not in ("far-field", "pressure"):
-            raise AirfoilError(f"loads = {loads!r}: expected 'far-field' or 'pressure'")
-        self.pressure = loads == "pressure"
+        if loads not in LOADS:
+            raise AirfoilError(f"loads = {loads!r}: expected one of {', '.join(LOADS)}")
+        self._names = LOADS[loads]
 
     def solver(self, delta: float) -> SteadyPanelSolver:
         """The factored solver of the airfoil with flap angle delta [rad] (cached)."""
@@ -72,12 +77,12 @@ class QuasiSteadyAero:
             delta = k * step
         return self.exact(alpha, delta)
 
-    def exact(self, alpha: float, delta: float) -> tuple[float, float, float]:
-        """(CL, CD, CM) at alpha [rad] and exactly this delta [rad] (no table interpolation)."""
-        sol = self.solver(delta).solve(alpha_rad=alpha, x_ref=self.x_ref)
-        if self.pressure:
-            return sol.cl_pressure, 0.0, sol.cm_pressure
-        return sol.cl, 0.0, sol.cm
+    def exact(self, alpha: float, delta: float, x_ref: float | None = None) -> tuple[float, float, float]:
+        """(CL, CD, CM) at alpha [rad] and exactly this delta [rad] (no table interpolation), CM
+        about x_ref [1] (default: the aero's)."""
+        sol = self.solver(delta).solve(alpha_rad=alpha, x_ref=self.x_ref if x_ref is None else x_ref)
+        cl, cm = self._names
+        return getattr(sol, cl), 0.0, getattr(sol, cm)
 
 
 def simulate_quasi_steady(aero: QuasiSteadyAero, body: RigidBody2D, t_end: float, dt: float,

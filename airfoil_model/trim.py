@@ -71,7 +71,7 @@ def _result(aero: QuasiSteadyAero, params: BodyParameters, alpha, delta, speed) 
 
 def trim_alpha_delta(airfoil: Airfoil, params: BodyParameters, speed: float, x_ref: float = 0.25,
                      hinge_x: float = 0.75, tol: float = 1e-12, max_iter: int = 30,
-                     loads: str = "far-field") -> TrimResult:
+                     loads: str = "extrapolated") -> TrimResult:
     """Angle of attack and flap angle of level flight at a given speed and c.g.
 
     Parameters
@@ -90,8 +90,8 @@ def trim_alpha_delta(airfoil: Airfoil, params: BodyParameters, speed: float, x_r
         Convergence tolerance on the coefficients.
     max_iter : int
         Newton iterations allowed.
-    loads : {"far-field", "pressure"}
-        Steady loads to trim with (see QuasiSteadyAero); "pressure" matches the
+    loads : {"extrapolated", "panels", "pressure"}
+        Steady loads to trim with (see QuasiSteadyAero); "panels" matches the
         unsteady solver and the Aerodynamics FMU exactly.
 
     Raises
@@ -126,29 +126,30 @@ def trim_alpha_delta(airfoil: Airfoil, params: BodyParameters, speed: float, x_r
 
 
 def trim_cg_speed(airfoil: Airfoil, params: BodyParameters, alpha: float = 0.0, delta: float = 0.0,
-                  hinge_x: float = 0.75, loads: str = "far-field") -> TrimResult:
+                  hinge_x: float = 0.75, loads: str = "extrapolated") -> TrimResult:
     """Centre of gravity and speed of level flight at a given alpha and delta (the paper's way).
 
-    CM about x_ref vanishes at x_ref = 0.25 - CM_c/4 / CN (CN = CL cos(alpha), the
-    chord-normal force, CD = 0), and the lift equals the weight at
-    V = sqrt(2 m g / (rho S CL)).
+    CM about x_ref, linear in x_ref, vanishes at x_ref = 0.25 - CM_c/4 / (dCM/dx_ref) (the
+    slope is the chord-normal force of the loads' own moment transfer), and the lift equals
+    the weight at V = sqrt(2 m g / (rho S CL)).
 
     Parameters
     ----------
     alpha, delta : float
         Angle of attack and flap angle [rad].
     """
-    cl, _, cm = QuasiSteadyAero(airfoil, hinge_x, 0.25, loads=loads).exact(alpha, delta)
+    aero = QuasiSteadyAero(airfoil, hinge_x, 0.25, loads=loads)
+    cl, _, cm = aero.exact(alpha, delta)
     if cl <= 0:
         raise AirfoilError(f"no level flight at alpha = {math.degrees(alpha):g} deg, delta = "
                            f"{math.degrees(delta):g} deg: CL = {cl:.4f} is not positive")
-    x_ref = 0.25 - cm / (cl * math.cos(alpha))
+    x_ref = 0.25 - cm / (aero.exact(alpha, delta, x_ref=1.25)[2] - cm)
     speed = math.sqrt(params.mass * params.g / (0.5 * params.rho * params.area * cl))
     return _result(QuasiSteadyAero(airfoil, hinge_x, x_ref, loads=loads), params, alpha, delta, speed)
 
 
 def flap_for_zero_moment(airfoil: Airfoil, alpha: float, x_ref: float = 0.25, hinge_x: float = 0.75,
-                         tol: float = 1e-12, loads: str = "far-field") -> float:
+                         tol: float = 1e-12, loads: str = "extrapolated") -> float:
     """Flap angle [rad] that cancels the moment about x_ref at angle of attack alpha [rad].
 
     The bang-bang controller's in-band deflection. Secant iterations on the

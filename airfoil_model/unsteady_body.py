@@ -66,6 +66,10 @@ class UnsteadyBody:
         self.area = -0.5 * float(cross.sum())
         self.xc = float(((x[:-1] + x[1:]) * cross).sum() / (-6.0 * self.area))
         self.yc = float(((y[:-1] + y[1:]) * cross).sum() / (-6.0 * self.area))
+        # Polar second moment of the area about its centroid [m^4].
+        j_origin = -float(((x[:-1] ** 2 + x[:-1] * x[1:] + x[1:] ** 2
+                            + y[:-1] ** 2 + y[:-1] * y[1:] + y[1:] ** 2) * cross).sum()) / 12.0
+        self.j_c = j_origin - self.area * (self.xc ** 2 + self.yc ** 2)
         self.le = int(np.argmin(np.hypot(airfoil.x, airfoil.y)))
         # Quadrature points on the ray upstream of the leading edge.
         self.ray_x = x[self.le] - 0.5 * chord * (1.0 / _GL_T - 1.0)

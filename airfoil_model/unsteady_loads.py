@@ -1,4 +1,4 @@
-"""Loads of the unsteady solver: pressure integration and the vortex-impulse lift.
+"""Loads of the unsteady solver: pressure integration and the far-field loads of the impulses.
 
 Both are kernels of plain arrays: the solver (``panel_unsteady``) supplies the surface
 velocities and the body geometry (metres, chord frame: x aft, y up).
@@ -6,6 +6,7 @@ velocities and the body geometry (metres, chord frame: x aft, y up).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 
 def backward_difference(h1: float, h2: float) -> tuple[float, float, float]:
@@ -59,31 +60,110 @@ def pressure_loads(body, chord: float, x_ref: float, u: float, w: float, qt, ku,
     return cp, float(-fx * sa + fy * ca), float(fx * ca + fy * sa), float(-m_ccw), alpha, math.sqrt(v2)
 
 
-def impulse_lift(history, theta: float, alpha: float, speed: float, chord: float) -> float:
-    """Lift coefficient from the rate of change of the vortex impulse, or NaN before three
-    points exist.
+def far_field_coefficients(force: complex, moment: float, theta: float, alpha: float, speed: float,
+                           chord: float) -> tuple[float, float, float]:
+    """Lift, drag and nose-up moment coefficients of a force and a moment per unit density.
 
     Parameters
     ----------
-    history : list of (t [s], Px, Py)
-        The last three impulses per unit span and density (inertial frame) [m^3/s].
+    force : complex
+        Force per unit span and density, fx + i fy in the inertial frame [m^3/s^2].
+    moment : float
+        Counter-clockwise moment per unit span and density about the reference point [m^4/s^2].
     theta : float
         Pitch angle [rad] (inertial -> chord frame).
     alpha, speed : float
         Angle of attack [rad] and airspeed [m/s].
     chord : float
         Chord [m].
+
+    Returns
+    -------
+    cl, cd, cm : float
+        [1]; nose up is clockwise with x aft.
     """
-    if len(history) < 3:
-        return math.nan
-    (t0, x0, y0), (t1, x1, y1), (t2, x2, y2) = history
-    c2, c1, c0 = backward_difference(t1 - t0, t2 - t1)
-    fx = -(c2 * x2 + c1 * x1 + c0 * x0)
-    fy = -(c2 * y2 + c1 * y1 + c0 * y0)
-    # To the chord frame, then onto the lift direction.
     c, sn = math.cos(theta), math.sin(theta)
-    fcx, fcy = c * fx - sn * fy, sn * fx + c * fy
+    fcx, fcy = c * force.real - sn * force.imag, sn * force.real + c * force.imag  # chord frame
     ca, sa = math.cos(alpha), math.sin(alpha)
-    return float((-fcx * sa + fcy * ca) / (0.5 * speed**2 * chord))
+    q = 0.5 * speed * speed * chord
+    return (float((-fcx * sa + fcy * ca) / q), float((fcx * ca + fcy * sa) / q), float(-moment / (q * chord)))
 
 
+@dataclass(frozen=True)
+class Impulses:
+    """The impulses of the flow at one instant, per unit density, about the reference point a of
+    that instant (inertial axes, the air at rest at infinity).
+
+    The loads are the rates of these about one fixed point (:meth:`about`): the force is
+    -d Pi / dt and the counter-clockwise moment -dB/dt, with Pi taken from the far field of the
+    singularities (so that steady flow gives the steady solver's Kutta–Joukowski lift and
+    Blasius moment exactly) and B from the equivalent vorticity (body sheet, interior rotation,
+    shed panel, wake); ``moment_correction`` carries the moment over from the one impulse of the
+    body to the other.
+
+    Attributes
+    ----------
+    a : complex
+        The reference point [m].
+    pi : complex
+        D - A V_c: 2 pi times the second Laurent coefficient of the perturbation velocity of
+        the body's panels, the shed panel and the wake (z from a), less the momentum of the
+        fluid that would fill the body moving with it [m^3/s].
+    q_gamma : complex
+        Total source and circulation of those singularities, Q + i Gamma [m^2/s].
+    b_body, p_body : float, complex
+        Angular impulse 1/2 sum G |z - a|^2 and impulse i sum G (z - a) of the body's equivalent
+        vorticity, less the interior fluid's angular momentum and momentum [m^4/s, m^3/s].
+    b_wake, p_wake, g_wake : float, complex, float
+        The same of the free vorticity (wake and shed panel), and its circulation
+        [m^4/s, m^3/s, m^2/s].
+    """
+
+    a: complex
+    pi: complex
+    q_gamma: complex
+    b_body: float
+    p_body: complex
+    b_wake: float
+    p_wake: complex
+    g_wake: float
+
+    def about(self, o: complex) -> tuple[complex, float]:
+        """(Pi, B) about the fixed point o [m]. The body's 1/2 |a - o|^2 Gamma_body is left out:
+        its rate vanishes when a = o, and a difference formula would not see that."""
+        r = self.a - o
+        pi = self.pi + self.q_gamma * r
+        b = (self.b_body + (r.conjugate() * self.p_body).imag + self.b_wake
+             + (r.conjugate() * self.p_wake).imag + 0.5 * (r.real * r.real + r.imag * r.imag) * self.g_wake)
+        return pi, b
+
+    def moment_correction(self, v_a: complex) -> float:
+        """-Im(conj(V_a) (D_body - P_body)) [m^4/s^2]: the moment of the reference point's motion
+        V_a [m/s] through the body's far-field impulse instead of its vorticity's, plus Blasius'
+        Q Gamma / 2 pi (zero for a closed body in the limit)."""
+        body = self.pi - self.p_body - self.p_wake
+        return -(v_a.conjugate() * body).imag + self.q_gamma.real * self.q_gamma.imag / (2.0 * math.pi)
+
+    def with_wake_change(self, d_b: float, d_p: complex, at: complex) -> Impulses:
+        """The same instant with the wake's impulses changed by (d_b, d_p) as seen from ``at``
+        [m] (a merging pass: circulation kept)."""
+        r = at - self.a
+        return Impulses(self.a, self.pi + d_p, self.q_gamma, self.b_body, self.p_body,
+                        self.b_wake + d_b + (r.conjugate() * d_p).imag, self.p_wake + d_p, self.g_wake)
+
+    def to_list(self) -> list[float]:
+        """Plain floats (saved states)."""
+        return [self.a.real, self.a.imag, self.pi.real, self.pi.imag, self.q_gamma.real, self.q_gamma.imag,
+                self.b_body, self.p_body.real, self.p_body.imag, self.b_wake, self.p_wake.real,
+                self.p_wake.imag, self.g_wake]
+
+    @classmethod
+    def from_list(cls, v) -> Impulses:
+        """The inverse of :meth:`to_list`."""
+        return cls(complex(v[0], v[1]), complex(v[2], v[3]), complex(v[4], v[5]), v[6],
+                   complex(v[7], v[8]), v[9], complex(v[10], v[11]), v[12])
+
+
+def at_rest(a: complex) -> Impulses:
+    """The impulses of the fluid and the body at rest (before an impulsive start)."""
+    return Impulses(a, 0j, 0j, 0.0, 0j, 0.0, 0j, 0.0)

@@ -38,10 +38,14 @@ VARIABLES = (
     Var("w_gust", "input", start=0.0, unit="m/s", optional=True,
         description="upward gust velocity of the air arriving at the leading edge (frozen, convected: "
                     "x behind the leading edge meets it x/V later)"),
-    Var("CL", "output", **LOADS, unit="1", description="lift coefficient (pressure)"),
-    Var("CD", "output", **LOADS, unit="1", description="drag coefficient (pressure)"),
-    Var("CM", "output", **LOADS, unit="1", description="moment coefficient about the reference point, nose up"),
-    Var("CL_impulse", "output", **LOADS, unit="1", description="lift coefficient from the vortex impulse"),
+    Var("CL", "output", **LOADS, unit="1",
+        description="lift coefficient (far field: rate of the flow's impulse; steady: Kutta-Joukowski)"),
+    Var("CD", "output", **LOADS, unit="1", description="drag coefficient (far field)"),
+    Var("CM", "output", **LOADS, unit="1",
+        description="moment coefficient about the reference point, nose up (far field; steady: Blasius)"),
+    Var("CL_pressure", "output", **LOADS, unit="1", description="lift coefficient from the surface pressure"),
+    Var("CD_pressure", "output", **LOADS, unit="1", description="drag coefficient from the surface pressure"),
+    Var("CM_pressure", "output", **LOADS, unit="1", description="moment coefficient from the surface pressure"),
     Var("alpha", "output", **WIND, unit=R, display_unit=DEG, description="angle of attack atan2(w, u)"),
     Var("V", "output", **WIND, unit="m/s", description="airspeed of the reference point", min=0.0),
     Var("L", "output", **LOADS, unit="N", description="lift"),
@@ -136,12 +140,13 @@ class Aerodynamics(ModelSlave):
 
     def _publish(self, r, u, w):
         if r is None:  # at rest, or the impulsive start at t = 0: no flow yet
-            self.publish(CL=0.0, CD=0.0, CM=0.0, CL_impulse=0.0, alpha=math.atan2(w, u), V=math.hypot(u, w),
-                         L=0.0, D=0.0, M=0.0, Gamma=0.0)
+            self.publish(CL=0.0, CD=0.0, CM=0.0, CL_pressure=0.0, CD_pressure=0.0, CM_pressure=0.0,
+                         alpha=math.atan2(w, u), V=math.hypot(u, w), L=0.0, D=0.0, M=0.0, Gamma=0.0)
             self.values["n_wake"] = 0
             return
         area_q, chord = self._scale
         qs = area_q * (u * u + w * w)
-        self.publish(CL=r.cl, CD=r.cd, CM=r.cm, CL_impulse=r.cl_impulse if math.isfinite(r.cl_impulse) else r.cl,
-                     alpha=r.alpha, V=r.speed, L=qs * r.cl, D=qs * r.cd, M=qs * chord * r.cm, Gamma=r.gamma_bound)
+        self.publish(CL=r.cl, CD=r.cd, CM=r.cm, CL_pressure=r.cl_pressure, CD_pressure=r.cd_pressure,
+                     CM_pressure=r.cm_pressure, alpha=r.alpha, V=r.speed, L=qs * r.cl, D=qs * r.cd,
+                     M=qs * chord * r.cm, Gamma=r.gamma_bound)
         self.values["n_wake"] = r.n_wake

@@ -69,17 +69,18 @@ def paper_flight(n_panels: int = 100):
 
 # --------------------------------------------------------------- unsteady
 def harmonic_run(designation="0004", n_panels=160, k=0.5, mode="pitch", amplitude=0.01,
-                 cycles=4, steps_per_cycle=80, wake="prescribed", merge=None, speed=10.0):
-    """Harmonic pitch about c/4 (amplitude [rad]) or plunge (amplitude h0/b) at reduced frequency k.
+                 cycles=4, steps_per_cycle=80, wake="prescribed", merge=None, speed=10.0, x_ref=0.25):
+    """Harmonic pitch about x_ref (amplitude [rad]) or plunge (amplitude h0/b) at reduced frequency k.
 
-    Returns (t, CL, CD, alpha, CL_impulse, omega) arrays from an UnsteadyPanelSolver run
-    (chord 1 m, steady start).
+    Returns (t, loads, omega): time [s], a dict of arrays ``cl``, ``cd``, ``cm`` (far field),
+    ``cl_pressure``, ``cd_pressure``, ``cm_pressure``, ``alpha`` from an UnsteadyPanelSolver run
+    (chord 1 m, steady start, moment about x_ref), and omega [rad/s].
     """
     import math
 
     from airfoil_model.panel_unsteady import UnsteadyPanelSolver
     from airfoil_model.wake import MergeSettings
-    solver = UnsteadyPanelSolver(Airfoil.naca(designation, n_panels), chord=1.0, x_ref=0.25,
+    solver = UnsteadyPanelSolver(Airfoil.naca(designation, n_panels), chord=1.0, x_ref=x_ref,
                                  start="steady", wake=wake,
                                  merge=merge if merge is not None else MergeSettings(enabled=False))
     omega = 2 * speed * k
@@ -94,9 +95,12 @@ def harmonic_run(designation="0004", n_panels=160, k=0.5, mode="pitch", amplitud
         else:
             h_dot = amplitude * 0.5 * omega * math.cos(omega * t)
             r = solver.step(dt, speed, h_dot, 0.0, 0.0)
-        rows.append((t, r.cl, r.cd, r.alpha, r.cl_impulse))
-    t, cl, cd, alpha, cli = np.array(rows).T
-    return t, cl, cd, alpha, cli, omega
+        rows.append((t, *(getattr(r, name) for name in HARMONIC_LOADS)))
+    t, *loads = np.array(rows).T
+    return t, dict(zip(HARMONIC_LOADS, loads)), omega
+
+
+HARMONIC_LOADS = ("cl", "cd", "cm", "cl_pressure", "cd_pressure", "cm_pressure", "alpha")
 
 
 def fit_sine(t, y, omega):

@@ -66,7 +66,8 @@ def test_three_fmus_in_closed_loop_equal_our_master(built_fmus, host, tmp_path):
     theirs = np.array(runs[0])[:, 1:]
     assert theirs.shape == mine.shape
     scale = np.abs(mine).max(axis=0)
-    np.testing.assert_allclose(theirs / scale, mine / scale, rtol=0, atol=1e-12)
+    # The far-field loads are rates of the impulses: they amplify last-bit differences ~100x.
+    np.testing.assert_allclose(theirs / scale, mine / scale, rtol=0, atol=1e-10)
 
 
 def controller_plan(built_fmus, tmp_path):

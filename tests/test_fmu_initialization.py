@@ -8,7 +8,7 @@ from airfoil_model import Airfoil, UnsteadyPanelSolver
 from tests.fmu_helpers import OpenFMU
 
 AERO = dict(airfoil="NACA0012", n_panels=60, chord=1.0, rho=1.0, x_cg=0.25)
-LOADS = ("CL", "CD", "CM", "CL_impulse", "alpha", "V", "L", "D", "M", "Gamma")
+LOADS = ("CL", "CD", "CM", "CL_pressure", "CD_pressure", "CM_pressure", "alpha", "V", "L", "D", "M", "Gamma")
 
 
 def enter(f, **values):
@@ -40,8 +40,10 @@ def test_aerodynamics_outputs_in_initialization_mode_are_the_steady_start(aero):
     assert second[0] < first[0] - 0.05  # trailing edge up: less lift
     solver = UnsteadyPanelSolver(Airfoil.naca("0012", 60), chord=1.0, rho=1.0, x_ref=0.25)
     ref = solver.initialize(20.0, 1.0, 0.1, 0.0, math.radians(3.0))
-    assert second[0] == ref.cl and second[2] == ref.cm and second[9] == ref.gamma_bound
-    assert second[4] == pytest.approx(math.atan2(1.0, 20.0), rel=1e-15)
+    got = dict(zip(LOADS, second))
+    assert (got["CL"], got["CM"], got["CL_pressure"], got["CM_pressure"], got["Gamma"]) == \
+        (ref.cl, ref.cm, ref.cl_pressure, ref.cm_pressure, ref.gamma_bound)
+    assert got["alpha"] == pytest.approx(math.atan2(1.0, 20.0), rel=1e-15)
     aero.fmu.exitInitializationMode()
     assert aero.get(*LOADS) == second
 

@@ -35,7 +35,9 @@ def test_A_steady_flow_stays_constant(runs):
     r = runs("A")
     steady = SteadyPanelSolver(Airfoil.naca("4415", 100)).solve(3.0)
     assert np.ptp(r.column("aero.CL")) < 1e-12 and np.ptp(r.column("aero.CM")) < 1e-12
-    assert r.column("aero.CL")[0] == pytest.approx(steady.cl_pressure, rel=1e-12)
+    assert r.column("aero.CL")[0] == pytest.approx(steady.cl_panels, rel=1e-12)
+    assert r.column("aero.CM")[0] == pytest.approx(steady.cm_panels, rel=1e-12)
+    assert r.column("aero.CL_pressure")[0] == pytest.approx(steady.cl_pressure, rel=1e-12)
 
 
 def test_B1_sudden_change_rises_to_the_new_value(runs):
@@ -43,7 +45,7 @@ def test_B1_sudden_change_rises_to_the_new_value(runs):
     r = runs("B1")
     t, cl = r.time, r.column("aero.CL")
     solver = SteadyPanelSolver(Airfoil.naca("4415", 100))
-    lo, hi = solver.solve(3.0).cl_pressure, solver.solve(5.0).cl_pressure
+    lo, hi = solver.solve(3.0).cl_panels, solver.solve(5.0).cl_panels
     after = t > 0.05 + 0.05 + 1e-9  # s > 1 after the change
     assert np.all(np.diff(cl[after]) > -1e-4)
     assert 0.95 < (cl[-1] - lo) / (hi - lo) < 1.0
@@ -55,7 +57,7 @@ def test_B2_circular_flapping_between_steady_extremes(runs):
     last = r.time > 2 * math.pi
     alpha, cl = r.column("aero.alpha")[last], r.column("aero.CL")[last]
     solver = SteadyPanelSolver(Airfoil.naca("4415", 100))
-    lo, hi = (solver.solve(alpha_rad=a).cl_pressure for a in (alpha.min(), alpha.max()))
+    lo, hi = (solver.solve(alpha_rad=a).cl_panels for a in (alpha.min(), alpha.max()))
     assert lo - 1e-3 < cl.min() and cl.max() < hi + 1e-3
     assert cl.max() - cl.min() > 0.7 * (hi - lo)  # |C(0.1)| and the circle's phases
 
@@ -125,8 +127,8 @@ def test_F2_altitude_hold_holds_altitude(runs):
 
 
 def test_trim_values_in_the_scenario_files_follow_from_the_library():
-    """The start states written in the scenario files are the library's trims (pressure loads, as
-    the Aerodynamics FMU reports them), not numbers pasted from elsewhere: the level start of D,
+    """The start states written in the scenario files are the library's trims (the Hess–Smith far-field
+    loads the Aerodynamics FMU reports), not numbers pasted from elsewhere: the level start of D,
     E2, F1, F2 (lift = weight at alpha = delta = 0) and E1's trimmed alpha, delta at that speed."""
     from airfoil_model import Airfoil
     from airfoil_model.trim import trim_alpha_delta, trim_cg_speed
@@ -134,8 +136,8 @@ def test_trim_values_in_the_scenario_files_follow_from_the_library():
     from orchestrator.scenario import load
     from tests.factories import paper_body_parameters
     airfoil, params = Airfoil.naca("4415", 100), paper_body_parameters()
-    level = trim_cg_speed(airfoil, params, loads="pressure")
-    trimmed = trim_alpha_delta(airfoil, params, speed=level.speed, x_ref=0.25, loads="pressure")
+    level = trim_cg_speed(airfoil, params, loads="panels")
+    trimmed = trim_alpha_delta(airfoil, params, speed=level.speed, x_ref=0.25, loads="panels")
     for name in ("D", "E2", "F1", "F2", "E1"):
         system, _ = load(scenario_path(name), lambda fmu, base: fmu)
         body = next(c for c in system.components if c.name == "body").parameters

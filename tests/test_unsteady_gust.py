@@ -75,7 +75,16 @@ def test_a_uniform_gust_is_the_same_flow_as_a_vertical_velocity():
     assert_allclose(ra.cp * 10.0**2, rb.cp * (10.0**2 + wg**2), rtol=1e-7, atol=1e-9)
     for xa, xb in zip(a.wake("chord"), b.wake("chord")):
         assert_allclose(xa, xb, rtol=1e-8, atol=1e-10)
-    assert a.wake()[0].size > 10 and math.isnan(ra.cl_impulse)
+    assert a.wake()[0].size > 10
+    # The far-field loads see the gust's air moving through the vorticity: the same force and moment.
+    assert_allclose(chord_force(ra), chord_force(rb), rtol=0, atol=1e-3 * np.abs(chord_force(rb)).max())
+
+
+def chord_force(r):
+    """Chord-frame force and moment per unit span and density [m^3/s^2, m^4/s^2] of a step's loads."""
+    q = 0.5 * r.speed**2 * CHORD
+    ca, sa = math.cos(r.alpha), math.sin(r.alpha)
+    return np.array([q * (r.cd * ca - r.cl * sa), q * (r.cl * ca + r.cd * sa), q * CHORD * r.cm])
 
 
 def test_the_gust_waits_for_the_front():

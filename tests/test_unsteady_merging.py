@@ -3,6 +3,7 @@ import math
 
 import numpy as np
 import pytest
+from numpy.testing import assert_allclose
 
 from airfoil_model import Airfoil
 from airfoil_model.panel_unsteady import UnsteadyPanelSolver
@@ -49,14 +50,13 @@ def test_wake_size_stays_bounded_on_long_runs():
 
 
 def test_merged_equals_unmerged_on_theodorsen_case():
-    """Harmonic pitch at k = 0.5: merged and unmerged CL amplitudes agree within 1 %."""
+    """Harmonic pitch at k = 0.5: merged and unmerged CL and CM amplitudes agree within 1 %."""
     amps = []
     for enabled in (True, False):
-        t, cl, _, _, _, omega = harmonic_run(k=0.5, cycles=6, merge=MergeSettings(enabled=enabled),
-                                             wake="free")
+        t, loads, omega = harmonic_run(k=0.5, cycles=6, merge=MergeSettings(enabled=enabled), wake="free")
         last = t > 5 * 2 * math.pi / omega
-        amps.append(abs(fit_sine(t[last], cl[last], omega)))
-    assert amps[0] == pytest.approx(amps[1], rel=0.01)
+        amps.append([abs(fit_sine(t[last], loads[name][last], omega)) for name in ("cl", "cm")])
+    assert_allclose(amps[0], amps[1], rtol=0.01)
 
 
 @pytest.mark.slow

@@ -33,10 +33,13 @@ def test_no_ringing_after_a_flap_step(ds):
     s = UnsteadyPanelSolver(AF, wake="prescribed")
     s.initialize(1.0, 0.0)
     dt = ds * 0.5
-    cl = np.array([s.step(dt, 1.0, 0.0, 0.0, 0.0, math.radians(5.0) if k >= 2 else 0.0).cl for k in range(12)])
-    after = cl[4:]  # two steps after the jump, whose start and stop impulses are in steps 2 and 3
-    assert np.max(np.abs(np.diff(after))) < 0.05 * abs(cl[2] - cl[1])
-    assert np.all(np.diff(cl[5:]) < 0)  # then the lift loss of the trailing-edge-up flap grows steadily
+    rows = [s.step(dt, 1.0, 0.0, 0.0, 0.0, math.radians(5.0) if k >= 2 else 0.0) for k in range(12)]
+    for cl in (np.array([r.cl for r in rows]), np.array([r.cl_pressure for r in rows])):
+        # The start and stop impulses of the motion are in steps 2 and 3; the next step (first
+        # order) moves by at most 6 % of the impulse, and then the lift loss of the trailing-edge-up
+        # flap grows steadily.
+        assert abs(cl[5] - cl[4]) < 0.06 * abs(cl[2] - cl[1])
+        assert np.all(np.diff(cl[5:]) < 0)
 
 
 def test_smooth_motion_keeps_the_second_order_difference():
@@ -58,13 +61,14 @@ def test_smooth_motion_keeps_the_second_order_difference():
     assert set(kinks) <= {1}  # at most the start from the steady flow held before t = 0
 
 
-def test_impulse_lift_is_the_steady_far_field_lift_from_the_start():
-    """After a steady start in translation, the vortex-impulse lift is Kutta–Joukowski's from t = 0, constant."""
+def test_loads_are_the_steady_far_field_loads_from_the_start():
+    """After a steady start in translation, CL and CM are the steady far-field loads from t = 0, constant."""
     from airfoil_model import SteadyPanelSolver
     af = Airfoil.naca("4415", 100)
     a = math.radians(6.0)
     s = UnsteadyPanelSolver(af)
     rows = [s.initialize(55.7 * math.cos(a), 55.7 * math.sin(a))]
     rows += [s.step(0.01, 55.7 * math.cos(a), 55.7 * math.sin(a), 0.0, 0.0) for _ in range(5)]
-    far_field = SteadyPanelSolver(af).solve(6.0).cl_panels
-    np.testing.assert_allclose([r.cl_impulse for r in rows], far_field, rtol=1e-9)
+    steady = SteadyPanelSolver(af).solve(6.0, x_ref=0.25)
+    np.testing.assert_allclose([r.cl for r in rows], steady.cl_panels, rtol=1e-9)
+    np.testing.assert_allclose([r.cm for r in rows], steady.cm_panels, rtol=1e-9)

@@ -12,7 +12,8 @@ SPEED = 10.0
 
 
 def wagner_run(designation="0002", n_panels=160, ds=0.05, s_end=20.0, wake="prescribed"):
-    """Impulsive start at 1 deg: (s, CL / CL_steady, CL_impulse / CL_steady)."""
+    """Impulsive start at 1 deg: (s, CL / CL_steady, CL_pressure / CL_pressure,steady), the far-field
+    lift on the steady Hess–Smith lift of the same panels, the pressure lift on the steady pressure lift."""
     airfoil = Airfoil.naca(designation, n_panels)
     steady = SteadyPanelSolver(airfoil).solve(1.0)
     solver = UnsteadyPanelSolver(airfoil, chord=1.0, start="impulsive", wake=wake)
@@ -21,8 +22,8 @@ def wagner_run(designation="0002", n_panels=160, ds=0.05, s_end=20.0, wake="pres
     rows = [solver.step(dt, SPEED * math.cos(a), SPEED * math.sin(a), 0.0, 0.0)
             for _ in range(int(round(s_end / ds)))]
     s = np.array([2 * SPEED * r.time for r in rows])
-    return s, np.array([r.cl for r in rows]) / steady.cl_pressure, \
-        np.array([r.cl_impulse for r in rows]) / steady.cl
+    return s, np.array([r.cl for r in rows]) / steady.cl_panels, \
+        np.array([r.cl_pressure for r in rows]) / steady.cl_pressure
 
 
 @pytest.fixture(scope="module")
@@ -38,8 +39,8 @@ def test_follows_wagner_function(thin, s_check):
     assert abs(ratio[k] - wagner(s[k])) < 0.02
 
 
-def test_impulse_lift_agrees(thin):
-    """The vortex-impulse lift follows Wagner's function as well (within 0.02 from s = 1)."""
+def test_pressure_lift_agrees(thin):
+    """The pressure lift follows Wagner's function as well (within 0.02 from s = 1)."""
     s, _, ratio = thin
     for s_check in (1.0, 5.0, 20.0):
         k = int(np.argmin(np.abs(s - s_check)))

@@ -7,7 +7,8 @@ Ashley & Halfman, *Aeroelasticity*, sec. 5-7):
 
     Phi(s) = 1 + (2/pi) int_0^inf G(k)/k cos(k s) dk   (s > 0),
 
-evaluated by adaptive quadrature (QAWO/QAWF). Garrick (NACA Rep. 567, 1936):
+evaluated by adaptive quadrature (QAWO/QAWF). The moment about the pivot is
+Theodorsen's (Bisplinghoff et al., eq. 5-311), on the chord c = 2b. Garrick (NACA Rep. 567, 1936):
 mean thrust of pure plunge h = h0 sin(w t), C_T = pi k^2 (h0/b)^2 (F^2 + G^2).
 Notation: b the semi-chord, k = w b / V, a the pivot's position aft of
 mid-chord in semi-chords (quarter chord: a = -1/2), h positive down.
@@ -48,6 +49,17 @@ def cl_pitch(k: float, a: float = -0.5) -> complex:
 def cl_plunge(k: float) -> complex:
     """Complex CL per unit plunge amplitude h0/b, h = h0 exp(i w t) (positive down)."""
     return -np.pi * k**2 + 2j * np.pi * k * theodorsen(k)
+
+
+def cm_pitch(k: float, a: float = -0.5) -> complex:
+    """Complex CM (nose up, about the pivot a) per unit pitch amplitude, alpha = alpha0 exp(i w t)."""
+    return (0.5 * np.pi * ((0.125 + a * a) * k**2 - 1j * k * (0.5 - a))
+            + np.pi * (a + 0.5) * theodorsen(k) * (1 + 1j * k * (0.5 - a)))
+
+
+def cm_plunge(k: float, a: float = -0.5) -> complex:
+    """Complex CM (nose up, about a) per unit plunge amplitude h0/b, h = h0 exp(i w t) (down)."""
+    return -0.5 * np.pi * a * k**2 + 1j * np.pi * (a + 0.5) * k * theodorsen(k)
 
 
 def garrick_plunge_thrust(k: float, h0_over_b: float) -> float:
