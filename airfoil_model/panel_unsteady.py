@@ -17,9 +17,12 @@ Katz & Plotkin (2001, ch. 13). In the body (chord) frame, x aft, y up, metres:
 - the pressure p - p_inf = rho (|V_p|^2 - Q_t^2)/2 - rho dPhi/dt at every
   panel (V_p the panel's velocity, Q_t the tangential velocity relative to
   it, Phi the perturbation potential: integrated along the surface from the
-  leading edge, whose own potential is integrated from upstream infinity);
-  CL, CD, CM from it, and CL also from the rate of change of the vortex
-  impulse as a cross-check;
+  leading edge, whose own potential is integrated from upstream infinity):
+  the pressure loads;
+- the main loads CL, CD, CM from the rates of the flow's linear and angular
+  impulses about the reference point (``unsteady_loads.Impulses``): the
+  far-field loads, which in steady flow are the steady solver's
+  Kutta–Joukowski lift and Blasius moment on the same panels;
 - the previous shed panel becomes a point vortex at its midpoint; point
   vortices live in an inertial frame and move with the induced velocity
   (free wake, desingularised by a Lamb–Oseen or Vatistas core) or stay put
@@ -201,6 +204,20 @@ class _PotentialRate:
         phi_0 = s.phi_prev if s.phi_prev is not None else s.phi
         rest = c_1 * (phi_1[-1] - phi_1[0]) + c_0 * (phi_0[-1] - phi_0[0])
         return cls(c_now, c_1, c_0, phi_1, phi_0, rest)
+
+
+@dataclass(frozen=True)
+class _GustLoads:
+    """The gust's additions to the far-field loads, per unit density: force [m^3/s^2] (complex,
+    inertial), counter-clockwise moment [m^4/s^2], and the air's velocity at the reference point
+    [m/s] (complex), which the moment's carry-over takes relative to."""
+
+    force: complex
+    moment: float
+    air: complex
+
+
+_NO_GUST = _GustLoads(0j, 0.0, 0j)
 
 
 @dataclass
@@ -638,12 +655,11 @@ class UnsteadyPanelSolver:
         return UnsteadyStep(self._s.time, math.nan, math.nan, math.nan, cl, cd, cm, alpha, speed, cp,
                             float(gamma * body.perimeter), float(g_shed), int(it), int(nw))
 
-    def _impulses(self, body, qt, sigma, gamma, shed, q_rate) -> tuple[Impulses, tuple[complex, float]]:
+    def _impulses(self, body, qt, sigma, gamma, shed, q_rate) -> tuple[Impulses, _GustLoads]:
         """The impulses of the flow now (``unsteady_loads.Impulses``), from the body's source
         strengths sigma [m/s], vortex strength gamma [m/s] and tangential velocity relative to
         the body qt [m/s] (its equivalent vortex sheet), the shed panel (or None) and the wake;
-        and the force [m^3/s^2] and moment [m^4/s^2] per unit density that a gust adds (its air
-        moving through the body's vorticity; the impulses assume the air at rest far away)."""
+        and what a gust adds to the loads (:meth:`_gust_loads`)."""
         s = self._s
         frame = self._frame()
         a, v_a = complex(*s.x_ref), complex(*s.v_ref)
@@ -672,30 +688,34 @@ class UnsteadyPanelSolver:
             b_wake += 0.5 * shed.g_shed * abs(zs) ** 2
             p_wake += 1j * shed.g_shed * zs
             g_wake += shed.g_shed
-        gust = (0j, 0.0, 0j)
-        if s.gust.active:  # the gust's air through the vorticity (i G v_g) and the sources (q v_g)
-            xn = frame.to_inertial(body.x, body.y)[0]
-            w_g = s.gust.mean_over(xn[:-1], xn[1:])
-            g_all = np.concatenate([g_b, s.wake.g])
-            w_all = np.concatenate([w_g, s.gust.at(s.wake.x)])
-            y_all = np.concatenate([zy, s.wake.y - s.x_ref[1]])
-            if shed is not None:
-                g_all = np.append(g_all, shed.g_shed)
-                w_all = np.append(w_all, s.gust.at(np.array([frame.to_inertial(shed.mx, shed.my)[0]])))
-                y_all = np.append(y_all, zs.imag)
-            q_w = (sigma * body.length) @ w_g
-            w_ref = float(s.gust.at(np.array([s.x_ref[0]]))[0])
-            gust = (complex(-(g_all @ w_all), q_w), float(g_all @ (w_all * y_all)), 1j * w_ref)
+        free = (s.wake.g, s.wake.x, s.wake.y - s.x_ref[1])
+        if shed is not None:
+            free = tuple(np.append(v, e) for v, e in zip(free, (shed.g_shed, (frame.x0 + zs.real), zs.imag)))
+        gust = self._gust_loads(body, frame, g_b, zy, sigma, free) if s.gust.active else _NO_GUST
         imp = Impulses(a, d_body + p_wake - momentum, complex(sigma @ body.length, circulation + g_wake),
                        float(b_body), p_body, b_wake, p_wake, g_wake)
         return imp, gust
 
-    def _far_field(self, imp: Impulses, d_pi: complex, d_b: float, gust, result) -> None:
+    def _gust_loads(self, body, frame, g_b, zy, sigma, free) -> _GustLoads:
+        """What the impulses miss in a gust, the air at infinity not being at rest: the gust's air
+        moving through the vorticity (force i G v_g; the body sheet g_b at heights zy above the
+        reference point, and the free vorticity ``free`` = (G, inertial x, height)) and through the
+        sources (q v_g), per unit density."""
+        gust = self._s.gust
+        xn = frame.to_inertial(body.x, body.y)[0]
+        w_b = gust.mean_over(xn[:-1], xn[1:])
+        g_f, x_f, y_f = free
+        w_f = gust.at(x_f)
+        force = complex(-(g_b @ w_b) - g_f @ w_f, (sigma * body.length) @ w_b)
+        moment = float(g_b @ (w_b * zy) + g_f @ (w_f * y_f))
+        return _GustLoads(force, moment, 1j * float(gust.at(np.array([self._s.x_ref[0]]))[0]))
+
+    def _far_field(self, imp: Impulses, d_pi: complex, d_b: float, gust: _GustLoads, result) -> None:
         """The far-field loads from the rates of the impulses about the reference point held
         fixed, d_pi [m^3/s^2] and d_b [m^4/s^2]: force -d_pi, moment -d_b plus the correction
         to the far-field impulse of the body, and the gust's force and moment."""
-        force = -d_pi + gust[0]
-        moment = -d_b + imp.moment_correction(complex(*self._s.v_ref) - gust[2]) + gust[1]
+        force = -d_pi + gust.force
+        moment = -d_b + imp.moment_correction(complex(*self._s.v_ref) - gust.air) + gust.moment
         result.cl, result.cd, result.cm = far_field_coefficients(
             force, moment, self._s.theta, result.alpha, result.speed, self.chord)
 

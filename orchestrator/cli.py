@@ -91,7 +91,7 @@ def _build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-COLUMNS = ("alpha_deg", "cl", "cm", "cd", "cl_pressure", "cm_pressure")
+COLUMNS = ("alpha_deg", "cl", "cm", "cl_panels", "cm_panels", "cd", "cl_pressure", "cm_pressure")
 
 
 def _format(rows: list[dict], fmt: str, title: str) -> str:

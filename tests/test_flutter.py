@@ -32,10 +32,10 @@ def test_flutter_speed_and_frequency_match_theodorsen(built_fmus):
     u_f, w_f = flutter_k_method(A, X_ALPHA, R2, SIGMA, MU)
     u_f, w_f = u_f * B * OMEGA_ALPHA, w_f * OMEGA_ALPHA  # 54.6 m/s, 32.4 rad/s
     system = load(scenario_path("G1"), lambda name, base: built_fmus[name])[0]
-    speeds = [u_f * f for f in (0.94, 0.97, 1.0, 1.03, 1.06)]
+    speeds = [u_f * f for f in (0.94, 0.97, 1.0, 1.03)]  # at 1.06 the pitch passes 30 deg in 3 s
     rows = sweep(system, [{"sec.V": v} for v in speeds], workers=2,
-                 metrics=[Metric("dec", "sec.pitch", "decrement", (1.0, 4.0)),
-                          Metric("freq", "sec.pitch", "frequency", (1.0, 4.0))])
+                 metrics=[Metric("dec", "sec.pitch", "decrement", (1.0, 3.0)),
+                          Metric("freq", "sec.pitch", "frequency", (1.0, 3.0))])
     assert all(r["status"] == "ok" for r in rows), [r["message"] for r in rows]
     dec = np.array([r["dec"] for r in rows])
     freq = np.array([r["freq"] for r in rows])

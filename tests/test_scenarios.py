@@ -104,7 +104,7 @@ def test_E2_bang_bang_holds_pitch_and_loses_altitude(runs):
     assert np.abs(r.column("body.theta")).max() < math.radians(0.05)
     h = r.column("body.h")
     assert h[-1] < H0 - 100 and np.all(np.diff(h[100:]) < 0)
-    assert set(np.round(np.degrees(r.column("ctrl.delta")), 3)) <= {0.0, 8.859, 13.859}
+    assert set(np.round(np.degrees(r.column("ctrl.delta")), 3)) <= {0.0, 8.830, 13.830}
 
 
 @pytest.mark.slow
@@ -131,7 +131,7 @@ def test_trim_values_in_the_scenario_files_follow_from_the_library():
     loads the Aerodynamics FMU reports), not numbers pasted from elsewhere: the level start of D,
     E2, F1, F2 (lift = weight at alpha = delta = 0) and E1's trimmed alpha, delta at that speed."""
     from airfoil_model import Airfoil
-    from airfoil_model.trim import trim_alpha_delta, trim_cg_speed
+    from airfoil_model.trim import flap_for_zero_moment, trim_alpha_delta, trim_cg_speed
     from orchestrator.cli import scenario_path
     from orchestrator.scenario import load
     from tests.factories import paper_body_parameters
@@ -148,3 +148,15 @@ def test_trim_values_in_the_scenario_files_follow_from_the_library():
             assert body[key] == pytest.approx(value, rel=1e-12, abs=1e-15), (name, key)
         if name == "E1":
             assert aero["delta"] == pytest.approx(trimmed.delta, rel=1e-12)
+    # The controllers' trims and E2's zero-moment band follow from the same loads.
+    band = flap_for_zero_moment(airfoil, 0.0, 0.25, loads="panels")
+    for name in ("E2", "F1", "F2", "G3"):
+        system, _ = load(scenario_path(name), lambda fmu, base: fmu)
+        ctrl = next(c for c in system.components if c.name == "ctrl").parameters
+        if name == "E2":
+            assert ctrl["delta_band"] == pytest.approx(band, rel=1e-12)
+            assert ctrl["delta_pos"] == pytest.approx(band + math.radians(5.0), rel=1e-12)
+        else:
+            assert ctrl["delta_trim"] == pytest.approx(trimmed.delta, rel=1e-12)
+        if name in ("F2", "G3"):
+            assert ctrl["theta_trim"] == pytest.approx(trimmed.theta, rel=1e-12)

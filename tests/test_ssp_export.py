@@ -61,16 +61,18 @@ def test_libcosim_runs_the_archive_like_our_jacobi_master(built_fmus, tmp_path, 
     coupled scenario, the whole run of D and E2 (the whole runs of all are measured by
     benchmarks/libcosim_equality.py).
 
-    One exception, measured: in the trimmed flight E1 the moment coefficient is a zero of
-    roundoff size (~1e-7), and libcosim steps with h = t(n+1) - t(n) computed in floating
-    point (an ulp off 0.01 at some steps), which the wake amplifies in CM to ~2e-8 while the
-    body's state agrees to 1e-15: there CM is compared to 1e-7 absolute."""
+    One exception, measured: a variable held near zero (E1's trimmed moment coefficient and
+    pitch rate, E2's pitch held within 4e-6 rad) is a zero of roundoff size, and libcosim steps
+    with h = t(n+1) - t(n) computed in floating point (an ulp off 0.01 at some steps), which the
+    rates of the far-field loads and the wake amplify there to ~1e-13 absolute while the
+    body's state agrees to 1e-15: a variable whose largest magnitude stays below 1e-3 (SI) is
+    compared to 1e-7 absolute."""
     pytest.importorskip("libcosimpy")
     system, info = scenario_system(name, built_fmus)
     system.stop = stop or system.stop
     record, theirs, mine = libcosim_and_master(system, info["name"], tmp_path / f"{name}.ssp", step_given)
     scale = np.maximum(np.abs(mine).max(axis=0), 1e-6)  # a variable that stays ~0 (trim): 1e-6 SI
-    exact = [k for k, (c, v) in enumerate(record) if not (v == "CM" and scale[k] < 1e-3)]
+    exact = [k for k in range(len(record)) if scale[k] >= 1e-3]
     np.testing.assert_allclose(theirs[:, exact] / scale[exact], mine[:, exact] / scale[exact], rtol=0, atol=1e-9)
     assert (np.abs(theirs - mine) <= 1e-7 + 1e-9 * scale).all()
 

@@ -48,14 +48,15 @@ def test_impulsive_start_has_zero_total_circulation():
 
 @pytest.mark.slow
 def test_steady_start_keeps_constant_conditions_constant():
-    """Started from the steady solution, 10,000 steps at constant conditions keep CL to 1e-6."""
+    """Started from the steady solution, 10,000 steps at constant conditions keep the far-field CL to 1e-6."""
     s = solver()
     a = math.radians(3.0)
     first = s.initialize(V * math.cos(a), V * math.sin(a), 0.0, 0.0)
     cl = [s.step(0.01, V * math.cos(a), V * math.sin(a), 0.0, 0.0).cl for _ in range(10000)]
     assert np.abs(np.array(cl) - first.cl).max() < 1e-6
     steady = SteadyPanelSolver(Airfoil.naca("4415", 80)).solve(3.0)
-    assert first.cl == pytest.approx(steady.cl_pressure, rel=1e-12)
+    assert first.cl == pytest.approx(steady.cl_panels, rel=1e-12)
+    assert first.cl_pressure == pytest.approx(steady.cl_pressure, rel=1e-12)
 
 
 def test_state_round_trip_is_bit_identical():
