@@ -2,7 +2,7 @@
 
 Run: ``python benchmarks/flutter.py``. (1) Scenario G1 (NACA 0004, 160 panels, mu = 20) at speeds
 around Theodorsen's flutter speed (k-method, tests/reference/flutter.py): the logarithmic decrement
-and frequency of the pitch peaks after 1 s, the interpolated zero crossing against theory. (2) The
+and frequency of the pitch peaks from 1 to 3 s, the interpolated zero crossing against theory. (2) The
 same section made light (mu = 5 and 1 at 10 m/s, 1/2 at 8 m/s) with Gauss–Seidel and the iterative algorithm
 at several steps: stable or not, the largest pitch error against the iterative run at ds = 0.025
 semi-chords, and iterations per step.
@@ -38,9 +38,9 @@ def flutter(fmus) -> None:
     print(f"Theodorsen (k-method): U_F = {u_f:.2f} m/s ({u_f / (B * OMEGA_ALPHA):.4f} b w_alpha), "
           f"w_F = {w_f:.2f} rad/s ({w_f / OMEGA_ALPHA:.4f} w_alpha)")
     base = load(scenario_path("G1"), lambda name, b: fmus[name])[0]
-    metrics = [Metric("dec", "sec.pitch", "decrement", (1.0, 4.0)),
-               Metric("freq", "sec.pitch", "frequency", (1.0, 4.0))]
-    speeds = [u_f * f for f in (0.90, 0.94, 0.97, 1.0, 1.03, 1.06)]
+    metrics = [Metric("dec", "sec.pitch", "decrement", (1.0, 3.0)),
+               Metric("freq", "sec.pitch", "frequency", (1.0, 3.0))]
+    speeds = [u_f * f for f in (0.90, 0.94, 0.97, 1.0, 1.03)]  # at 1.06 the pitch passes 30 deg in 3 s
     dec, freq = [], []
     for v in speeds:
         system = copy.deepcopy(base)

@@ -57,7 +57,7 @@ CASES += [pytest.param(name, False, None, id=f"{name}-whole-run", marks=pytest.m
 @pytest.mark.parametrize("name, step_given, stop", CASES)
 def test_libcosim_runs_the_archive_like_our_jacobi_master(built_fmus, tmp_path, name, step_given, stop):
     """libcosim's fixed-step run of the exported archive (the step size read from the archive, or
-    given) equals our Jacobi master at every step to 1e-9 relative: the first second of every
+    given) equals our Jacobi master at every step to 1e-8 relative: the first second of every
     coupled scenario, the whole run of D and E2 (the whole runs of all are measured by
     benchmarks/libcosim_equality.py).
 
@@ -66,15 +66,16 @@ def test_libcosim_runs_the_archive_like_our_jacobi_master(built_fmus, tmp_path, 
     with h = t(n+1) - t(n) computed in floating point (an ulp off 0.01 at some steps), which the
     rates of the far-field loads and the wake amplify there to ~1e-13 absolute while the
     body's state agrees to 1e-15: a variable whose largest magnitude stays below 1e-3 (SI) is
-    compared to 1e-7 absolute."""
+    compared to 1e-7 absolute. The far-field loads are rates of the flow's impulses: over E2's 30 s
+    those ulps reach 6e-9 of its largest moment coefficient (the pressure moment: 1e-13)."""
     pytest.importorskip("libcosimpy")
     system, info = scenario_system(name, built_fmus)
     system.stop = stop or system.stop
     record, theirs, mine = libcosim_and_master(system, info["name"], tmp_path / f"{name}.ssp", step_given)
     scale = np.maximum(np.abs(mine).max(axis=0), 1e-6)  # a variable that stays ~0 (trim): 1e-6 SI
     exact = [k for k in range(len(record)) if scale[k] >= 1e-3]
-    np.testing.assert_allclose(theirs[:, exact] / scale[exact], mine[:, exact] / scale[exact], rtol=0, atol=1e-9)
-    assert (np.abs(theirs - mine) <= 1e-7 + 1e-9 * scale).all()
+    np.testing.assert_allclose(theirs[:, exact] / scale[exact], mine[:, exact] / scale[exact], rtol=0, atol=1e-8)
+    assert (np.abs(theirs - mine) <= 1e-7 + 1e-8 * scale).all()
 
 
 def test_fmpy_ssp_runner_feeding_zeros_first_runs_the_archive(built_fmus, tmp_path):
