@@ -1,6 +1,9 @@
 """Unsteady solver benchmark: cost per step against step number, up to 60,000 steps.
 
-Run: ``python benchmarks/unsteady.py [--steps N]``. Default settings
+Run: ``python benchmarks/unsteady.py [--steps N] [--cases]``. ``--cases`` prints only the two
+reference cases of the speed work: trimmed flight (NACA 4415, 100 panels, E1's trim, dt 0.01 s,
+empty wake) and a fine step with a busy free wake (V 30 m/s, dt 0.002 s, 2 deg pitching at
+k = 0.2): medians per step, wake vortices and shed-panel iterations. Otherwise: default settings
 (free wake, Lamb–Oseen core, far-wake merging on), NACA 4415 with 100
 panels, the paper's stepping (V = 55.7 m/s, dt = 0.01 s: 60,000 steps is
 its 600 s run), and a 2 deg pitch oscillation at k = 0.05 so that vorticity
@@ -13,10 +16,13 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import resource
 import statistics
+import sys
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from airfoil_model import Airfoil
 from airfoil_model.panel_unsteady import UnsteadyPanelSolver
 from airfoil_model.wake import MergeSettings
@@ -47,10 +53,60 @@ def run(steps: int, merge: bool, report_at: list[int]):
     return total / steps, rows
 
 
+def trimmed_case(steps: int = 3000):
+    """Median step [s] in E1's trimmed flight (the loads it flies on), after 500 warm-up steps."""
+    from airfoil_model.trim import trim_alpha_delta, trim_cg_speed
+    from tests.factories import paper_body_parameters
+    airfoil, params = Airfoil.naca("4415", 100), paper_body_parameters()
+    trim = trim_alpha_delta(airfoil, params, trim_cg_speed(airfoil, params, loads="panels").speed, 0.25,
+                            loads="panels")
+    solver = UnsteadyPanelSolver(airfoil, chord=1.0, rho=1.0)
+    inputs = (trim.u, trim.w, 0.0, trim.theta, trim.delta)
+    solver.initialize(*inputs)
+    times = []
+    for _ in range(steps):
+        t0 = time.perf_counter()
+        r = solver.step(0.01, *inputs)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times[500:]), r.n_wake, r.iterations
+
+
+def busy_wake_case(steps: int = 2000, speed: float = 30.0, dt: float = 0.002, k: float = 0.2):
+    """Median step [s] with a fine step and a busy free wake (2 deg pitch at k), after 1000 steps."""
+    solver = UnsteadyPanelSolver(Airfoil.naca("4415", 100), chord=1.0)
+    solver.initialize(speed, 0.0)
+    omega = 2 * speed * k
+    times, n_wake, iterations = [], [], []
+    for i in range(1, steps + 1):
+        t = i * dt
+        th = math.radians(2.0) * math.sin(omega * t)
+        t0 = time.perf_counter()
+        q = math.radians(2.0) * omega * math.cos(omega * t)
+        r = solver.step(dt, speed * math.cos(th), speed * math.sin(th), q, th)
+        times.append(time.perf_counter() - t0)
+        n_wake.append(r.n_wake)
+        iterations.append(r.iterations)
+    late = slice(steps // 2, steps)
+    return statistics.median(times[late]), statistics.mean(n_wake[late]), statistics.mean(iterations[late])
+
+
+def cases() -> None:
+    med, nw, it = trimmed_case()
+    print(f"trimmed flight (NACA 4415, 100 panels, dt 0.01 s): median {med * 1e6:.0f} us/step, "
+          f"{nw} wake vortices, {it} shed-panel iterations")
+    med, nw, it = busy_wake_case()
+    print(f"fine step, busy free wake (V 30 m/s, dt 0.002 s, 2 deg pitch, k = 0.2): median {med * 1e6:.0f} us/step, "
+          f"{nw:.0f} wake vortices, {it:.1f} shed-panel iterations")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--steps", type=int, default=60000)
+    parser.add_argument("--cases", action="store_true", help="only the two reference cases")
     args = parser.parse_args()
+    if args.cases:
+        cases()
+        return
     marks = [m for m in (1000, 2000, 5000, 10000, 20000, 30000, 40000, 50000, 60000) if m <= args.steps]
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     mean, rows = run(args.steps, True, marks)
