@@ -399,7 +399,7 @@ class UnsteadyPanelSolver:
         s.gamma_bound = gamma * body.perimeter
         s.gamma_total = s.gamma_bound
         qt = kt + body.a_t @ sigma + gamma * body.vt
-        ray_u, _ = body.panel_velocity(body.ray_x, body.ray_y, sigma, gamma)
+        ray_u = body.ray_velocity(sigma, gamma)
         s.phi = body.potential(qt - kt, ray_u)
         v_te = body.te_velocity(qt)
         s.shed_len = math.hypot(*v_te)  # speed [m/s]: the first guess is this times dt
@@ -600,8 +600,9 @@ class UnsteadyPanelSolver:
         return _Shed(length, ang, ex, ey, mx, my, sigma, gamma, g_shed, gamma_w, s_t, it)
 
     def _field(self, body, sh, wcx, wcy):
-        """Perturbation velocity [m/s] from body, shed panel and wake, in one evaluation: at the
-        leading-edge ray (for the potential) and, with a free wake, at the vortices and the shed
+        """Perturbation velocity [m/s] from body, shed panel and wake at the leading-edge ray (for
+        the potential; only its x component is used, and the body's part there has its matrix
+        cached in ``body.ray_velocity``) and, with a free wake, at the vortices and the shed
         panel's midpoint (chord frame)."""
         if self.wake_model == "free":
             px = np.concatenate([body.ray_x, wcx, [sh.mx]])
@@ -609,9 +610,13 @@ class UnsteadyPanelSolver:
         else:
             px, py = body.ray_x, body.ray_y
         te = body.te
-        bu, bv = body.panel_velocity(px, py, sh.sigma, sh.gamma)
+        nr = body.ray_x.size
         su, sv = vortex_panel_at_points(px, py, te[0], te[1], sh.ex, sh.ey)
         vu, vv = vortex_velocity(px, py, wcx, wcy, self._s.wake.g, self.core, self.core_model)
+        bu, bv = np.empty(px.size), np.zeros(px.size)
+        bu[:nr] = body.ray_velocity(sh.sigma, sh.gamma)
+        if px.size > nr:  # the body's part off the ray
+            bu[nr:], bv[nr:] = body.panel_velocity(px[nr:], py[nr:], sh.sigma, sh.gamma)
         return bu + sh.gamma_w * su + vu, bv + sh.gamma_w * sv + vv
 
     def _commit(self, body, dt, delta, mid, phi, sh):

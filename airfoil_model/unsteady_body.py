@@ -74,12 +74,20 @@ class UnsteadyBody:
         # Quadrature points on the ray upstream of the leading edge.
         self.ray_x = x[self.le] - 0.5 * chord * (1.0 / _GL_T - 1.0)
         self.ray_y = np.full(self.ray_x.size, y[self.le])
+        # The body's influence there is fixed in the chord frame: once per geometry.
+        us, vs = source_panel_velocity(self.ray_x, self.ray_y, x, y)
+        self._ray_us, self._ray_vs_sum = us, vs.sum(axis=1)
 
     def panel_velocity(self, px, py, sigma, gamma):
         """Velocity [m/s] at chord-frame points [m] from the source strengths sigma [m/s]
         and the uniform clockwise vortex strength gamma [m/s]."""
         us, vs = source_panel_velocity(px, py, self.x, self.y)
         return us @ sigma + gamma * vs.sum(axis=1), vs @ sigma - gamma * us.sum(axis=1)
+
+    def ray_velocity(self, sigma, gamma):
+        """x velocity [m/s] at the leading-edge ray points from the source strengths sigma [m/s]
+        and the uniform clockwise vortex strength gamma [m/s] (:meth:`panel_velocity` there)."""
+        return self._ray_us @ sigma + gamma * self._ray_vs_sum
 
     def potential(self, g, ray_u):
         """Perturbation potential at the midpoints [m^2/s].
