@@ -125,6 +125,7 @@ class _State:
     last_dt: float = 0.0
     motion: np.ndarray | None = None  # the inputs (u, w, q, theta, delta, w_gust) of the last step
     motion_rate: np.ndarray | None = None  # their rate over it; None: unknown (just started)
+    motion_accel: np.ndarray | None = None  # the change of that rate from the step before, per second
     rate_scale: np.ndarray = field(default_factory=lambda: np.zeros(6))  # recent largest |rate|
     smooth: bool = False  # the last step's motion continued the one before smoothly
     mid: np.ndarray | None = None  # (2, N) chord-frame midpoints of the last step
@@ -155,28 +156,33 @@ class _Boundary:
     dvp2: float  # |V_p|^2 at the last trailing-edge panel minus at the first [m^2/s^2]
 
 
-# A step whose input rates change by more than KINK times their recent largest rate (decaying by
-# RATE_MEMORY per step) follows a kink in the motion (a start, a flap or gust step, a ramp that
-# stops) — if the change is also significant: the increment of the step differs from the last
-# one's by more than SIGNIFICANT of the airspeed (u, w, w_gust), of airspeed / chord (q) or of a
-# radian (theta, delta); smaller changes (rounding, the start of a smooth motion) are smooth.
+# A step follows a kink in the motion (a start, a flap or gust step, a ramp that stops) when its
+# inputs' rate changes by more than KINK times the recent largest rate (decaying by RATE_MEMORY
+# per step) and so does the change itself (the inputs are not locally quadratic: the rate's
+# change per second differs from the step before's, times dt) — both also by more than
+# SIGNIFICANT of the airspeed (u, w, w_gust), of airspeed / chord (q) or of a radian (theta,
+# delta) per step. A smooth motion passes at any step that samples it (a sine at 11 steps per
+# cycle changes its rate by up to 0.55 and that change by up to 0.3 of its largest rate); rounding
+# and the start of a smooth motion pass too.
 KINK, RATE_MEMORY, SIGNIFICANT = 0.5, 0.98, 1e-4
 
 
 def _motion_step(s: _State, new: np.ndarray, dt: float, chord: float):
-    """(smooth, rate, scale): whether the inputs ``new`` continue the last step's rates smoothly,
-    their rates over this step, and the updated rate scale."""
+    """(smooth, rate, accel, scale): whether the inputs ``new`` continue the last steps smoothly,
+    their rates over this step, the change of those rates per second, and the updated rate scale."""
     if s.motion is None:
-        return False, None, s.rate_scale
+        return False, None, None, s.rate_scale
     rate = (new - s.motion) / dt
     scale = np.maximum(np.abs(rate), RATE_MEMORY * s.rate_scale)
     if s.motion_rate is None:
-        return False, rate, scale
-    change = np.abs(rate - s.motion_rate)
+        return False, rate, None, scale
+    accel = (rate - s.motion_rate) / dt
+    change = np.minimum(np.abs(rate - s.motion_rate),
+                        np.abs(accel - (s.motion_accel if s.motion_accel is not None else 0.0)) * dt)
     speed = math.hypot(new[0], new[1])
     significant = SIGNIFICANT * np.array([speed, speed, speed / chord, 1.0, 1.0, speed]) / dt
     kink = (change > KINK * scale) & (change > significant)
-    return not bool(kink.any()), rate, scale
+    return not bool(kink.any()), rate, accel, scale
 
 
 @dataclass
@@ -384,6 +390,7 @@ class UnsteadyPanelSolver:
         # Converged steady solution at the initial kinematics (linear Kutta
         # condition, no shed panel): the fixed point of constant conditions, held before t = 0.
         s.motion, s.motion_rate = np.array([u, w, q, theta, delta, w_gust], dtype=float), np.zeros(6)
+        s.motion_accel = np.zeros(6)
         s.smooth = True
         kinematics = (u, w, q)
         ku, kv = self._air(body.xm, body.ym, kinematics)
@@ -477,7 +484,7 @@ class UnsteadyPanelSolver:
         #    surface (a moving flap included) and the wake's velocity at the midpoints.
         bc = self._boundary(body, kinematics, (mid - s.mid) / dt, wcx, wcy)
         motion = np.array([*kinematics, theta, delta, w_gust])
-        smooth, motion_rate, rate_scale = _motion_step(s, motion, dt, self.chord)
+        smooth, motion_rate, motion_accel, rate_scale = _motion_step(s, motion, dt, self.chord)
         # BDF2 reaches two steps back: both this step and the last must be smooth.
         rate = _PotentialRate.of(s, dt, smooth and s.smooth)
         # 4. Shed panel iterations (Basu & Hancock): fixed point on its length and angle.
@@ -490,7 +497,8 @@ class UnsteadyPanelSolver:
         dphi = rate.c_now * phi + rate.c_1 * rate.phi_1 + rate.c_0 * rate.phi_0
         # 6. Bookkeeping and loads at t + dt.
         self._commit(body, dt, delta, mid, phi, sh)
-        s.motion, s.motion_rate, s.rate_scale, s.smooth = motion, motion_rate, rate_scale, smooth
+        s.motion, s.motion_rate, s.motion_accel = motion, motion_rate, motion_accel
+        s.rate_scale, s.smooth = rate_scale, smooth
         result = self._loads(body, kinematics[0], kinematics[1], qt, bc.ku, bc.kv, dphi, sh.g_shed, sh.gamma,
                              sh.iterations, s.wake.size)
         imp, gust = self._impulses(body, qt, sh.sigma, sh.gamma, sh, kinematics[2])

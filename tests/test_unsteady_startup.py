@@ -54,7 +54,7 @@ def test_smooth_motion_keeps_the_second_order_difference():
     kinks = []
     for k in range(1, 200):
         m = motion(0.05 * k)
-        smooth, _, _ = _motion_step(s._s, m, 0.05, s.chord)
+        smooth, *_ = _motion_step(s._s, m, 0.05, s.chord)
         if not smooth:
             kinks.append(k)
         s.step(0.05, *m[:5])
