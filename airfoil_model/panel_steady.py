@@ -205,15 +205,15 @@ def _free_stream_rhs(p: Panels) -> np.ndarray:
 
 @dataclass(frozen=True)
 class _FarField:
-    """Far-field moments of a singularity solution, one entry per unit free stream (x, y).
+    """Far-field moments of a singularity solution, linear in its coefficients, which hold one
+    entry per unit free stream (x, y): circ, circulation / V [chord]; q_sum, total source / V
+    [chord]; a2, second Laurent coefficient of the complex velocity / V [chord^2] (module doc);
+    qg, Q Gamma / V^2 [chord^2] as a quadratic form, the coefficients of cos^2, cos sin, sin^2."""
 
-    circ: circulation / V [chord]; q_sum: total source / V [chord]; a2: second Laurent
-    coefficient of the complex velocity / V [chord^2] (module doc).
-    """
-
-    circ: tuple[float, float]
+    circ: tuple[float, float]  # plain floats: the scalar path of solve() is cheap
     q_sum: tuple[float, float]
     a2: tuple[complex, complex]
+    qg: tuple[float, float, float]
 
     @classmethod
     def of(cls, p: Panels, sol: np.ndarray, shape: np.ndarray | None = None) -> _FarField:
@@ -223,27 +223,51 @@ class _FarField:
         zl = p.length * (p.xm + 1j * p.ym)
         zv = vortex * (p.xm + 1j * p.ym)
         circ = vortex.sum() * sol[n]
+        q_sum = p.length @ sol[:n]
         a2 = (zl @ sol[:n] + 1j * sol[n] * zv.sum()) / (2 * np.pi)
-        return cls(tuple(circ.tolist()), tuple((p.length @ sol[:n]).tolist()),
-                   tuple(complex(v) for v in a2))
+        qg = (q_sum[0] * circ[0], q_sum[0] * circ[1] + q_sum[1] * circ[0], q_sum[1] * circ[1])
+        return cls(tuple(circ.tolist()), tuple(q_sum.tolist()), tuple(complex(v) for v in a2),
+                   tuple(float(v) for v in qg))
+
+    @classmethod
+    def combination(cls, terms) -> _FarField:
+        """The far field sum(weight * field) of (field, weight) pairs (Richardson)."""
+        def combined(name):
+            return tuple(sum(w * getattr(f, name)[k] for f, w in terms) for k in range(len(getattr(terms[0][0], name))))
+        return cls(*(combined(name) for name in ("circ", "q_sum", "a2", "qg")))
 
     def loads(self, ca, sa, x_ref: float):
         """(cl, cm about (x_ref, 0)) at cos/sin of the angle of attack (floats or arrays)."""
-        (c0, c1), (q0, q1), (a0, a1) = self.circ, self.q_sum, self.a2
-        circ, q_sum = ca * c0 + sa * c1, ca * q0 + sa * q1
-        cl = 2.0 * circ
+        (c0, c1), (q0, q1), (a0, a1), (g0, g1, g2) = self.circ, self.q_sum, self.a2, self.qg
+        cl = 2.0 * (ca * c0 + sa * c1)
         a2 = ca * a0 + sa * a1
-        m_ccw = 2 * math.pi * ((ca - 1j * sa) * a2).imag + q_sum * circ / (2 * math.pi)
+        m_ccw = 2 * math.pi * ((ca - 1j * sa) * a2).imag + (g0 * ca * ca + g1 * ca * sa + g2 * sa * sa) / (2 * math.pi)
         # About (x_ref, 0): a2 - x_ref (Q + i Gamma) / 2 pi. Nose up is clockwise with x aft.
-        return cl, -2.0 * m_ccw + x_ref * (cl * ca - 2.0 * q_sum * sa)
+        return cl, -2.0 * m_ccw + x_ref * (cl * ca - 2.0 * (ca * q0 + sa * q1) * sa)
 
 
-def _solve_streams(p: Panels, name: str, shape: np.ndarray | None = None) -> np.ndarray:
-    """Sources and vortex unknown ((N + 1, 2)) for the two unit free streams."""
-    try:  # LAPACK gesv: one LU factorisation, two back-substitutions
-        return np.linalg.solve(kutta_system(p.a_n, p.a_t, shape), _free_stream_rhs(p))
+def _solve_streams(p: Panels, name: str, shapes) -> list[np.ndarray]:
+    """Sources and vortex unknown ((N + 1, 2)) for the two unit free streams, for each vortex
+    shape (None: uniform) of :func:`kutta_system`, from one LU factorisation of the source matrix:
+    the vortex unknown by the Schur complement of the bordered system."""
+    n = p.length.size
+    rhs = _free_stream_rhs(p)
+    cols = [p.a_t.sum(axis=1) if shape is None else p.a_t @ shape for shape in shapes]
+    vt = [p.a_n.sum(axis=1) if shape is None else p.a_n @ shape for shape in shapes]
+    try:  # LAPACK gesv: one LU factorisation, 2 + len(shapes) back-substitutions
+        x = np.linalg.solve(p.a_n, np.column_stack([rhs[:n], *(-c for c in cols)]))
     except np.linalg.LinAlgError:
         raise AirfoilError(f"{name}: singular panel system (degenerate geometry)") from None
+    kutta = p.a_t[0] + p.a_t[-1]
+    out = []
+    for k, v in enumerate(vt):
+        x_b = x[:, 2 + k]
+        schur = v[0] + v[-1] - kutta @ x_b
+        if not abs(schur) > 1e-14 * (abs(v[0]) + abs(v[-1]) + 1.0):
+            raise AirfoilError(f"{name}: singular panel system (degenerate geometry)")
+        gamma = (rhs[n] - kutta @ x[:, :2]) / schur
+        out.append(np.vstack([x[:, :2] - np.outer(x_b, gamma), gamma]))
+    return out
 
 
 class SteadyPanelSolver:
@@ -253,10 +277,10 @@ class SteadyPanelSolver:
     ----------
     airfoil : Airfoil
         The contour (chord units). Assembly and LU factorisation happen here,
-        once (three systems: the Hess–Smith one, and the trailing-edge vortex
-        sheet on these panels and on panels merged in pairs for the
-        extrapolated loads); every :meth:`solve` is then a cheap linear
-        combination.
+        once (the source matrix of these panels, for the Hess–Smith and the
+        trailing-edge vortex sheets, and those of the panels merged in pairs
+        and in fours for the extrapolated loads); every :meth:`solve` is then
+        a cheap linear combination.
 
     Examples
     --------
@@ -272,7 +296,8 @@ class SteadyPanelSolver:
         self.airfoil = airfoil
         p = Panels.of(airfoil.x, airfoil.y)
         n = p.length.size
-        sol = _solve_streams(p, airfoil.name)
+        shape = trailing_edge_shape(p.length) if n >= MIN_EXTRAPOLATED else None
+        sol, sol_shaped = _solve_streams(p, airfoil.name, (None, shape))
         self._sigma_x, self._sigma_y = sol[:n, 0].copy(), sol[:n, 1].copy()
         self._gamma = sol[n].copy()
         # Tangential velocity at the midpoints for each unit free stream.
@@ -283,7 +308,7 @@ class SteadyPanelSolver:
         self.cos_t, self.sin_t = p.cos_t, p.sin_t
         self.perimeter = float(p.length.sum())
         self._panels = _FarField.of(p, sol)
-        self._levels = self._extrapolation_levels(p)
+        self._extrapolated = self._extrapolate(p, sol_shaped, shape) if shape is not None else self._panels
         # Pressure integrals are quadratic in (cos a, sin a) since cp = 1 - vt^2:
         # rows: force x, force y, moment about the LE (counter-clockwise).
         w = np.stack([p.sin_t * p.length, -p.cos_t * p.length,
@@ -291,20 +316,19 @@ class SteadyPanelSolver:
         self._pressure = (w @ np.stack([np.ones(n), vt[:, 0] ** 2, 2 * vt[:, 0] * vt[:, 1],
                                         vt[:, 1] ** 2], 1)).tolist()
 
-    def _extrapolation_levels(self, p: Panels) -> list[tuple[_FarField, float]]:
-        """Far fields of the trailing-edge vortex sheet on these panels, on them merged in pairs
-        and in fours, with their Richardson weights; none below ``MIN_EXTRAPOLATED`` panels."""
-        if p.length.size < MIN_EXTRAPOLATED:
-            return []
+    def _extrapolate(self, p: Panels, sol: np.ndarray, shape: np.ndarray) -> _FarField:
+        """The Richardson combination of the trailing-edge vortex sheet's far fields on these panels
+        (solution ``sol``), on them merged in pairs and in fours."""
         x, y = self.airfoil.x, self.airfoil.y
-        levels = []
-        for weight in RICHARDSON:
-            shape = trailing_edge_shape(p.length)
-            levels.append((_FarField.of(p, _solve_streams(p, self.airfoil.name, shape), shape), weight))
-            nodes = paired_nodes(p.length.size, int(np.argmin(np.hypot(x, y))))
+        terms = [(_FarField.of(p, sol, shape), RICHARDSON[0])]
+        for weight in RICHARDSON[1:]:
+            nodes = paired_nodes(x.size - 1, int(np.argmin(np.hypot(x, y))))
             x, y = x[nodes], y[nodes]
             p = Panels.of(x, y)
-        return levels
+            shape = trailing_edge_shape(p.length)
+            (sol,) = _solve_streams(p, self.airfoil.name, (shape,))
+            terms.append((_FarField.of(p, sol, shape), weight))
+        return _FarField.combination(terms)
 
     @property
     def n_panels(self) -> int:
@@ -314,10 +338,7 @@ class SteadyPanelSolver:
     def _loads(self, ca, sa, x_ref: float):
         """cl, cm, cd, cl_panels, cm_panels, cl_p, cm_p at cos/sin alpha (floats or arrays)."""
         cl_n, cm_n = self._panels.loads(ca, sa, x_ref)
-        cl, cm = (0.0, 0.0) if self._levels else (cl_n, cm_n)
-        for level, weight in self._levels:
-            cl_k, cm_k = level.loads(ca, sa, x_ref)
-            cl, cm = cl + weight * cl_k, cm + weight * cm_k
+        cl, cm = self._extrapolated.loads(ca, sa, x_ref)
         cc, cs, ss = ca * ca, ca * sa, sa * sa
         fx, fy, m_p = (r[0] - r[1] * cc - r[2] * cs - r[3] * ss for r in self._pressure)
         cl_p = fy * ca - fx * sa
