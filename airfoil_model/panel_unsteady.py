@@ -696,14 +696,14 @@ class UnsteadyPanelSolver:
         p_body -= momentum
         b_wake, p_wake = self._wake_impulses()
         g_wake = float(s.wake.g.sum())
+        free = (s.wake.g, s.wake.x, s.wake.y - s.x_ref[1])  # circulation, inertial x, height above a
         if shed is not None:  # free vorticity from here on: with the wake, as the point vortex it becomes
             zs = complex(*frame.vector_to_inertial(shed.mx - frame.pivot, shed.my))
             b_wake += 0.5 * shed.g_shed * abs(zs) ** 2
             p_wake += 1j * shed.g_shed * zs
             g_wake += shed.g_shed
-        free = (s.wake.g, s.wake.x, s.wake.y - s.x_ref[1])
-        if shed is not None:
-            free = tuple(np.append(v, e) for v, e in zip(free, (shed.g_shed, (frame.x0 + zs.real), zs.imag)))
+            if s.gust.active:
+                free = tuple(np.append(v, e) for v, e in zip(free, (shed.g_shed, frame.x0 + zs.real, zs.imag)))
         gust = self._gust_loads(body, frame, g_b, zy, sigma, free) if s.gust.active else _NO_GUST
         imp = Impulses(a, d_body + p_wake - momentum, complex(sigma @ body.length, circulation + g_wake),
                        float(b_body), p_body, b_wake, p_wake, g_wake)
