@@ -491,7 +491,7 @@ class UnsteadyPanelSolver:
         sh = self._shed_panel(body, bc, rate, dt, kinematics, wcx, wcy)
         # 5. Surface velocity, potential and its rate; the field velocities at t + dt.
         qt = bc.kt + bc.wt + body.a_t @ sh.sigma + sh.gamma * body.vt + sh.gamma_w * sh.s_t
-        fu, fv = self._field(body, sh, wcx, wcy)
+        fu, fv, shed_self = self._field(body, sh, wcx, wcy)
         nr = body.ray_x.size
         phi = body.potential(qt - bc.kt, fu[:nr])
         dphi = rate.c_now * phi + rate.c_1 * rate.phi_1 + rate.c_0 * rate.phi_0
@@ -510,7 +510,7 @@ class UnsteadyPanelSolver:
         s.impulses = [s.impulses[-1], imp.to_list()]
         # 7. Wake velocities at t + dt, for the next convection step.
         if self.wake_model == "free":
-            self._store_wake_velocities(body, sh, fu[nr:], fv[nr:])
+            self._store_wake_velocities(body, sh, fu[nr:], fv[nr:], shed_self)
         self.last = result
         return result
 
@@ -625,7 +625,9 @@ class UnsteadyPanelSolver:
         bu[:nr] = body.ray_velocity(sh.sigma, sh.gamma)
         if px.size > nr:  # the body's part off the ray
             bu[nr:], bv[nr:] = body.panel_velocity(px[nr:], py[nr:], sh.sigma, sh.gamma)
-        return bu + sh.gamma_w * su + vu, bv + sh.gamma_w * sv + vv
+        # The last point (free wake) is the shed panel's midpoint: its own induction there, per unit
+        # strength, for _store_wake_velocities to take out again.
+        return bu + sh.gamma_w * su + vu, bv + sh.gamma_w * sv + vv, (su[-1], sv[-1])
 
     def _commit(self, body, dt, delta, mid, phi, sh):
         """The state at t + dt."""
@@ -644,13 +646,12 @@ class UnsteadyPanelSolver:
         s.shed_mid = np.array(self._frame().to_inertial(sh.mx, sh.my))
         s.has_shed = True
 
-    def _store_wake_velocities(self, body, sh, fu, fv):
+    def _store_wake_velocities(self, body, sh, fu, fv, shed_self):
         """Keep the inertial velocities of the vortices and the shed panel's midpoint. The shed
         panel's own induction at its midpoint is tangential and averages to zero: removed."""
-        te = body.te
-        su, sv = vortex_panel_at_points(np.array([sh.mx]), np.array([sh.my]), te[0], te[1], sh.ex, sh.ey)
-        fu[-1] -= sh.gamma_w * su[0]
-        fv[-1] -= sh.gamma_w * sv[0]
+        su, sv = shed_self  # as _field added it
+        fu[-1] -= sh.gamma_w * su
+        fv[-1] -= sh.gamma_w * sv
         frame = self._frame()
         iu, iv = frame.vector_to_inertial(fu, fv)
         gust = self._s.gust
