@@ -127,25 +127,41 @@ RICHARDSON = (8.0 / 3.0, -2.0, 1.0 / 3.0)
 MIN_EXTRAPOLATED = 64
 
 
-def kutta_system(a_n: np.ndarray, a_t: np.ndarray, shape: np.ndarray | None = None) -> np.ndarray:
-    """The (N + 1)-square Hess–Smith system: flow tangency at the N midpoints from the panel
-    sources and one vortex strength, and the Kutta condition (equal tangential speed on the
-    two trailing-edge panels, vt_1 + vt_N = 0).
+def vortex_velocity(a_n: np.ndarray, a_t: np.ndarray, shape: np.ndarray | None = None):
+    """Normal and tangential velocity at the midpoints from a unit clockwise vortex sheet.
 
     Parameters
     ----------
     a_n, a_t : ndarray, shape (N, N)
         Normal and tangential velocity at the midpoints per unit source strength of each panel
-        (``influence.normal_tangential_source``); a unit clockwise vortex sheet of strength
+        (``influence.normal_tangential_source``); by the rotation rule a vortex sheet of strength
         ``shape`` induces ``-a_t @ shape`` normal and ``a_n @ shape`` tangential velocity.
     shape : ndarray, shape (N,), optional
         Vortex strength on each panel per unit unknown [1]; uniform (Hess–Smith) by default.
+
+    Returns
+    -------
+    vortex_n, vortex_t : ndarray, shape (N,)
+        [1] per unit vortex unknown.
+    """
+    if shape is None:
+        return -a_t.sum(axis=1), a_n.sum(axis=1)
+    return -(a_t @ shape), a_n @ shape
+
+
+def kutta_system(a_n: np.ndarray, a_t: np.ndarray) -> np.ndarray:
+    """The (N + 1)-square Hess–Smith system: flow tangency at the N midpoints from the panel
+    sources and one uniform vortex strength, and the Kutta condition (equal tangential speed on
+    the two trailing-edge panels, vt_1 + vt_N = 0).
+
+    Parameters
+    ----------
+    a_n, a_t : ndarray, shape (N, N)
+        Normal and tangential velocity at the midpoints per unit source strength of each panel
+        (``influence.normal_tangential_source``; the vortex's from :func:`vortex_velocity`).
     """
     n = a_n.shape[0]
-    if shape is None:
-        vortex_n, vortex_t = -a_t.sum(axis=1), a_n.sum(axis=1)
-    else:
-        vortex_n, vortex_t = -(a_t @ shape), a_n @ shape
+    vortex_n, vortex_t = vortex_velocity(a_n, a_t)
     a = np.empty((n + 1, n + 1))
     a[:n, :n] = a_n
     a[:n, n] = vortex_n
@@ -252,15 +268,14 @@ def _solve_streams(p: Panels, name: str, shapes) -> list[np.ndarray]:
     the vortex unknown by the Schur complement of the bordered system."""
     n = p.length.size
     rhs = _free_stream_rhs(p)
-    cols = [p.a_t.sum(axis=1) if shape is None else p.a_t @ shape for shape in shapes]
-    vt = [p.a_n.sum(axis=1) if shape is None else p.a_n @ shape for shape in shapes]
+    normal, tangential = zip(*(vortex_velocity(p.a_n, p.a_t, shape) for shape in shapes))
     try:  # LAPACK gesv: one LU factorisation, 2 + len(shapes) back-substitutions
-        x = np.linalg.solve(p.a_n, np.column_stack([rhs[:n], *(-c for c in cols)]))
+        x = np.linalg.solve(p.a_n, np.column_stack([rhs[:n], *normal]))
     except np.linalg.LinAlgError:
         raise AirfoilError(f"{name}: singular panel system (degenerate geometry)") from None
     kutta = p.a_t[0] + p.a_t[-1]
     out = []
-    for k, v in enumerate(vt):
+    for k, v in enumerate(tangential):
         x_b = x[:, 2 + k]
         schur = v[0] + v[-1] - kutta @ x_b
         if not abs(schur) > 1e-14 * (abs(v[0]) + abs(v[-1]) + 1.0):
@@ -296,19 +311,20 @@ class SteadyPanelSolver:
         self.airfoil = airfoil
         p = Panels.of(airfoil.x, airfoil.y)
         n = p.length.size
-        shape = trailing_edge_shape(p.length) if n >= MIN_EXTRAPOLATED else None
-        sol, sol_shaped = _solve_streams(p, airfoil.name, (None, shape))
+        shape = trailing_edge_shape(p.length)
+        extrapolated = n >= MIN_EXTRAPOLATED
+        sol, *sol_shaped = _solve_streams(p, airfoil.name, (None, shape) if extrapolated else (None,))
         self._sigma_x, self._sigma_y = sol[:n, 0].copy(), sol[:n, 1].copy()
         self._gamma = sol[n].copy()
         # Tangential velocity at the midpoints for each unit free stream.
-        vt = p.a_t @ sol[:n] + np.outer(p.a_n.sum(axis=1), sol[n]) + np.stack([p.cos_t, p.sin_t], 1)
+        vt = p.a_t @ sol[:n] + np.outer(vortex_velocity(p.a_n, p.a_t)[1], sol[n]) + np.stack([p.cos_t, p.sin_t], 1)
         self._vt_x, self._vt_y = vt[:, 0].copy(), vt[:, 1].copy()
         self.x_mid, self.y_mid = p.xm, p.ym
         self.length = p.length
         self.cos_t, self.sin_t = p.cos_t, p.sin_t
         self.perimeter = float(p.length.sum())
         self._panels = _FarField.of(p, sol)
-        self._extrapolated = self._extrapolate(p, sol_shaped, shape) if shape is not None else self._panels
+        self._extrapolated = self._extrapolate(p, sol_shaped[0], shape) if extrapolated else self._panels
         # Pressure integrals are quadratic in (cos a, sin a) since cp = 1 - vt^2:
         # rows: force x, force y, moment about the LE (counter-clockwise).
         w = np.stack([p.sin_t * p.length, -p.cos_t * p.length,

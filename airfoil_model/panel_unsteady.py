@@ -211,6 +211,11 @@ class _PotentialRate:
         rest = c_1 * (phi_1[-1] - phi_1[0]) + c_0 * (phi_0[-1] - phi_0[0])
         return cls(c_now, c_1, c_0, phi_1, phi_0, rest)
 
+    def of_values(self, now, last, before):
+        """The same difference of any quantity from its values now, at the last and the
+        second-to-last instants [its unit / s]."""
+        return self.c_now * now + self.c_1 * last + self.c_0 * before
+
 
 @dataclass(frozen=True)
 class _GustLoads:
@@ -412,10 +417,10 @@ class UnsteadyPanelSolver:
         s.shed_len = math.hypot(*v_te)  # speed [m/s]: the first guess is this times dt
         s.shed_ang = math.atan2(v_te[1], v_te[0])
         self.last = self._loads(body, u, w, qt, ku, kv, np.zeros(n), 0.0, gamma, 0, 0)
-        # The steady flow turns rigidly with the body (q) and keeps its angular impulse.
         imp, gust = self._impulses(body, qt, sigma, gamma, None, q)
         s.impulses = [imp.to_list()]
-        # The flow turns rigidly with the body (q) about the reference point moving at V_a.
+        # The steady flow turns rigidly with the body (q) about the reference point moving at V_a,
+        # and keeps its angular impulse about that point.
         v_a = complex(*s.v_ref)
         d_pi = -1j * q * imp.pi + imp.q_gamma * v_a
         self._far_field(imp, d_pi, (v_a.conjugate() * (imp.p_body + imp.p_wake)).imag, gust, self.last)
@@ -494,7 +499,7 @@ class UnsteadyPanelSolver:
         fu, fv, shed_self = self._field(body, sh, wcx, wcy)
         nr = body.ray_x.size
         phi = body.potential(qt - bc.kt, fu[:nr])
-        dphi = rate.c_now * phi + rate.c_1 * rate.phi_1 + rate.c_0 * rate.phi_0
+        dphi = rate.of_values(phi, rate.phi_1, rate.phi_0)
         # 6. Bookkeeping and loads at t + dt.
         self._commit(body, dt, delta, mid, phi, sh)
         s.motion, s.motion_rate, s.motion_accel = motion, motion_rate, motion_accel
@@ -502,11 +507,10 @@ class UnsteadyPanelSolver:
         result = self._loads(body, kinematics[0], kinematics[1], qt, bc.ku, bc.kv, dphi, sh.g_shed, sh.gamma,
                              sh.iterations, s.wake.size)
         imp, gust = self._impulses(body, qt, sh.sigma, sh.gamma, sh, kinematics[2])
-        # Rates about the reference point now, fixed: the same difference weights as dPhi/dt.
-        (pi, b), (pi_1, b_1), (pi_0, b_0) = (Impulses.from_list(v).about(imp.a) if v else imp.about(imp.a)
-                                            for v in (None, s.impulses[-1], s.impulses[0]))
-        d_pi = rate.c_now * pi + rate.c_1 * pi_1 + rate.c_0 * pi_0
-        self._far_field(imp, d_pi, rate.c_now * b + rate.c_1 * b_1 + rate.c_0 * b_0, gust, result)
+        # Rates about the reference point now, held fixed: the same difference weights as dPhi/dt.
+        (pi, b), (pi_1, b_1), (pi_0, b_0) = (v.about(imp.a) for v in (
+            imp, Impulses.from_list(s.impulses[-1]), Impulses.from_list(s.impulses[0])))
+        self._far_field(imp, rate.of_values(pi, pi_1, pi_0), rate.of_values(b, b_1, b_0), gust, result)
         s.impulses = [s.impulses[-1], imp.to_list()]
         # 7. Wake velocities at t + dt, for the next convection step.
         if self.wake_model == "free":
