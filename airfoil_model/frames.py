@@ -9,13 +9,12 @@ and about which the body pitches (theta and q positive nose up).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 
-@dataclass(frozen=True)
-class Frame:
+class Frame(NamedTuple):
     """The chord frame at one pose.
 
     Parameters

@@ -39,17 +39,19 @@ so that the cost per step stays bounded on long runs.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import flow_kernels
 from .dynamics import RHO_SEA_LEVEL
 from .errors import AirfoilError
 from .flap import FlapCache
 from .frames import Frame, air_velocity, inertial_velocity
 from .geometry import Airfoil
 from .gust import Gust
-from .influence import panels_at_point, vortex_panel_at_points
+from .influence import panel_terms, panels_at_point, vortex_panel_at_points
 from .panel_steady import kutta_system
 from .unsteady_body import UnsteadyBody
 from .unsteady_loads import Impulses, at_rest, backward_difference, far_field_coefficients, pressure_loads
@@ -167,22 +169,24 @@ class _Boundary:
 KINK, RATE_MEMORY, SIGNIFICANT = 0.5, 0.98, 1e-4
 
 
-def _motion_step(s: _State, new: np.ndarray, dt: float, chord: float):
+def _motion_step(s: _State, new: list, dt: float, chord: float):
     """(smooth, rate, accel, scale): whether the inputs ``new`` continue the last steps smoothly,
-    their rates over this step, the change of those rates per second, and the updated rate scale."""
+    their rates over this step, the change of those rates per second, and the updated rate scale
+    (arrays; the arithmetic on six floats, element by element as numpy would)."""
     if s.motion is None:
         return False, None, None, s.rate_scale
-    rate = (new - s.motion) / dt
-    scale = np.maximum(np.abs(rate), RATE_MEMORY * s.rate_scale)
+    rate = [(a - b) / dt for a, b in zip(new, s.motion.tolist())]
+    scale = [max(abs(r), RATE_MEMORY * c) for r, c in zip(rate, s.rate_scale.tolist())]
     if s.motion_rate is None:
-        return False, rate, None, scale
-    accel = (rate - s.motion_rate) / dt
-    change = np.minimum(np.abs(rate - s.motion_rate),
-                        np.abs(accel - (s.motion_accel if s.motion_accel is not None else 0.0)) * dt)
+        return False, np.array(rate), None, np.array(scale)
+    accel = [(r - last) / dt for r, last in zip(rate, s.motion_rate.tolist())]
+    accel_before = s.motion_accel.tolist() if s.motion_accel is not None else [0.0] * 6
+    change = [min(abs(r - last), abs(a - b) * dt)
+              for r, last, a, b in zip(rate, s.motion_rate.tolist(), accel, accel_before)]
     speed = math.hypot(new[0], new[1])
-    significant = SIGNIFICANT * np.array([speed, speed, speed / chord, 1.0, 1.0, speed]) / dt
-    kink = (change > KINK * scale) & (change > significant)
-    return not bool(kink.any()), rate, accel, scale
+    significant = [SIGNIFICANT * v / dt for v in (speed, speed, speed / chord, 1.0, 1.0, speed)]
+    kink = any(c > KINK * sc and c > sg for c, sc, sg in zip(change, scale, significant))
+    return not kink, np.array(rate), np.array(accel), np.array(scale)
 
 
 @dataclass
@@ -245,8 +249,31 @@ class _Shed:
     gamma: float  # body vortex strength [m/s]
     g_shed: float  # its circulation, clockwise [m^2/s]
     gamma_w: float  # its strength g_shed / length [m/s]
-    s_t: np.ndarray  # tangential velocity it induces at the midpoints per unit strength [1]
+    s_t: np.ndarray | None  # tangential velocity it induces at the midpoints per unit strength [1]
     iterations: int
+
+
+@dataclass
+class _Flow:
+    """The flow at t + dt, by either route (the numpy stages or the compiled kernels): the shed
+    panel with the body's strengths, the surface velocity and potential, the pressure and its
+    loads, the impulses, and (free wake) the velocities of the vortices and of the shed panel's
+    midpoint (inertial, the gust's own velocity not included)."""
+
+    sh: _Shed
+    qt: np.ndarray  # tangential velocity relative to the body [m/s]
+    phi: np.ndarray  # surface potential [m^2/s]
+    cp: np.ndarray  # pressure coefficient [1]
+    pressure: tuple  # cl, cd, cm of the pressure [1]
+    imp: Impulses
+    g_b: np.ndarray  # the body's equivalent sheet, circulation per panel [m^2/s]
+    zy: np.ndarray  # inertial heights of the midpoints above the reference point [m]
+    wake_u: np.ndarray | None  # [m/s]
+    wake_v: np.ndarray | None
+    shed_vel: tuple  # [m/s]
+
+
+_Out = namedtuple("_Out", flow_kernels.OUT_NAMES)  # the compiled flow's scalar results
 
 
 class UnsteadyPanelSolver:
@@ -286,13 +313,17 @@ class UnsteadyPanelSolver:
         Flap angles whose geometry and factored matrices are kept (least
         recently used dropped first); a bang-bang controller needs 3, a
         continuous controller benefits little from more.
+    kernels : {"compiled", "numpy"}, optional
+        How the flow of a step is computed: the compiled kernels (``flow_kernels``, the default
+        where they are installed) or the numpy stages (the reference; the default elsewhere).
+        Both give the same results to rounding.
     """
 
     def __init__(self, airfoil: Airfoil, hinge_x: float = 0.75, x_ref: float = 0.25,
                  chord: float = 1.0, rho: float = RHO_SEA_LEVEL, start: str = "steady",
                  wake: str = "free", core_radius: float = 0.02, core_model: str = "lamb-oseen",
                  tol: float = 1e-9, max_iter: int = 50, merge: MergeSettings | None = None,
-                 cache_size: int = 32):
+                 cache_size: int = 32, kernels: str | None = None):
         if not isinstance(airfoil, Airfoil):
             raise AirfoilError(f"UnsteadyPanelSolver needs an Airfoil, got {type(airfoil).__name__}")
         checks = {"chord": chord, "rho": rho, "core_radius": core_radius, "tol": tol}
@@ -309,6 +340,15 @@ class UnsteadyPanelSolver:
             raise AirfoilError(f"core_model = {core_model!r}: expected 'lamb-oseen' or 'vatistas'")
         if int(max_iter) < 1:
             raise AirfoilError(f"max_iter = {max_iter!r} must be >= 1")
+        kernels = flow_kernels.default_kernels() if kernels is None else kernels
+        if kernels not in ("compiled", "numpy"):
+            raise AirfoilError(f"kernels = {kernels!r}: expected 'compiled' or 'numpy'")
+        if kernels == "compiled" and not flow_kernels.available:
+            raise AirfoilError(f"kernels = 'compiled': the compiled flow kernels are not available "
+                               f"({flow_kernels.WHY_NOT})")
+        self.kernels = kernels
+        self._flow = self._flow_compiled if kernels == "compiled" else self._flow_numpy
+        self._workspace = flow_kernels.Workspace() if kernels == "compiled" else None
         self.cache_size = int(cache_size)
         self.airfoil = airfoil.base or airfoil
         self.hinge_x = float(hinge_x)
@@ -382,7 +422,7 @@ class UnsteadyPanelSolver:
         s.v_ref = inertial_velocity(u, w, theta)
         s.delta = float(delta)
         body = self.body(delta)
-        s.mid = np.stack([body.xm, body.ym])
+        s.mid = body.mid
         s.started = True
         s.gust.uniform(self._frame().to_inertial(body.x[body.le], body.y[body.le])[0], float(w_gust))
         if self.start == "impulsive":  # the fluid starts with the first step: a kink
@@ -417,7 +457,10 @@ class UnsteadyPanelSolver:
         s.shed_len = math.hypot(*v_te)  # speed [m/s]: the first guess is this times dt
         s.shed_ang = math.atan2(v_te[1], v_te[0])
         self.last = self._loads(body, u, w, qt, ku, kv, np.zeros(n), 0.0, gamma, 0, 0)
-        imp, gust = self._impulses(body, qt, sigma, gamma, None, q)
+        frame = self._frame()
+        imp, g_b, zy = self._impulses(body, frame, qt, sigma, gamma, None, q)
+        gust = self._gust_loads(body, frame, g_b, zy, sigma, self._free_vorticity(frame, None)) \
+            if s.gust.active else _NO_GUST
         s.impulses = [imp.to_list()]
         # The steady flow turns rigidly with the body (q) about the reference point moving at V_a,
         # and keeps its angular impulse about that point.
@@ -464,49 +507,52 @@ class UnsteadyPanelSolver:
             raise AirfoilError(f"airspeed is zero (u = {u!r}, w = {w!r}): coefficients undefined")
         if not self._s.started:
             self.initialize(u, w, q, theta, delta, w_gust)
-        saved = self.get_state()
+        saved = self._snapshot()
         try:
             return self._step(float(dt), (float(u), float(w), float(q)), float(theta), float(delta), float(w_gust))
         except Exception:
-            self.set_state(saved)  # a failed step loses nothing
+            self._s = saved  # a failed step loses nothing
             raise
+
+    def _snapshot(self) -> _State:
+        """The state as it is: a step rebinds the state's fields and the wake's arrays and changes
+        only the gust's records in place, so copying those and the two records is enough."""
+        s = self._s
+        saved = _shallow_copy(s)
+        saved.wake = _shallow_copy(s.wake)
+        saved.gust = Gust(s.gust.x.copy(), s.gust.w.copy(), s.gust.before) if s.gust.active else s.gust
+        return saved
 
     def _step(self, dt, kinematics, theta, delta, w_gust):
         s = self._s
         body = self.body(delta)
-        mid = np.stack([body.xm, body.ym])
         # 1. Release the last shed panel as a point vortex and convect the wake to t + dt.
         self._advance_wake(dt)
-        # 2. Move the body to its pose at t + dt; the wake as the body sees it; the gust the
-        #    leading edge meets there.
+        # 2. Move the body to its pose at t + dt; the gust the leading edge meets there.
         gusty = w_gust != 0.0 or s.gust.active  # still air costs nothing
         le_before = self._frame().to_inertial(body.x[body.le], body.y[body.le])[0] if gusty else 0.0
         frame = self._move(dt, kinematics, theta)
-        wcx, wcy = frame.to_chord(s.wake.x, s.wake.y)
         if gusty:
             s.gust.record(frame.to_inertial(body.x[body.le], body.y[body.le])[0], w_gust, le_before)
-        # 3. The known part of the boundary conditions: the air's motion relative to the
-        #    surface (a moving flap included) and the wake's velocity at the midpoints.
-        bc = self._boundary(body, kinematics, (mid - s.mid) / dt, wcx, wcy)
-        motion = np.array([*kinematics, theta, delta, w_gust])
+        motion = [*kinematics, theta, delta, w_gust]
         smooth, motion_rate, motion_accel, rate_scale = _motion_step(s, motion, dt, self.chord)
         # BDF2 reaches two steps back: both this step and the last must be smooth.
         rate = _PotentialRate.of(s, dt, smooth and s.smooth)
-        # 4. Shed panel iterations (Basu & Hancock): fixed point on its length and angle.
-        sh = self._shed_panel(body, bc, rate, dt, kinematics, wcx, wcy)
-        # 5. Surface velocity, potential and its rate; the field velocities at t + dt.
-        qt = bc.kt + bc.wt + body.a_t @ sh.sigma + sh.gamma * body.vt + sh.gamma_w * sh.s_t
-        fu, fv, shed_self = self._field(body, sh, wcx, wcy)
-        nr = body.ray_x.size
-        phi = body.potential(qt - bc.kt, fu[:nr])
-        dphi = rate.of_values(phi, rate.phi_1, rate.phi_0)
+        # 3.-5. The flow at t + dt: boundary conditions, shed panel, surface velocity, potential
+        #    and pressure, impulses, the velocities of the free vortices.
+        flow = self._flow(body, dt, kinematics, frame, rate)
+        sh = flow.sh
         # 6. Bookkeeping and loads at t + dt.
-        self._commit(body, dt, delta, mid, phi, sh)
-        s.motion, s.motion_rate, s.motion_accel = motion, motion_rate, motion_accel
+        self._commit(body, dt, delta, body.mid, flow.phi, sh)
+        s.motion, s.motion_rate, s.motion_accel = np.array(motion), motion_rate, motion_accel
         s.rate_scale, s.smooth = rate_scale, smooth
-        result = self._loads(body, kinematics[0], kinematics[1], qt, bc.ku, bc.kv, dphi, sh.g_shed, sh.gamma,
-                             sh.iterations, s.wake.size)
-        imp, gust = self._impulses(body, qt, sh.sigma, sh.gamma, sh, kinematics[2])
+        u, w = kinematics[0], kinematics[1]
+        result = UnsteadyStep(s.time, math.nan, math.nan, math.nan, *flow.pressure, math.atan2(w, u),
+                              math.sqrt(u * u + w * w), flow.cp, float(sh.gamma * body.perimeter), float(sh.g_shed),
+                              int(sh.iterations), int(s.wake.size))
+        imp = flow.imp
+        gust = self._gust_loads(body, frame, flow.g_b, flow.zy, sh.sigma, self._free_vorticity(frame, sh)) \
+            if s.gust.active else _NO_GUST
         # Rates about the reference point now, held fixed: the same difference weights as dPhi/dt.
         (pi, b), (pi_1, b_1), (pi_0, b_0) = (v.about(imp.a) for v in (
             imp, Impulses.from_list(s.impulses[-1]), Impulses.from_list(s.impulses[0])))
@@ -514,9 +560,76 @@ class UnsteadyPanelSolver:
         s.impulses = [s.impulses[-1], imp.to_list()]
         # 7. Wake velocities at t + dt, for the next convection step.
         if self.wake_model == "free":
-            self._store_wake_velocities(body, sh, fu[nr:], fv[nr:], shed_self)
+            self._store_wake_velocities(body, frame, sh, flow)
         self.last = result
         return result
+
+    def _flow_numpy(self, body, dt, kinematics, frame, rate) -> _Flow:
+        """The flow at t + dt by the numpy stages (the reference of the compiled kernels)."""
+        s = self._s
+        wcx, wcy = frame.to_chord(s.wake.x, s.wake.y)  # the wake as the body sees it
+        # 3. The known part of the boundary conditions: the air's motion relative to the
+        #    surface (a moving flap included) and the wake's velocity at the midpoints.
+        bc = self._boundary(body, kinematics, (body.mid - s.mid) / dt, wcx, wcy)
+        # 4. Shed panel iterations (Basu & Hancock): fixed point on its length and angle.
+        sh = self._shed_panel(body, bc, rate, dt, kinematics, wcx, wcy)
+        # 5. Surface velocity, potential and its rate, pressure; impulses; the field velocities.
+        qt = bc.kt + bc.wt + body.a_t @ sh.sigma + sh.gamma * body.vt + sh.gamma_w * sh.s_t
+        fu, fv, shed_self = self._field(body, sh, wcx, wcy)
+        nr = body.ray_x.size
+        phi = body.potential(qt - bc.kt, fu[:nr])
+        dphi = rate.of_values(phi, rate.phi_1, rate.phi_0)
+        cp, cl, cd, cm, _, _ = pressure_loads(body, self.chord, self.x_ref, kinematics[0], kinematics[1], qt,
+                                              bc.ku, bc.kv, dphi)
+        imp, g_b, zy = self._impulses(body, frame, qt, sh.sigma, sh.gamma, sh, kinematics[2])
+        wake_u = wake_v = None
+        shed_vel = (0.0, 0.0)
+        if self.wake_model == "free":
+            # The shed panel's own induction at its midpoint is tangential and averages to zero.
+            fu, fv = fu[nr:], fv[nr:]
+            fu[-1] -= sh.gamma_w * shed_self[0]
+            fv[-1] -= sh.gamma_w * shed_self[1]
+            iu, iv = frame.vector_to_inertial(fu, fv)
+            wake_u, wake_v, shed_vel = iu[:-1], iv[:-1], (iu[-1], iv[-1])
+        return _Flow(sh, qt, phi, cp, (cl, cd, cm), imp, g_b, zy, wake_u, wake_v, shed_vel)
+
+    def _flow_compiled(self, body, dt, kinematics, frame, rate) -> _Flow:
+        """The flow at t + dt by the compiled kernels (``flow_kernels``: the same stages)."""
+        s = self._s
+        wake, gust = s.wake, s.gust
+        n, k = body.xm.size, wake.size
+        length0, ang0 = self._first_guess(body, dt, kinematics)
+        flap = s.mid is not body.mid
+        parts = [rate.phi_1, rate.phi_0, wake.x, wake.y, wake.g]
+        if flap:
+            parts.append(s.mid.ravel())
+        if gust.active:
+            parts += [*self._gust_on_panels(body), gust.x[::-1], gust.w[::-1]]
+        free = self.wake_model == "free"
+        beta = log_ratio = None
+        if free and k:  # the body's influence at the vortices: numpy's SIMD atan2 and log
+            beta, log_ratio = panel_terms(*frame.to_chord(wake.x, wake.y), body.x, body.y)
+        inputs = (dt, *kinematics, self._pivot, frame.x0, frame.y0, frame.theta, s.gamma_bound + s.pending,
+                  length0, ang0, rate.c_now, rate.c_1, rate.c_0, rate.rest, self.core, self.tol, self.max_iter,
+                  self.core_model == "vatistas", free, k, flap, gust.active, gust.x.size, gust.before,
+                  s.x_ref[0], s.x_ref[1], s.v_ref[0], s.v_ref[1], self.chord)
+        out = self._workspace.flow(body, inputs, parts, beta, log_ratio, k)
+        o = _Out._make(out[:flow_kernels.N_OUT].tolist())
+        if o.status == flow_kernels.NOT_CONVERGED:
+            raise _not_converged(self.max_iter, s.time + dt, o.length, o.ang)
+        if o.status == flow_kernels.NO_KUTTA_ROOT:
+            raise _no_kutta_root(o.disc)
+        if o.status != flow_kernels.OK:
+            raise MemoryError("the flow kernels could not allocate their scratch arrays")
+        arrays = out[flow_kernels.N_OUT:flow_kernels.N_OUT + 6 * n + 2 * k].copy()  # the buffer is reused
+        sigma, qt, phi, cp, g_b, zy = arrays[:6 * n].reshape(6, n)
+        sh = _Shed(o.length, o.ang, o.ex, o.ey, o.mx, o.my, sigma, o.gamma, o.g_shed, o.gamma_w, None,
+                   int(o.iterations))
+        imp = Impulses(complex(o.a_re, o.a_im), complex(o.pi_re, o.pi_im), complex(o.q_re, o.gamma_re), o.b_body,
+                       complex(o.p_body_re, o.p_body_im), o.b_wake, complex(o.p_wake_re, o.p_wake_im), o.g_wake)
+        wake_u, wake_v = arrays[6 * n:].reshape(2, k)
+        return _Flow(sh, qt, phi, cp, (o.cl, o.cd, o.cm), imp, g_b, zy, wake_u if free else None,
+                     wake_v if free else None, (o.shed_u, o.shed_v))
 
     def _move(self, dt, kinematics, theta) -> Frame:
         """Move the reference point to t + dt (trapezoidal rule on its inertial velocity)."""
@@ -606,9 +719,7 @@ class UnsteadyPanelSolver:
                 break  # the solution of this iteration stands: its geometry moved by < tol
             length, ang = new_len, new_ang
         else:
-            raise ShedPanelConvergenceError(
-                f"shed wake panel did not converge in {self.max_iter} iterations at t = "
-                f"{s.time + dt:g} s (length {length:.3g} m, angle {math.degrees(ang):.3g} deg)")
+            raise _not_converged(self.max_iter, s.time + dt, length, ang)
         return _Shed(length, ang, ex, ey, mx, my, sigma, gamma, g_shed, gamma_w, s_t, it)
 
     def _field(self, body, sh, wcx, wcy):
@@ -650,22 +761,19 @@ class UnsteadyPanelSolver:
         s.shed_mid = np.array(self._frame().to_inertial(sh.mx, sh.my))
         s.has_shed = True
 
-    def _store_wake_velocities(self, body, sh, fu, fv, shed_self):
-        """Keep the inertial velocities of the vortices and the shed panel's midpoint. The shed
-        panel's own induction at its midpoint is tangential and averages to zero: removed."""
-        su, sv = shed_self  # as _field added it
-        fu[-1] -= sh.gamma_w * su
-        fv[-1] -= sh.gamma_w * sv
-        frame = self._frame()
-        iu, iv = frame.vector_to_inertial(fu, fv)
+    def _store_wake_velocities(self, body, frame, sh, flow):
+        """Keep the inertial velocities of the vortices and the shed panel's midpoint, with the
+        gust's, which carries the wake with it."""
+        wake_v, (shed_u, shed_v) = flow.wake_v, flow.shed_vel
         gust = self._s.gust
-        if gust.active:  # the gust carries the wake with it
+        if gust.active:
             wake = self._s.wake
-            iv = iv + gust.at(np.concatenate([wake.x, [frame.to_inertial(sh.mx, sh.my)[0]]]))
+            wg = gust.at(np.concatenate([wake.x, [frame.to_inertial(sh.mx, sh.my)[0]]]))
+            wake_v, shed_v = wake_v + wg[:-1], shed_v + wg[-1]
             te_x = frame.to_inertial(*body.te)[0]
             gust.forget_beyond(max(float(wake.x.max()) if wake.size else te_x, te_x) + self.chord)
-        self._s.wake.set_velocities(iu[:-1], iv[:-1])
-        self._s.shed_vel = np.array([iu[-1], iv[-1]])
+        self._s.wake.set_velocities(flow.wake_u, wake_v)
+        self._s.shed_vel = np.array([shed_u, shed_v])
 
     def _loads(self, body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, nw):
         """Pressure coefficients and load coefficients about the reference point."""
@@ -673,13 +781,13 @@ class UnsteadyPanelSolver:
         return UnsteadyStep(self._s.time, math.nan, math.nan, math.nan, cl, cd, cm, alpha, speed, cp,
                             float(gamma * body.perimeter), float(g_shed), int(it), int(nw))
 
-    def _impulses(self, body, qt, sigma, gamma, shed, q_rate) -> tuple[Impulses, _GustLoads]:
+    def _impulses(self, body, frame, qt, sigma, gamma, shed, q_rate) -> tuple[Impulses, np.ndarray, np.ndarray]:
         """The impulses of the flow now (``unsteady_loads.Impulses``), from the body's source
         strengths sigma [m/s], vortex strength gamma [m/s] and tangential velocity relative to
         the body qt [m/s] (its equivalent vortex sheet), the shed panel (or None) and the wake;
-        and what a gust adds to the loads (:meth:`_gust_loads`)."""
+        and that sheet's circulations [m^2/s] with the inertial heights of the midpoints above
+        the reference point [m] (what a gust moves through, :meth:`_gust_loads`)."""
         s = self._s
-        frame = self._frame()
         a, v_a = complex(*s.x_ref), complex(*s.v_ref)
         omega = -q_rate  # counter-clockwise rotation rate of the body in the inertial frame
         zx, zy = frame.vector_to_inertial(body.xm - frame.pivot, body.ym)
@@ -701,18 +809,24 @@ class UnsteadyPanelSolver:
         p_body -= momentum
         b_wake, p_wake = self._wake_impulses()
         g_wake = float(s.wake.g.sum())
-        free = (s.wake.g, s.wake.x, s.wake.y - s.x_ref[1])  # circulation, inertial x, height above a
         if shed is not None:  # free vorticity from here on: with the wake, as the point vortex it becomes
             zs = complex(*frame.vector_to_inertial(shed.mx - frame.pivot, shed.my))
             b_wake += 0.5 * shed.g_shed * abs(zs) ** 2
             p_wake += 1j * shed.g_shed * zs
             g_wake += shed.g_shed
-            if s.gust.active:
-                free = tuple(np.append(v, e) for v, e in zip(free, (shed.g_shed, frame.x0 + zs.real, zs.imag)))
-        gust = self._gust_loads(body, frame, g_b, zy, sigma, free) if s.gust.active else _NO_GUST
         imp = Impulses(a, d_body + p_wake - momentum, complex(sigma @ body.length, circulation + g_wake),
                        float(b_body), p_body, b_wake, p_wake, g_wake)
-        return imp, gust
+        return imp, g_b, zy
+
+    def _free_vorticity(self, frame, shed):
+        """The free vorticity a gust moves through: circulations [m^2/s], inertial abscissae [m]
+        and heights above the reference point [m] of the wake and the shed panel (or None)."""
+        s = self._s
+        free = (s.wake.g, s.wake.x, s.wake.y - s.x_ref[1])
+        if shed is not None:
+            zs = complex(*frame.vector_to_inertial(shed.mx - frame.pivot, shed.my))
+            free = tuple(np.append(v, e) for v, e in zip(free, (shed.g_shed, frame.x0 + zs.real, zs.imag)))
+        return free
 
     def _gust_loads(self, body, frame, g_b, zy, sigma, free) -> _GustLoads:
         """What the impulses miss in a gust, the air at infinity not being at rest: the gust's air
@@ -838,13 +952,28 @@ def _kutta_root(a, b, phi_a, phi_b, c_now, rest, dvp2):
         return -qc / qb
     disc = qb * qb - 4.0 * qa * qc
     if disc < 0.0:
-        raise ShedPanelConvergenceError(f"unsteady Kutta condition has no real root "
-                                        f"(discriminant {disc:.3g})")
+        raise _no_kutta_root(disc)
     root = math.sqrt(disc)
     # Numerically stable pair of roots.
     qq = -0.5 * (qb + math.copysign(root, qb))
     roots = (qq / qa, qc / qq if qq != 0.0 else -qb / qa)
     return min(roots, key=lambda g: abs(g - lin))
+
+
+def _shallow_copy(obj):
+    """A new object of obj's class sharing its attributes' values (no __init__ run)."""
+    new = object.__new__(type(obj))
+    new.__dict__.update(obj.__dict__)
+    return new
+
+
+def _not_converged(max_iter, t, length, ang) -> ShedPanelConvergenceError:
+    return ShedPanelConvergenceError(f"shed wake panel did not converge in {max_iter} iterations at t = {t:g} s "
+                                     f"(length {length:.3g} m, angle {math.degrees(ang):.3g} deg)")
+
+
+def _no_kutta_root(disc) -> ShedPanelConvergenceError:
+    return ShedPanelConvergenceError(f"unsteady Kutta condition has no real root (discriminant {disc:.3g})")
 
 
 def _gust_in_chord_frame(frame, wg):

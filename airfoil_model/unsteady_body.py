@@ -38,6 +38,7 @@ class UnsteadyBody:
         self.x, self.y = x, y
         self.length, self.cos_t, self.sin_t, self.xm, self.ym = p.length, p.cos_t, p.sin_t, p.xm, p.ym
         self.nx, self.ny = -self.sin_t, self.cos_t
+        self.mid = np.stack([self.xm, self.ym])
         a_n, a_t = p.a_n, p.a_t
         self.a_t = a_t
         self.a_t_ends = a_t[[0, -1]]
@@ -72,11 +73,12 @@ class UnsteadyBody:
         self.j_c = j_origin - self.area * (self.xc ** 2 + self.yc ** 2)
         self.le = int(np.argmin(np.hypot(airfoil.x, airfoil.y)))
         # Quadrature points on the ray upstream of the leading edge.
+        self.gl_t, self.gl_w = _GL_T, _GL_W
         self.ray_x = x[self.le] - 0.5 * chord * (1.0 / _GL_T - 1.0)
         self.ray_y = np.full(self.ray_x.size, y[self.le])
         # The body's influence there is fixed in the chord frame: once per geometry.
         us, vs = source_panel_velocity(self.ray_x, self.ray_y, x, y)
-        self._ray_us, self._ray_vs_sum = us, vs.sum(axis=1)
+        self.ray_us, self.ray_vs_sum = us, vs.sum(axis=1)
 
     def panel_velocity(self, px, py, sigma, gamma):
         """Velocity [m/s] at chord-frame points [m] from the source strengths sigma [m/s]
@@ -87,7 +89,7 @@ class UnsteadyBody:
     def ray_velocity(self, sigma, gamma):
         """x velocity [m/s] at the leading-edge ray points from the source strengths sigma [m/s]
         and the uniform clockwise vortex strength gamma [m/s] (:meth:`panel_velocity` there)."""
-        return self._ray_us @ sigma + gamma * self._ray_vs_sum
+        return self.ray_us @ sigma + gamma * self.ray_vs_sum
 
     def potential(self, g, ray_u):
         """Perturbation potential at the midpoints [m^2/s].
@@ -101,7 +103,7 @@ class UnsteadyBody:
         phi = np.concatenate([[0.0], np.cumsum(seg)])
         k = self.le  # node index: the panels k-1 and k meet there
         phi_le_rel = phi[k - 1] + 0.5 * g[k - 1] * self.length[k - 1]
-        phi_le = 0.5 * self.chord * float(np.dot(_GL_W, ray_u / (_GL_T * _GL_T)))
+        phi_le = 0.5 * self.chord * float(np.dot(self.gl_w, ray_u / (self.gl_t * self.gl_t)))
         return phi - phi_le_rel + phi_le
 
     def te_velocity(self, qt):

@@ -6,7 +6,7 @@ velocities and the body geometry (metres, chord frame: x aft, y up).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 
 def backward_difference(h1: float, h2: float) -> tuple[float, float, float]:
@@ -89,8 +89,7 @@ def far_field_coefficients(force: complex, moment: float, theta: float, alpha: f
     return (float((-fcx * sa + fcy * ca) / q), float((fcx * ca + fcy * sa) / q), float(-moment / (q * chord)))
 
 
-@dataclass(frozen=True)
-class Impulses:
+class Impulses(NamedTuple):
     """The impulses of the flow at one instant, per unit density, about the reference point a of
     that instant (inertial axes, the air at rest at infinity).
 

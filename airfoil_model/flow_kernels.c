@@ -1,0 +1,480 @@
+/* The flow of one unsteady step, compiled: the same stages and formulas as the numpy
+ * reference in panel_unsteady.py (see flow_kernels.py for the contract).
+ *
+ * Given the body at t + dt (panels, factored source matrix), the wake as the body sees it and
+ * the step's kinematics, afc_flow computes: the known part of the boundary conditions, the shed
+ * panel's iterations (flow tangency, Kelvin, the unsteady Kutta condition in closed form), the
+ * surface velocity and potential, the pressure loads, the flow's impulses, and the velocities
+ * of the free vortices and of the shed panel's midpoint at t + dt. No allocation survives a call,
+ * no global state: a pure function of its arguments.
+ *
+ * Chord frame: x aft, y up, metres. Vortices are clockwise positive.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define INV_2PI (0.5 / 3.14159265358979323846)
+
+/* The layout of the scalar inputs and outputs: checked against flow_kernels.py at load. */
+#define AFC_IN_NAMES "dt u w q pivot x0 y0 theta g_c length0 ang0 c_now c_1 c_0 rest core " \
+    "tol max_iter vatistas free n_wake flap gust_panels n_gust gust_before x_ref_x x_ref_y " \
+    "v_ref_x v_ref_y chord"
+#define AFC_OUT_NAMES "status iterations length ang ex ey mx my gamma g_shed gamma_w cl cd cm " \
+    "a_re a_im pi_re pi_im q_re gamma_re b_body p_body_re p_body_im b_wake p_wake_re " \
+    "p_wake_im g_wake shed_u shed_v disc"
+
+enum { I_DT, I_U, I_W, I_Q, I_PIVOT, I_X0, I_Y0, I_THETA, I_GC, I_LEN0, I_ANG0, I_CNOW, I_C1, I_C0,
+       I_REST, I_CORE, I_TOL, I_MAXIT, I_VATISTAS, I_FREE, I_NWAKE, I_FLAP, I_GUSTP, I_NGUST,
+       I_GUSTB, I_XRX, I_XRY, I_VRX, I_VRY, I_CHORD, N_IN };
+enum { O_STATUS, O_ITER, O_LEN, O_ANG, O_EX, O_EY, O_MX, O_MY, O_GAMMA, O_GSHED, O_GAMMAW, O_CL,
+       O_CD, O_CM, O_A_RE, O_A_IM, O_PI_RE, O_PI_IM, O_Q, O_GAMMA_TOT, O_BBODY, O_PB_RE, O_PB_IM,
+       O_BWAKE, O_PW_RE, O_PW_IM, O_GWAKE, O_SHED_U, O_SHED_V, O_DISC, N_OUT };
+
+/* Status codes (O_STATUS). */
+enum { AFC_OK = 0, AFC_NOT_CONVERGED = 1, AFC_NO_KUTTA_ROOT = 2, AFC_NO_MEMORY = 3 };
+
+/* The body at one flap angle: every array is the solver's own (UnsteadyBody), n panels. */
+typedef struct {
+    long n, nr, le;
+    const double *x, *y;                       /* nodes, n + 1 */
+    const double *xm, *ym, *nx, *ny, *cos_t, *sin_t, *length;
+    const double *src_c, *src_s;               /* cos, sin of the panel angles / 2 pi */
+    const double *minv, *a_t;                  /* n x n, row-major */
+    const double *vt, *minv_vn, *w_path, *w_at, *ell;  /* ell: n - 1 */
+    const double *ray_us, *ray_vs_sum;         /* nr x n, nr */
+    const double *ray_x, *ray_y, *gl_w, *gl_t; /* nr */
+    double perimeter, w_vt, te_x, te_y, area, xc, yc, j_c;
+} afc_body;
+
+#ifndef AFC_SOURCE_DIGEST
+#define AFC_SOURCE_DIGEST "unknown"
+#endif
+
+/* The digest of this source the library was compiled from (kernel_build.py passes it). */
+const char *afc_source_digest(void) { return AFC_SOURCE_DIGEST; }
+const char *afc_in_names(void) { return AFC_IN_NAMES; }
+const char *afc_out_names(void) { return AFC_OUT_NAMES; }
+long afc_body_size(void) { return (long)sizeof(afc_body); }
+
+/* Sums in four interleaved partial sums: independent additions, four times the throughput of
+ * one running sum (the order differs from numpy's pairwise sums by rounding only). */
+static double dot(const double *a, const double *b, long n)
+{
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    long i = 0;
+    for (; i + 4 <= n; i += 4) {
+        s0 += a[i] * b[i];
+        s1 += a[i + 1] * b[i + 1];
+        s2 += a[i + 2] * b[i + 2];
+        s3 += a[i + 3] * b[i + 3];
+    }
+    for (; i < n; i++)
+        s0 += a[i] * b[i];
+    return (s0 + s1) + (s2 + s3);
+}
+
+static double sum(const double *a, long n)
+{
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    long i = 0;
+    for (; i + 4 <= n; i += 4) {
+        s0 += a[i];
+        s1 += a[i + 1];
+        s2 += a[i + 2];
+        s3 += a[i + 3];
+    }
+    for (; i < n; i++)
+        s0 += a[i];
+    return (s0 + s1) + (s2 + s3);
+}
+
+/* out = m x, m n x n row-major. */
+static void matvec(const double *m, const double *x, double *out, long n)
+{
+    for (long i = 0; i < n; i++)
+        out[i] = dot(m + i * n, x, n);
+}
+
+/* The factor f(r^2) of a desingularised vortex, u = f G (dy, -dx) / 2 pi (wake.vortex_velocity). */
+static double core_factor(double r2, double neg_inv_core2, double core4, int vatistas)
+{
+    if (vatistas)
+        return 1.0 / sqrt(core4 + r2 * r2);
+    double x = r2 * neg_inv_core2;
+    /* 1 - exp(x) rounds to exactly 1 for x < -40: skipping expm1 there changes nothing. */
+    double num = x < -40.0 ? 1.0 : -expm1(x);
+    return num / (r2 > 1e-300 ? r2 : 1e-300);
+}
+
+/* Velocity at (px, py) from k vortices: (f G INV_2PI) dy summed, as wake.vortex_velocity. */
+static void vortices_at(double px, double py, const double *vx, const double *vy, const double *g,
+                        long k, double neg_inv_core2, double core4, int vatistas, double *u, double *v)
+{
+    double su = 0.0, sv = 0.0;
+    for (long j = 0; j < k; j++) {
+        double dx = px - vx[j], dy = py - vy[j];
+        double f = core_factor(dx * dx + dy * dy, neg_inv_core2, core4, vatistas) * (g[j] * INV_2PI);
+        su += f * dy;
+        sv += f * dx;
+    }
+    *u = su;
+    *v = -sv;
+}
+
+/* Velocity at (px, py) from one unit clockwise vortex panel (x0, y0) -> (x1, y1)
+ * (influence.vortex_panel_at_points); c, s are its direction cosines / 2 pi. */
+static void vortex_panel_at(double px, double py, double x0, double y0, double x1, double y1,
+                            double c, double s, double *u, double *v)
+{
+    double dx1 = x0 - px, dy1 = y0 - py, dx2 = x1 - px, dy2 = y1 - py;
+    double beta = atan2(dx1 * dy2 - dy1 * dx2, dx1 * dx2 + dy1 * dy2);
+    double log_ratio = 0.5 * log((dx1 * dx1 + dy1 * dy1) / (dx2 * dx2 + dy2 * dy2));
+    *u = log_ratio * s + beta * c;
+    *v = beta * s - log_ratio * c;
+}
+
+/* Velocity at one point from each unit source panel (influence.panels_at_point). */
+static void panels_at_point(const afc_body *b, double px, double py, double *pu, double *pv)
+{
+    long n = b->n;
+    double dx0 = b->x[0] - px, dy0 = b->y[0] - py, r0 = dx0 * dx0 + dy0 * dy0;
+    for (long j = 0; j < n; j++) {
+        double dx1 = b->x[j + 1] - px, dy1 = b->y[j + 1] - py, r1 = dx1 * dx1 + dy1 * dy1;
+        double beta = atan2(dx0 * dy1 - dy0 * dx1, dx0 * dx1 + dy0 * dy1);
+        double log_ratio = 0.5 * log(r0 / r1);
+        pu[j] = INV_2PI * (log_ratio * b->cos_t[j] - beta * b->sin_t[j]);
+        pv[j] = INV_2PI * (log_ratio * b->sin_t[j] + beta * b->cos_t[j]);
+        dx0 = dx1, dy0 = dy1, r0 = r1;
+    }
+}
+
+/* np.interp(x, xs, ws, left=ws[0], right=before) on increasing abscissae xs. */
+static double interp(double x, const double *xs, const double *ws, long m, double before)
+{
+    if (x < xs[0])
+        return ws[0];
+    if (x > xs[m - 1])
+        return before;
+    long lo = 0, hi = m - 1;
+    while (hi - lo > 1) {
+        long mid = (lo + hi) / 2;
+        if (xs[mid] <= x)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    if (xs[hi] <= x)
+        lo = hi;
+    if (lo == m - 1 || x == xs[lo])
+        return ws[lo];
+    double slope = (ws[lo + 1] - ws[lo]) / (xs[lo + 1] - xs[lo]);
+    double r = slope * (x - xs[lo]) + ws[lo];
+    return isnan(r) ? slope * (x - xs[lo + 1]) + ws[lo + 1] : r;
+}
+
+/* The root of the unsteady Kutta condition (panel_unsteady._kutta_root); 0 when none. */
+static int kutta_root(const double a[2], const double bb[2], double phi_a, double phi_b, double c_now,
+                      double rest, double dvp2, double *gamma, double *disc_out)
+{
+    double qa = bb[1] * bb[1] - bb[0] * bb[0];
+    double qb = 2.0 * (a[1] * bb[1] - a[0] * bb[0]) + 2.0 * c_now * phi_b;
+    double qc = a[1] * a[1] - a[0] * a[0] + 2.0 * (c_now * phi_a + rest) - dvp2;
+    double lin = -(a[0] + a[1]) / (bb[0] + bb[1]);
+    double big = fabs(qb * lin) > fabs(qc) ? fabs(qb * lin) : fabs(qc);
+    if (fabs(qa * lin * lin) <= 1e-12 * (big > 1e-300 ? big : 1e-300)) {
+        *gamma = -qc / qb;
+        return 1;
+    }
+    double disc = qb * qb - 4.0 * qa * qc;
+    *disc_out = disc;
+    if (disc < 0.0)
+        return 0;
+    double qq = -0.5 * (qb + copysign(sqrt(disc), qb));
+    double r0 = qq / qa, r1 = qq != 0.0 ? qc / qq : -qb / qa;
+    *gamma = fabs(r1 - lin) < fabs(r0 - lin) ? r1 : r0;
+    return 1;
+}
+
+/* Scratch arrays of one call, carved from one allocation. */
+typedef struct {
+    double *ku, *kv, *kt, *wt, *b0, *s_n, *ms, *q0, *q1, *pu, *pv, *wcx, *wcy;
+} scratch;
+
+/* The flow at t + dt. in: N_IN scalars. blk: phi_1[n], phi_0[n], then wake x, y, g [n_wake each,
+ * inertial], then (flap) the last step's midpoints x[n], y[n], then (gust_panels) the gust on
+ * the panels gu[n], gv[n] (chord-frame components), then the gust's records xs[n_gust],
+ * ws[n_gust] (increasing abscissa). beta, log_ratio: panel_terms of the free vortices
+ * (n_wake x n each) or NULL when there are none. out: N_OUT scalars, then sigma[n], qt[n],
+ * phi[n], cp[n], g_b[n], zy[n], wake_u[n_wake], wake_v[n_wake] (inertial, free wake only). */
+int afc_flow(const afc_body *b, const double *in, const double *blk, const double *beta,
+             const double *log_ratio, double *out)
+{
+    const long n = b->n, nr = b->nr, k = (long)in[I_NWAKE], n_gust = (long)in[I_NGUST];
+    const double dt = in[I_DT], u = in[I_U], w = in[I_W], q = in[I_Q], pivot = in[I_PIVOT];
+    const double cth = cos(in[I_THETA]), sth = sin(in[I_THETA]), x0 = in[I_X0], y0 = in[I_Y0];
+    const double core = in[I_CORE], neg_inv_core2 = -1.0 / (core * core), core4 = pow(core, 4.0);
+    const int vatistas = in[I_VATISTAS] != 0.0, free_wake = in[I_FREE] != 0.0;
+    const double *phi_1 = blk, *phi_0 = blk + n, *wx = blk + 2 * n, *wy = wx + k, *wg = wy + k;
+    const double *old_mid = wg + k;
+    const double *gust_p = old_mid + (in[I_FLAP] != 0.0 ? 2 * n : 0);
+    const double *gust_x = gust_p + (in[I_GUSTP] != 0.0 ? 2 * n : 0), *gust_w = gust_x + n_gust;
+    double *sigma = out + N_OUT, *qt = sigma + n, *phi = qt + n, *cp = phi + n, *g_b = cp + n;
+    double *zy = g_b + n, *wake_u = zy + n, *wake_v = wake_u + k;
+    memset(out, 0, N_OUT * sizeof(double));
+
+    double *mem = malloc((size_t)(11 * n + 2 * k + 1) * sizeof(double));
+    if (!mem) {
+        out[O_STATUS] = AFC_NO_MEMORY;
+        return AFC_NO_MEMORY;
+    }
+    scratch s = {mem, mem + n, mem + 2 * n, mem + 3 * n, mem + 4 * n, mem + 5 * n, mem + 6 * n, mem + 7 * n,
+                 mem + 8 * n, mem + 9 * n, mem + 10 * n, mem + 11 * n, mem + 11 * n + k};
+
+    /* 1. The wake as the body sees it (Frame.to_chord). */
+    for (long j = 0; j < k; j++) {
+        double dx = wx[j] - x0, dy = wy[j] - y0;
+        s.wcx[j] = pivot + cth * dx - sth * dy;
+        s.wcy[j] = sth * dx + cth * dy;
+    }
+    /* 2. The known part of the boundary conditions (_boundary). */
+    double *rhs = s.q0;
+    for (long i = 0; i < n; i++) {
+        double ku = u - q * b->ym[i], kv = w + q * (b->xm[i] - pivot);
+        if (in[I_FLAP] != 0.0) {
+            ku = ku - (b->xm[i] - old_mid[i]) / dt;
+            kv = kv - (b->ym[i] - old_mid[n + i]) / dt;
+        }
+        if (in[I_GUSTP] != 0.0) {
+            ku = ku + gust_p[i];
+            kv = kv + gust_p[n + i];
+        }
+        double wu = 0.0, wv = 0.0;
+        if (k)
+            vortices_at(b->xm[i], b->ym[i], s.wcx, s.wcy, wg, k, neg_inv_core2, core4, vatistas, &wu, &wv);
+        s.ku[i] = ku;
+        s.kv[i] = kv;
+        s.kt[i] = ku * b->cos_t[i] + kv * b->sin_t[i];
+        s.wt[i] = wu * b->cos_t[i] + wv * b->sin_t[i];
+        rhs[i] = -(ku * b->nx[i] + kv * b->ny[i]) - (wu * b->nx[i] + wv * b->ny[i]);
+    }
+    matvec(b->minv, rhs, s.b0, n);
+    const double dvp2 = (s.ku[n - 1] * s.ku[n - 1] + s.kv[n - 1] * s.kv[n - 1]) - (s.ku[0] * s.ku[0] + s.kv[0] * s.kv[0]);
+
+    /* 3. The shed panel's iterations (_shed_panel). */
+    const double te_x = b->te_x, te_y = b->te_y, g_c = in[I_GC], perim = b->perimeter, tol = in[I_TOL];
+    const double *at0 = b->a_t, *at1 = b->a_t + (n - 1) * n;
+    const double kt_wt_ends[2] = {s.kt[0] + s.wt[0], s.kt[n - 1] + s.wt[n - 1]};
+    const double w_wt = dot(b->w_path, s.wt, n);
+    double length = in[I_LEN0], ang = in[I_ANG0];
+    double ex = 0, ey = 0, mx = 0, my = 0, gamma = 0, g_shed = 0, gamma_w = 0;
+    double *st = qt;  /* the shed panel's tangential induction per unit strength, until qt is formed */
+    long it, max_iter = (long)in[I_MAXIT];
+    int status = AFC_NOT_CONVERGED;
+    for (it = 1; it <= max_iter; it++) {
+        ex = te_x + length * cos(ang);
+        ey = te_y + length * sin(ang);
+        double plen = hypot(ex - te_x, ey - te_y);
+        double pc = (ex - te_x) / plen * INV_2PI, ps = (ey - te_y) / plen * INV_2PI;
+        for (long i = 0; i < n; i++) {
+            double su, sv;
+            vortex_panel_at(b->xm[i], b->ym[i], te_x, te_y, ex, ey, pc, ps, &su, &sv);
+            s.s_n[i] = su * b->nx[i] + sv * b->ny[i];
+            st[i] = su * b->cos_t[i] + sv * b->sin_t[i];
+        }
+        matvec(b->minv, s.s_n, s.ms, n);
+        double inv_len = 1.0 / length, gl = g_c * inv_len, pl = perim * inv_len;
+        for (long i = 0; i < n; i++) {
+            s.q0[i] = s.b0[i] - gl * s.ms[i];
+            s.q1[i] = pl * s.ms[i] - b->minv_vn[i];
+        }
+        double a_ends[2] = {kt_wt_ends[0] + dot(at0, s.q0, n) + gl * st[0],
+                            kt_wt_ends[1] + dot(at1, s.q0, n) + gl * st[n - 1]};
+        double b_ends[2] = {dot(at0, s.q1, n) + b->vt[0] - pl * st[0],
+                            dot(at1, s.q1, n) + b->vt[n - 1] - pl * st[n - 1]};
+        double w_st = dot(b->w_path, st, n);
+        double phi_a = w_wt + dot(b->w_at, s.q0, n) + gl * w_st;
+        double phi_b = dot(b->w_at, s.q1, n) + b->w_vt - pl * w_st;
+        if (!kutta_root(a_ends, b_ends, phi_a, phi_b, in[I_CNOW], in[I_REST], dvp2, &gamma, &out[O_DISC])) {
+            status = AFC_NO_KUTTA_ROOT;
+            break;
+        }
+        for (long i = 0; i < n; i++)
+            sigma[i] = s.q0[i] + gamma * s.q1[i];
+        g_shed = g_c - gamma * perim;
+        gamma_w = g_shed * inv_len;
+        mx = 0.5 * (te_x + ex);
+        my = 0.5 * (te_y + ey);
+        panels_at_point(b, mx, my, s.pu, s.pv);
+        double vu = 0.0, vv = 0.0;
+        if (k)
+            vortices_at(mx, my, s.wcx, s.wcy, wg, k, neg_inv_core2, core4, vatistas, &vu, &vv);
+        double kmx = u - q * my, kmy = w + q * (mx - pivot);
+        if (n_gust) {
+            double wgust = interp(x0 + cth * (mx - pivot) + sth * my, gust_x, gust_w, n_gust, in[I_GUSTB]);
+            kmx = kmx + -sth * wgust;
+            kmy = kmy + cth * wgust;
+        }
+        double rel_x = kmx + dot(s.pu, sigma, n) + gamma * sum(s.pv, n) + vu;
+        double rel_y = kmy + dot(s.pv, sigma, n) - gamma * sum(s.pu, n) + vv;
+        double new_len = hypot(rel_x, rel_y) * dt, new_ang = atan2(rel_y, rel_x);
+        if (fabs(new_len - length) <= tol * length && fabs(new_ang - ang) <= tol) {
+            status = AFC_OK;
+            break;
+        }
+        length = new_len;
+        ang = new_ang;
+    }
+    out[O_STATUS] = status;
+    out[O_ITER] = (double)(it > max_iter ? max_iter : it);
+    out[O_LEN] = length;
+    out[O_ANG] = ang;
+    if (status != AFC_OK) {
+        free(mem);
+        return status;
+    }
+    out[O_EX] = ex, out[O_EY] = ey, out[O_MX] = mx, out[O_MY] = my;
+    out[O_GAMMA] = gamma, out[O_GSHED] = g_shed, out[O_GAMMAW] = gamma_w;
+
+    /* 4. Surface velocity and potential (_step, UnsteadyBody.potential); the shed panel's
+     *    induction at the leading-edge ray and (free wake) at the vortices and its midpoint. */
+    for (long i = 0; i < n; i++) {
+        double s_ti = st[i];
+        qt[i] = s.kt[i] + s.wt[i] + dot(b->a_t + i * n, sigma, n) + gamma * b->vt[i] + gamma_w * s_ti;
+    }
+    const double pc = (ex - te_x) / hypot(ex - te_x, ey - te_y) * INV_2PI;
+    const double ps = (ey - te_y) / hypot(ex - te_x, ey - te_y) * INV_2PI;
+    double ray_int = 0.0;
+    for (long r = 0; r < nr; r++) {
+        double su, sv, vu = 0.0, vv = 0.0;
+        vortex_panel_at(b->ray_x[r], b->ray_y[r], te_x, te_y, ex, ey, pc, ps, &su, &sv);
+        if (k)
+            vortices_at(b->ray_x[r], b->ray_y[r], s.wcx, s.wcy, wg, k, neg_inv_core2, core4, vatistas, &vu, &vv);
+        double ray_u = dot(b->ray_us + r * n, sigma, n) + gamma * b->ray_vs_sum[r] + gamma_w * su + vu;
+        ray_int += b->gl_w[r] * (ray_u / (b->gl_t[r] * b->gl_t[r]));
+    }
+    double seg_sum = 0.0;
+    phi[0] = 0.0;
+    for (long i = 1; i < n; i++) {
+        double g0 = qt[i - 1] - s.kt[i - 1], g1 = qt[i] - s.kt[i];
+        seg_sum += 0.5 * (g0 + g1) * b->ell[i - 1];
+        phi[i] = seg_sum;
+    }
+    const long le = b->le;
+    const double phi_le_rel = phi[le - 1] + 0.5 * (qt[le - 1] - s.kt[le - 1]) * b->length[le - 1];
+    const double phi_le = 0.5 * in[I_CHORD] * ray_int;
+    for (long i = 0; i < n; i++)
+        phi[i] = phi[i] - phi_le_rel + phi_le;
+
+    /* 5. Pressure and its loads (unsteady_loads.pressure_loads). */
+    const double chord = in[I_CHORD], v2 = u * u + w * w;
+    double fx = 0.0, fy = 0.0, m_ccw = 0.0;
+    for (long i = 0; i < n; i++) {
+        double dphi = in[I_CNOW] * phi[i] + in[I_C1] * phi_1[i] + in[I_C0] * phi_0[i];
+        cp[i] = (s.ku[i] * s.ku[i] + s.kv[i] * s.kv[i] - qt[i] * qt[i] - 2.0 * dphi) / v2;
+        double fl = -cp[i] * b->length[i] / chord;
+        fx += fl * b->nx[i];
+        fy += fl * b->ny[i];
+        m_ccw += (b->xm[i] - pivot) / chord * (fl * b->ny[i]) - b->ym[i] / chord * (fl * b->nx[i]);
+    }
+    const double alpha = atan2(w, u), ca = cos(alpha), sa = sin(alpha);
+    out[O_CL] = -fx * sa + fy * ca;
+    out[O_CD] = fx * ca + fy * sa;
+    out[O_CM] = -m_ccw;
+
+    /* 6. The impulses (_impulses, _wake_impulses), the shed panel counted with the wake. */
+    const double omega = -q, area = b->area;
+    const double zc_re = cth * (b->xc - pivot) + sth * b->yc, zc_im = -sth * (b->xc - pivot) + cth * b->yc;
+    const double va_re = in[I_VRX], va_im = in[I_VRY];
+    double g_sum = 0.0;
+    for (long i = 0; i < n; i++) {
+        g_b[i] = qt[i] * b->length[i];
+        g_sum += g_b[i];
+    }
+    const double g_int = 2.0 * q * area, circulation = gamma * perim;
+    const double spread = (circulation - g_sum - g_int) / perim;
+    double b_sum = 0.0, pzx = 0.0, pzy = 0.0, dzx = 0.0, dzy = 0.0, lzx = 0.0, lzy = 0.0, q_sum = 0.0;
+    for (long i = 0; i < n; i++) {
+        double li = b->length[i], zxi = cth * (b->xm[i] - pivot) + sth * b->ym[i];
+        double zyi = -sth * (b->xm[i] - pivot) + cth * b->ym[i];
+        g_b[i] += spread * li;
+        zy[i] = zyi;
+        b_sum += g_b[i] * (zxi * zxi + zyi * zyi + li * li / 12.0);
+        pzx += g_b[i] * zxi;
+        pzy += g_b[i] * zyi;
+        dzx += sigma[i] * li * zxi;
+        dzy += sigma[i] * li * zyi;
+        lzx += li * zxi;
+        lzy += li * zyi;
+        q_sum += sigma[i] * li;
+    }
+    const double zc2 = hypot(zc_re, zc_im);
+    const double inertia = b->j_c + area * (zc2 * zc2);
+    double b_body = 0.5 * b_sum + q * inertia;
+    double pb_re = -(pzy + g_int * zc_im), pb_im = pzx + g_int * zc_re;
+    const double db_re = dzx - gamma * lzy, db_im = dzy + gamma * lzx;
+    const double mom_re = area * (va_re - omega * zc_im), mom_im = area * (va_im + omega * zc_re);
+    b_body -= area * (zc_re * va_im + -zc_im * va_re) + omega * inertia;
+    pb_re -= mom_re;
+    pb_im -= mom_im;
+    double wb = 0.0, wgx = 0.0, wgy = 0.0, g_wake = 0.0;
+    for (long j = 0; j < k; j++) {
+        double zx = wx[j] - in[I_XRX], zyw = wy[j] - in[I_XRY];
+        wb += wg[j] * (zx * zx + zyw * zyw);
+        wgx += wg[j] * zx;
+        wgy += wg[j] * zyw;
+        g_wake += wg[j];
+    }
+    const double zs_re = cth * (mx - pivot) + sth * my, zs_im = -sth * (mx - pivot) + cth * my;
+    const double zs = hypot(zs_re, zs_im);
+    const double b_wake = 0.5 * wb + 0.5 * g_shed * (zs * zs);
+    const double pw_re = -wgy + -g_shed * zs_im, pw_im = wgx + g_shed * zs_re;
+    g_wake += g_shed;
+    out[O_A_RE] = in[I_XRX], out[O_A_IM] = in[I_XRY];
+    out[O_PI_RE] = db_re + pw_re - mom_re, out[O_PI_IM] = db_im + pw_im - mom_im;
+    out[O_Q] = q_sum, out[O_GAMMA_TOT] = circulation + g_wake;
+    out[O_BBODY] = b_body, out[O_PB_RE] = pb_re, out[O_PB_IM] = pb_im;
+    out[O_BWAKE] = b_wake, out[O_PW_RE] = pw_re, out[O_PW_IM] = pw_im, out[O_GWAKE] = g_wake;
+
+    /* 7. Free wake: the velocities at the vortices and the shed panel's midpoint at t + dt
+     *    (_field, _store_wake_velocities), inertial; the shed panel's own induction at its
+     *    midpoint left out. */
+    if (free_wake) {
+        for (long j = 0; j <= k; j++) {
+            double px = j < k ? s.wcx[j] : mx, py = j < k ? s.wcy[j] : my;
+            double su, sv, vu = 0.0, vv = 0.0, bu = 0.0, bv = 0.0;
+            if (j < k) {
+                vortex_panel_at(px, py, te_x, te_y, ex, ey, pc, ps, &su, &sv);
+                const double *bt = beta + j * n, *lr = log_ratio + j * n;
+                double us_s = 0.0, us_1 = 0.0, vs_s = 0.0, vs_1 = 0.0;
+                for (long i = 0; i < n; i++) {
+                    double ui = lr[i] * b->src_c[i] - bt[i] * b->src_s[i];
+                    double vi = lr[i] * b->src_s[i] + bt[i] * b->src_c[i];
+                    us_s += ui * sigma[i];
+                    us_1 += ui;
+                    vs_s += vi * sigma[i];
+                    vs_1 += vi;
+                }
+                bu = us_s + gamma * vs_1;
+                bv = vs_s - gamma * us_1;
+            } else {
+                su = sv = 0.0;  /* its own induction there is tangential and averages out */
+                bu = dot(s.pu, sigma, n) + gamma * sum(s.pv, n);
+                bv = dot(s.pv, sigma, n) - gamma * sum(s.pu, n);
+            }
+            if (k)
+                vortices_at(px, py, s.wcx, s.wcy, wg, k, neg_inv_core2, core4, vatistas, &vu, &vv);
+            double fu = bu + gamma_w * su + vu, fv = bv + gamma_w * sv + vv;
+            double iu = cth * fu + sth * fv, iv = -sth * fu + cth * fv;
+            if (j < k) {
+                wake_u[j] = iu;
+                wake_v[j] = iv;
+            } else {
+                out[O_SHED_U] = iu;
+                out[O_SHED_V] = iv;
+            }
+        }
+    }
+    free(mem);
+    return AFC_OK;
+}

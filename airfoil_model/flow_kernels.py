@@ -1,0 +1,180 @@
+"""The compiled flow of one unsteady step: the contract of ``flow_kernels.c`` and its loader.
+
+``afc_flow`` is a pure function of arrays: given the body at t + dt (an :class:`UnsteadyBody`),
+the step's kinematics and pose, the wake and the potentials of the last two instants, it returns
+what the numpy stages of :class:`~airfoil_model.panel_unsteady.UnsteadyPanelSolver` compute
+between moving the body and committing the state — the shed panel, the surface velocity and
+potential, the pressure and its loads, the flow's impulses, and the velocities of the free
+vortices — with the same formulas, to rounding (the tests hold the two to 1e-12).
+
+Where it comes from: the library is compiled when the project is installed (``setup.py``) and
+when the FMUs are built (it travels inside them), by :mod:`airfoil_model.kernel_build`; it is
+used only if it was compiled from exactly the ``flow_kernels.c`` beside this module (the digest
+it carries), and without it the solver runs its numpy stages, with the same results.
+``AFC_KERNELS=numpy`` in the environment makes the solvers' default the numpy stages.
+"""
+from __future__ import annotations
+
+import ctypes
+import os
+import weakref
+from pathlib import Path
+
+import numpy as np
+
+from .kernel_build import LIBRARY, SOURCE, source_digest
+
+# The scalar inputs and outputs of afc_flow, in order (the library's own list must match).
+IN_NAMES = ("dt u w q pivot x0 y0 theta g_c length0 ang0 c_now c_1 c_0 rest core tol max_iter vatistas free "
+            "n_wake flap gust_panels n_gust gust_before x_ref_x x_ref_y v_ref_x v_ref_y chord").split()
+OUT_NAMES = ("status iterations length ang ex ey mx my gamma g_shed gamma_w cl cd cm a_re a_im pi_re pi_im "
+             "q_re gamma_re b_body p_body_re p_body_im b_wake p_wake_re p_wake_im g_wake shed_u shed_v disc").split()
+OUT = {name: i for i, name in enumerate(OUT_NAMES)}
+N_OUT = len(OUT_NAMES)
+OK, NOT_CONVERGED, NO_KUTTA_ROOT, NO_MEMORY = 0, 1, 2, 3  # afc_flow's status
+# The body's arrays in afc_body's order (UnsteadyBody attributes; src_c, src_s, gl_w, gl_t: see BodyView).
+_ARRAYS = ("x y xm ym nx ny cos_t sin_t length src_c src_s minv a_t vt minv_vn w_path w_at ell ray_us "
+           "ray_vs_sum ray_x ray_y gl_w gl_t").split()
+_SCALARS = "perimeter w_vt te_x te_y area xc yc j_c".split()
+
+
+class _Body(ctypes.Structure):
+    _fields_ = ([("n", ctypes.c_long), ("nr", ctypes.c_long), ("le", ctypes.c_long)]
+                + [(name, ctypes.c_void_p) for name in _ARRAYS] + [(name, ctypes.c_double) for name in _SCALARS])
+
+
+def _candidates():
+    """Where the library may be: beside this module (an installed package, an FMU), else in the
+    installed distribution of the project (a checkout whose tests run on its sources)."""
+    yield Path(__file__).with_name(LIBRARY)
+    try:
+        from importlib.metadata import PackageNotFoundError, distribution
+        yield Path(distribution("airfoil-cosim").locate_file(f"airfoil_model/{LIBRARY}"))
+    except (ImportError, PackageNotFoundError):
+        return
+
+
+def _load():
+    """The library compiled from this very source, or None (and why not)."""
+    if not SOURCE.is_file():
+        return None, f"{SOURCE.name} is not beside {Path(__file__).name}"
+    digest = source_digest().encode()
+    reason = f"no {LIBRARY} compiled from this {SOURCE.name}"
+    for path in _candidates():
+        if not path.is_file():
+            continue
+        try:
+            lib = ctypes.CDLL(str(path))
+        except OSError as exc:
+            reason = f"{path}: {exc}"
+            continue
+        lib.afc_source_digest.restype = ctypes.c_char_p
+        if lib.afc_source_digest() != digest:
+            reason = f"{path} was compiled from another {SOURCE.name}"
+            continue
+        for fn in (lib.afc_in_names, lib.afc_out_names):
+            fn.restype = ctypes.c_char_p
+        lib.afc_body_size.restype = ctypes.c_long
+        if (lib.afc_in_names().decode().split() != IN_NAMES or lib.afc_out_names().decode().split() != OUT_NAMES
+                or lib.afc_body_size() != ctypes.sizeof(_Body)):
+            reason = f"{path}: its layout differs from {Path(__file__).name}'s"
+            continue
+        lib.afc_flow.restype = ctypes.c_int
+        lib.afc_flow.argtypes = [ctypes.c_void_p] * 6
+        return lib, ""
+    return None, reason
+
+
+_LIB, WHY_NOT = _load()
+available = _LIB is not None
+
+
+def default_kernels() -> str:
+    """The solvers' default: "compiled" where the library loaded, unless ``AFC_KERNELS=numpy``."""
+    return "compiled" if available and os.environ.get("AFC_KERNELS", "") != "numpy" else "numpy"
+
+
+class BodyView:
+    """One body's arrays as afc_flow reads them (kept alive here), built once per body."""
+
+    def __init__(self, body):
+        theta = np.arctan2(np.diff(body.y), np.diff(body.x))  # as influence.source_panel_velocity
+        inv_2pi = 0.5 / np.pi
+        extra = {"src_c": np.cos(theta) * inv_2pi, "src_s": np.sin(theta) * inv_2pi,
+                 "gl_w": body.gl_w, "gl_t": body.gl_t}
+        self.arrays = {name: np.ascontiguousarray(extra[name] if name in extra else getattr(body, name), dtype=float)
+                       for name in _ARRAYS}
+        scalars = {"te_x": body.te[0], "te_y": body.te[1]}
+        self.struct = _Body(body.xm.size, body.ray_x.size, body.le,
+                            *(a.ctypes.data for a in self.arrays.values()),
+                            *(float(scalars[k] if k in scalars else getattr(body, k)) for k in _SCALARS))
+        self.address = ctypes.addressof(self.struct)
+
+
+_VIEWS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def body_view(body) -> BodyView:
+    """The (cached) view of an UnsteadyBody."""
+    view = _VIEWS.get(body)
+    if view is None:
+        view = _VIEWS[body] = BodyView(body)
+    return view
+
+
+class Workspace:
+    """The buffers afc_flow reads and writes for one solver, kept between steps (their addresses
+    taken once: a step allocates nothing and asks numpy for no pointer but the wake's terms)."""
+
+    def __init__(self):
+        self.inputs = np.zeros(len(IN_NAMES))
+        self._inputs_at = self.inputs.ctypes.data
+        self.block = self.out = np.zeros(0)
+        self._block_at = self._out_at = 0
+
+    def flow(self, body, inputs: tuple, parts: list, beta, log_ratio, n_wake: int) -> np.ndarray:
+        """Run afc_flow.
+
+        Parameters
+        ----------
+        body : UnsteadyBody
+            The body at t + dt.
+        inputs : tuple of float
+            The scalars named by ``IN_NAMES`` (SI units, radians; flags as 0/1).
+        parts : list of ndarray
+            The array inputs, in this order: the potentials of the last two instants [m^2/s]
+            (n each); the wake's inertial x, y [m] and circulations [m^2/s] (n_wake each); as
+            flagged, the last step's midpoints x, y [m] (a moving flap, (2, n)), the gust on the
+            panels (chord-frame components, n each) [m/s], and the gust's records: abscissae
+            (increasing) [m] and values [m/s].
+        beta, log_ratio : ndarray or None
+            ``influence.panel_terms`` of the body's panels seen from the free vortices (chord
+            frame), C-contiguous (n_wake, n); None without free vortices.
+        n_wake : int
+            Number of free vortices.
+
+        Returns
+        -------
+        ndarray
+            This workspace's output buffer (valid until the next call): ``N_OUT`` scalars named
+            by ``OUT_NAMES`` (status, shed panel, body strength, pressure loads, impulses, the
+            shed midpoint's velocity), then sigma [m/s], qt [m/s], phi [m^2/s], cp [1], the
+            body's sheet circulations g_b [m^2/s] and the inertial heights of its midpoints
+            above the reference point zy [m] (n each), and the free vortices' inertial
+            velocities u, v [m/s] (n_wake each).
+        """
+        view = body_view(body)
+        size = sum(p.size for p in parts)
+        if size > self.block.size:
+            self.block = np.empty(2 * size)
+            self._block_at = self.block.ctypes.data
+        np.concatenate(parts, axis=None, out=self.block[:size])
+        n_out = N_OUT + 6 * body.xm.size + 2 * n_wake
+        if n_out > self.out.size:
+            self.out = np.empty(2 * n_out)
+            self._out_at = self.out.ctypes.data
+        self.inputs[:] = inputs
+        _LIB.afc_flow(view.address, self._inputs_at, self._block_at,
+                      None if beta is None else beta.ctypes.data,
+                      None if log_ratio is None else log_ratio.ctypes.data, self._out_at)
+        return self.out
