@@ -17,16 +17,16 @@
 #define INV_2PI (0.5 / 3.14159265358979323846)
 
 /* The layout of the scalar inputs and outputs: checked against flow_kernels.py at load. */
-#define AFC_IN_NAMES "dt u w q pivot x0 y0 theta g_c length0 ang0 c_now c_1 c_0 rest core " \
-    "tol max_iter vatistas free n_wake flap gust_panels n_gust gust_before x_ref_x x_ref_y " \
-    "v_ref_x v_ref_y chord"
+#define AFC_IN_NAMES "dt u w q x0 y0 theta g_c length0 ang0 c_now c_1 c_0 rest n_wake flap " \
+    "gust_panels n_gust gust_before v_ref_x v_ref_y pivot core tol max_iter vatistas free chord"
 #define AFC_OUT_NAMES "status iterations length ang ex ey mx my gamma g_shed gamma_w cl cd cm " \
     "a_re a_im pi_re pi_im q_re gamma_re b_body p_body_re p_body_im b_wake p_wake_re " \
     "p_wake_im g_wake shed_u shed_v disc"
 
-enum { I_DT, I_U, I_W, I_Q, I_PIVOT, I_X0, I_Y0, I_THETA, I_GC, I_LEN0, I_ANG0, I_CNOW, I_C1, I_C0,
-       I_REST, I_CORE, I_TOL, I_MAXIT, I_VATISTAS, I_FREE, I_NWAKE, I_FLAP, I_GUSTP, I_NGUST,
-       I_GUSTB, I_XRX, I_XRY, I_VRX, I_VRY, I_CHORD, N_IN };
+/* The step's own values first, the solver's settings last; (x0, y0) is the reference point. */
+enum { I_DT, I_U, I_W, I_Q, I_X0, I_Y0, I_THETA, I_GC, I_LEN0, I_ANG0, I_CNOW, I_C1, I_C0, I_REST,
+       I_NWAKE, I_FLAP, I_GUSTP, I_NGUST, I_GUSTB, I_VRX, I_VRY, I_PIVOT, I_CORE, I_TOL, I_MAXIT,
+       I_VATISTAS, I_FREE, I_CHORD, N_IN };
 enum { O_STATUS, O_ITER, O_LEN, O_ANG, O_EX, O_EY, O_MX, O_MY, O_GAMMA, O_GSHED, O_GAMMAW, O_CL,
        O_CD, O_CM, O_A_RE, O_A_IM, O_PI_RE, O_PI_IM, O_Q, O_GAMMA_TOT, O_BBODY, O_PB_RE, O_PB_IM,
        O_BWAKE, O_PW_RE, O_PW_IM, O_GWAKE, O_SHED_U, O_SHED_V, O_DISC, N_OUT };
@@ -201,18 +201,55 @@ typedef struct {
     double *ku, *kv, *kt, *wt, *b0, *s_n, *ms, *q0, *q1, *pu, *pv, *wcx, *wcy;
 } scratch;
 
+/* The wake as the body sees it (Frame.to_chord). */
+static void wake_in_chord_frame(const double *in, const double *wx, const double *wy, long k, double *wcx,
+                                double *wcy)
+{
+    const double cth = cos(in[I_THETA]), sth = sin(in[I_THETA]);
+    for (long j = 0; j < k; j++) {
+        double dx = wx[j] - in[I_X0], dy = wy[j] - in[I_Y0];
+        wcx[j] = in[I_PIVOT] + cth * dx - sth * dy;
+        wcy[j] = sth * dx + cth * dy;
+    }
+}
+
+/* The arguments of influence.panel_terms for the body's panels seen from the free vortices,
+ * for numpy to take their atan2 and log in bulk (its SIMD versions are several times faster
+ * than the C library's): cross and dot products of the vectors to each panel's end nodes
+ * (k x n each) and the squared distances to the nodes (k x (n + 1)). in, blk: as afc_flow. */
+void afc_panel_arguments(const afc_body *b, const double *in, const double *blk, double *cross, double *dotp,
+                         double *r2)
+{
+    const long n = b->n, k = (long)in[I_NWAKE];
+    const double *wx = blk + 2 * n, *wy = wx + k;
+    for (long j = 0; j < k; j++) {
+        double px, py;
+        wake_in_chord_frame(in, wx + j, wy + j, 1, &px, &py);
+        double *c = cross + j * n, *d = dotp + j * n, *r = r2 + j * (n + 1);
+        double dx0 = b->x[0] - px, dy0 = b->y[0] - py;
+        r[0] = dx0 * dx0 + dy0 * dy0;
+        for (long i = 0; i < n; i++) {
+            double dx1 = b->x[i + 1] - px, dy1 = b->y[i + 1] - py;
+            c[i] = dx0 * dy1 - dy0 * dx1;
+            d[i] = dx0 * dx1 + dy0 * dy1;
+            r[i + 1] = dx1 * dx1 + dy1 * dy1;
+            dx0 = dx1, dy0 = dy1;
+        }
+    }
+}
+
 /* The flow at t + dt. in: N_IN scalars. blk: phi_1[n], phi_0[n], then wake x, y, g [n_wake each,
  * inertial], then (flap) the last step's midpoints x[n], y[n], then (gust_panels) the gust on
  * the panels gu[n], gv[n] (chord-frame components), then the gust's records xs[n_gust],
- * ws[n_gust] (increasing abscissa). beta, log_ratio: panel_terms of the free vortices
- * (n_wake x n each) or NULL when there are none. out: N_OUT scalars, then sigma[n], qt[n],
+ * ws[n_gust] (increasing abscissa). beta, log_r2: atan2(cross, dot) and log(r2) of
+ * afc_panel_arguments (free wake with vortices; else NULL). out: N_OUT scalars, then sigma[n], qt[n],
  * phi[n], cp[n], g_b[n], zy[n], wake_u[n_wake], wake_v[n_wake] (inertial, free wake only). */
 int afc_flow(const afc_body *b, const double *in, const double *blk, const double *beta,
-             const double *log_ratio, double *out)
+             const double *log_r2, double *out)
 {
     const long n = b->n, nr = b->nr, k = (long)in[I_NWAKE], n_gust = (long)in[I_NGUST];
     const double dt = in[I_DT], u = in[I_U], w = in[I_W], q = in[I_Q], pivot = in[I_PIVOT];
-    const double cth = cos(in[I_THETA]), sth = sin(in[I_THETA]), x0 = in[I_X0], y0 = in[I_Y0];
+    const double cth = cos(in[I_THETA]), sth = sin(in[I_THETA]), x0 = in[I_X0];
     const double core = in[I_CORE], neg_inv_core2 = -1.0 / (core * core), core4 = pow(core, 4.0);
     const int vatistas = in[I_VATISTAS] != 0.0, free_wake = in[I_FREE] != 0.0;
     const double *phi_1 = blk, *phi_0 = blk + n, *wx = blk + 2 * n, *wy = wx + k, *wg = wy + k;
@@ -231,12 +268,8 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
     scratch s = {mem, mem + n, mem + 2 * n, mem + 3 * n, mem + 4 * n, mem + 5 * n, mem + 6 * n, mem + 7 * n,
                  mem + 8 * n, mem + 9 * n, mem + 10 * n, mem + 11 * n, mem + 11 * n + k};
 
-    /* 1. The wake as the body sees it (Frame.to_chord). */
-    for (long j = 0; j < k; j++) {
-        double dx = wx[j] - x0, dy = wy[j] - y0;
-        s.wcx[j] = pivot + cth * dx - sth * dy;
-        s.wcy[j] = sth * dx + cth * dy;
-    }
+    /* 1. The wake as the body sees it. */
+    wake_in_chord_frame(in, wx, wy, k, s.wcx, s.wcy);
     /* 2. The known part of the boundary conditions (_boundary). */
     double *rhs = s.q0;
     for (long i = 0; i < n; i++) {
@@ -419,7 +452,7 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
     pb_im -= mom_im;
     double wb = 0.0, wgx = 0.0, wgy = 0.0, g_wake = 0.0;
     for (long j = 0; j < k; j++) {
-        double zx = wx[j] - in[I_XRX], zyw = wy[j] - in[I_XRY];
+        double zx = wx[j] - in[I_X0], zyw = wy[j] - in[I_Y0];
         wb += wg[j] * (zx * zx + zyw * zyw);
         wgx += wg[j] * zx;
         wgy += wg[j] * zyw;
@@ -430,7 +463,7 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
     const double b_wake = 0.5 * wb + 0.5 * g_shed * (zs * zs);
     const double pw_re = -wgy + -g_shed * zs_im, pw_im = wgx + g_shed * zs_re;
     g_wake += g_shed;
-    out[O_A_RE] = in[I_XRX], out[O_A_IM] = in[I_XRY];
+    out[O_A_RE] = in[I_X0], out[O_A_IM] = in[I_Y0];
     out[O_PI_RE] = db_re + pw_re - mom_re, out[O_PI_IM] = db_im + pw_im - mom_im;
     out[O_Q] = q_sum, out[O_GAMMA_TOT] = circulation + g_wake;
     out[O_BBODY] = b_body, out[O_PB_RE] = pb_re, out[O_PB_IM] = pb_im;
@@ -445,11 +478,12 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
             double su, sv, vu = 0.0, vv = 0.0, bu = 0.0, bv = 0.0;
             if (j < k) {
                 vortex_panel_at(px, py, te_x, te_y, ex, ey, pc, ps, &su, &sv);
-                const double *bt = beta + j * n, *lr = log_ratio + j * n;
+                const double *bt = beta + j * n, *lr = log_r2 + j * (n + 1);
                 double us_s = 0.0, us_1 = 0.0, vs_s = 0.0, vs_1 = 0.0;
                 for (long i = 0; i < n; i++) {
-                    double ui = lr[i] * b->src_c[i] - bt[i] * b->src_s[i];
-                    double vi = lr[i] * b->src_s[i] + bt[i] * b->src_c[i];
+                    double log_ratio = (lr[i] - lr[i + 1]) * 0.5;
+                    double ui = log_ratio * b->src_c[i] - bt[i] * b->src_s[i];
+                    double vi = log_ratio * b->src_s[i] + bt[i] * b->src_c[i];
                     us_s += ui * sigma[i];
                     us_1 += ui;
                     vs_s += vi * sigma[i];

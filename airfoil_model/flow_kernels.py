@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import ctypes
 import os
+import struct
 import weakref
 from pathlib import Path
 
@@ -24,12 +25,14 @@ import numpy as np
 
 from .kernel_build import LIBRARY, SOURCE, source_digest
 
-# The scalar inputs and outputs of afc_flow, in order (the library's own list must match).
-IN_NAMES = ("dt u w q pivot x0 y0 theta g_c length0 ang0 c_now c_1 c_0 rest core tol max_iter vatistas free "
-            "n_wake flap gust_panels n_gust gust_before x_ref_x x_ref_y v_ref_x v_ref_y chord").split()
+# The scalar inputs and outputs of afc_flow, in order (the library's own list must match): the
+# step's values (x0, y0: the reference point, inertial), then the solver's settings (SETTINGS).
+IN_NAMES = ("dt u w q x0 y0 theta g_c length0 ang0 c_now c_1 c_0 rest n_wake flap gust_panels n_gust gust_before "
+            "v_ref_x v_ref_y pivot core tol max_iter vatistas free chord").split()
+SETTINGS = IN_NAMES[IN_NAMES.index("pivot"):]
 OUT_NAMES = ("status iterations length ang ex ey mx my gamma g_shed gamma_w cl cd cm a_re a_im pi_re pi_im "
              "q_re gamma_re b_body p_body_re p_body_im b_wake p_wake_re p_wake_im g_wake shed_u shed_v disc").split()
-OUT = {name: i for i, name in enumerate(OUT_NAMES)}
+_IN_FORMAT = f"{len(IN_NAMES)}d"
 N_OUT = len(OUT_NAMES)
 OK, NOT_CONVERGED, NO_KUTTA_ROOT, NO_MEMORY = 0, 1, 2, 3  # afc_flow's status
 # The body's arrays in afc_body's order (UnsteadyBody attributes; src_c, src_s, gl_w, gl_t: see BodyView).
@@ -44,14 +47,12 @@ class _Body(ctypes.Structure):
 
 
 def _candidates():
-    """Where the library may be: beside this module (an installed package, an FMU), else in the
+    """Where the library may be: beside this module (an installed package, an FMU), else in an
     installed distribution of the project (a checkout whose tests run on its sources)."""
     yield Path(__file__).with_name(LIBRARY)
-    try:
-        from importlib.metadata import PackageNotFoundError, distribution
-        yield Path(distribution("airfoil-cosim").locate_file(f"airfoil_model/{LIBRARY}"))
-    except (ImportError, PackageNotFoundError):
-        return
+    from importlib.metadata import distributions
+    for dist in distributions(name="airfoil-cosim"):
+        yield Path(dist.locate_file(f"airfoil_model/{LIBRARY}"))
 
 
 def _load():
@@ -81,6 +82,8 @@ def _load():
             continue
         lib.afc_flow.restype = ctypes.c_int
         lib.afc_flow.argtypes = [ctypes.c_void_p] * 6
+        lib.afc_panel_arguments.restype = None
+        lib.afc_panel_arguments.argtypes = [ctypes.c_void_p] * 6
         return lib, ""
     return None, reason
 
@@ -129,10 +132,10 @@ class Workspace:
     def __init__(self):
         self.inputs = np.zeros(len(IN_NAMES))
         self._inputs_at = self.inputs.ctypes.data
-        self.block = self.out = np.zeros(0)
-        self._block_at = self._out_at = 0
+        self.block = self.out = self.terms = np.zeros(0)
+        self._block_at = self._out_at = self._terms_at = 0
 
-    def flow(self, body, inputs: tuple, parts: list, beta, log_ratio, n_wake: int) -> np.ndarray:
+    def flow(self, body, inputs: tuple, parts: list, size: int, n_wake: int, free: bool) -> np.ndarray:
         """Run afc_flow.
 
         Parameters
@@ -142,16 +145,16 @@ class Workspace:
         inputs : tuple of float
             The scalars named by ``IN_NAMES`` (SI units, radians; flags as 0/1).
         parts : list of ndarray
-            The array inputs, in this order: the potentials of the last two instants [m^2/s]
+            The array inputs (``size`` values in all), in this order: the potentials of the last two instants [m^2/s]
             (n each); the wake's inertial x, y [m] and circulations [m^2/s] (n_wake each); as
             flagged, the last step's midpoints x, y [m] (a moving flap, (2, n)), the gust on the
             panels (chord-frame components, n each) [m/s], and the gust's records: abscissae
             (increasing) [m] and values [m/s].
-        beta, log_ratio : ndarray or None
-            ``influence.panel_terms`` of the body's panels seen from the free vortices (chord
-            frame), C-contiguous (n_wake, n); None without free vortices.
         n_wake : int
             Number of free vortices.
+        free : bool
+            Whether the vortices are free (the body's influence on them is then needed: its
+            atan2 and log are taken by numpy, in bulk).
 
         Returns
         -------
@@ -164,7 +167,6 @@ class Workspace:
             velocities u, v [m/s] (n_wake each).
         """
         view = body_view(body)
-        size = sum(p.size for p in parts)
         if size > self.block.size:
             self.block = np.empty(2 * size)
             self._block_at = self.block.ctypes.data
@@ -173,8 +175,20 @@ class Workspace:
         if n_out > self.out.size:
             self.out = np.empty(2 * n_out)
             self._out_at = self.out.ctypes.data
-        self.inputs[:] = inputs
-        _LIB.afc_flow(view.address, self._inputs_at, self._block_at,
-                      None if beta is None else beta.ctypes.data,
-                      None if log_ratio is None else log_ratio.ctypes.data, self._out_at)
+        struct.pack_into(_IN_FORMAT, self.inputs, 0, *inputs)
+        beta_at = log_r2_at = None
+        if free and n_wake:
+            n = body.xm.size
+            size = n_wake * (3 * n + 1)
+            if size > self.terms.size:
+                self.terms = np.empty(2 * size)
+                self._terms_at = self.terms.ctypes.data
+            cross, dot = self.terms[:2 * n_wake * n].reshape(2, n_wake, n)
+            r2 = self.terms[2 * n_wake * n:size]
+            beta_at, log_r2_at = self._terms_at, self._terms_at + 8 * 2 * n_wake * n
+            _LIB.afc_panel_arguments(view.address, self._inputs_at, self._block_at, beta_at,
+                                     beta_at + 8 * n_wake * n, log_r2_at)
+            np.arctan2(cross, dot, out=cross)
+            np.log(r2, out=r2)
+        _LIB.afc_flow(view.address, self._inputs_at, self._block_at, beta_at, log_r2_at, self._out_at)
         return self.out

@@ -54,11 +54,11 @@ class Frame(NamedTuple):
         return c * u + s * v, -s * u + c * v
 
 
-def inertial_velocity(u: float, w: float, theta: float) -> np.ndarray:
+def inertial_velocity(u: float, w: float, theta: float) -> tuple[float, float]:
     """Inertial velocity [m/s] of the reference point for body-axis velocity (u, w) [m/s]
     (x forward, z down) at pitch angle theta [rad]: the body flies towards -x."""
     c, s = math.cos(theta), math.sin(theta)
-    return np.array([-u * c - w * s, u * s - w * c])
+    return -u * c - w * s, u * s - w * c
 
 
 def air_velocity(px, py, u: float, w: float, q: float, pivot: float):

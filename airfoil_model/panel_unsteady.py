@@ -41,6 +41,7 @@ from __future__ import annotations
 import math
 from collections import namedtuple
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -51,7 +52,7 @@ from .flap import FlapCache
 from .frames import Frame, air_velocity, inertial_velocity
 from .geometry import Airfoil
 from .gust import Gust
-from .influence import panel_terms, panels_at_point, vortex_panel_at_points
+from .influence import panels_at_point, vortex_panel_at_points
 from .panel_steady import kutta_system
 from .unsteady_body import UnsteadyBody
 from .unsteady_loads import Impulses, at_rest, backward_difference, far_field_coefficients, pressure_loads
@@ -125,10 +126,10 @@ class _State:
     phi: np.ndarray | None = None
     phi_prev: np.ndarray | None = None  # the step before (BDF2); None: first order
     last_dt: float = 0.0
-    motion: np.ndarray | None = None  # the inputs (u, w, q, theta, delta, w_gust) of the last step
-    motion_rate: np.ndarray | None = None  # their rate over it; None: unknown (just started)
-    motion_accel: np.ndarray | None = None  # the change of that rate from the step before, per second
-    rate_scale: np.ndarray = field(default_factory=lambda: np.zeros(6))  # recent largest |rate|
+    motion: tuple | None = None  # the inputs (u, w, q, theta, delta, w_gust) of the last step
+    motion_rate: tuple | None = None  # their rate over it; None: unknown (just started)
+    motion_accel: tuple | None = None  # the change of that rate from the step before, per second
+    rate_scale: tuple = (0.0,) * 6  # recent largest |rate|
     smooth: bool = False  # the last step's motion continued the one before smoothly
     mid: np.ndarray | None = None  # (2, N) chord-frame midpoints of the last step
     shed_len: float = 0.0
@@ -140,14 +141,14 @@ class _State:
     has_shed: bool = False
     wake: Wake = field(default_factory=Wake)  # the free vortices (inertial)
     gust: Gust = field(default_factory=Gust)  # the vertical gust field met so far (inertial)
-    # The impulses of the last two instants (unsteady_loads.Impulses.to_list), the older first.
+    # The impulses of the last two instants (unsteady_loads.Impulses; in saved states as
+    # Impulses.to_list), the older first.
     impulses: list = field(default_factory=list)
     steps: int = 0
     merges: int = 0
 
 
-@dataclass
-class _Boundary:
+class _Boundary(NamedTuple):
     """The known part of a step's boundary conditions, at the panel midpoints (chord frame)."""
 
     ku: np.ndarray  # velocity of the air relative to the surface, x and y [m/s]
@@ -169,28 +170,28 @@ class _Boundary:
 KINK, RATE_MEMORY, SIGNIFICANT = 0.5, 0.98, 1e-4
 
 
-def _motion_step(s: _State, new: list, dt: float, chord: float):
+def _motion_step(s: _State, new: tuple, dt: float, chord: float):
     """(smooth, rate, accel, scale): whether the inputs ``new`` continue the last steps smoothly,
     their rates over this step, the change of those rates per second, and the updated rate scale
-    (arrays; the arithmetic on six floats, element by element as numpy would)."""
+    (tuples of six floats)."""
     if s.motion is None:
         return False, None, None, s.rate_scale
-    rate = [(a - b) / dt for a, b in zip(new, s.motion.tolist())]
-    scale = [max(abs(r), RATE_MEMORY * c) for r, c in zip(rate, s.rate_scale.tolist())]
+    rate = tuple([(a - b) / dt for a, b in zip(new, s.motion)])
+    scale = tuple([max(abs(r), RATE_MEMORY * c) for r, c in zip(rate, s.rate_scale)])
     if s.motion_rate is None:
-        return False, np.array(rate), None, np.array(scale)
-    accel = [(r - last) / dt for r, last in zip(rate, s.motion_rate.tolist())]
-    accel_before = s.motion_accel.tolist() if s.motion_accel is not None else [0.0] * 6
-    change = [min(abs(r - last), abs(a - b) * dt)
-              for r, last, a, b in zip(rate, s.motion_rate.tolist(), accel, accel_before)]
+        return False, rate, None, scale
+    accel = tuple([(r - last) / dt for r, last in zip(rate, s.motion_rate)])
     speed = math.hypot(new[0], new[1])
-    significant = [SIGNIFICANT * v / dt for v in (speed, speed, speed / chord, 1.0, 1.0, speed)]
-    kink = any(c > KINK * sc and c > sg for c, sc, sg in zip(change, scale, significant))
-    return not kink, np.array(rate), np.array(accel), np.array(scale)
+    significant = (speed, speed, speed / chord, 1.0, 1.0, speed)
+    before = s.motion_accel if s.motion_accel is not None else (0.0,) * 6
+    for r, last, a, b, sc, sg in zip(rate, s.motion_rate, accel, before, scale, significant):
+        change = min(abs(r - last), abs(a - b) * dt)
+        if change > KINK * sc and change > SIGNIFICANT * sg / dt:
+            return False, rate, accel, scale
+    return True, rate, accel, scale
 
 
-@dataclass
-class _PotentialRate:
+class _PotentialRate(NamedTuple):
     """d/dt of the surface potential by backward differences, the same in the Kutta condition and
     in the pressure: second order where the motion is smooth; first order on the first step and
     on the steps whose three-point stencil spans a kink in the motion, where a second-order
@@ -221,8 +222,7 @@ class _PotentialRate:
         return self.c_now * now + self.c_1 * last + self.c_0 * before
 
 
-@dataclass(frozen=True)
-class _GustLoads:
+class _GustLoads(NamedTuple):
     """The gust's additions to the far-field loads, per unit density: force [m^3/s^2] (complex,
     inertial), counter-clockwise moment [m^4/s^2], and the air's velocity at the reference point
     [m/s] (complex), which the moment's carry-over takes relative to."""
@@ -235,8 +235,7 @@ class _GustLoads:
 _NO_GUST = _GustLoads(0j, 0.0, 0j)
 
 
-@dataclass
-class _Shed:
+class _Shed(NamedTuple):
     """The converged shed panel and the body's strengths that go with it (chord frame)."""
 
     length: float  # [m]
@@ -253,8 +252,7 @@ class _Shed:
     iterations: int
 
 
-@dataclass
-class _Flow:
+class _Flow(NamedTuple):
     """The flow at t + dt, by either route (the numpy stages or the compiled kernels): the shed
     panel with the body's strengths, the surface velocity and potential, the pressure and its
     loads, the impulses, and (free wake) the velocities of the vortices and of the shed panel's
@@ -364,6 +362,9 @@ class UnsteadyPanelSolver:
         self.merge = merge if merge is not None else MergeSettings()
         self._bodies = FlapCache(self.airfoil, self.hinge_x, lambda shape: UnsteadyBody(shape, self.chord), cache_size)
         self._pivot = self.x_ref * self.chord  # chord-frame abscissa of the reference point [m]
+        settings = {"pivot": self._pivot, "core": self.core, "tol": self.tol, "max_iter": self.max_iter,
+                    "vatistas": self.core_model == "vatistas", "free": self.wake_model == "free", "chord": self.chord}
+        self._kernel_settings = tuple(float(settings[k]) for k in flow_kernels.SETTINGS)
         self._s = _State()
         self.last: UnsteadyStep | None = None
 
@@ -419,7 +420,7 @@ class UnsteadyPanelSolver:
         _check_inputs(u, w, q, theta, delta, w_gust)
         s = self._s = _State()
         s.theta = float(theta)
-        s.v_ref = inertial_velocity(u, w, theta)
+        s.v_ref = np.array(inertial_velocity(u, w, theta))
         s.delta = float(delta)
         body = self.body(delta)
         s.mid = body.mid
@@ -429,13 +430,13 @@ class UnsteadyPanelSolver:
             s.phi = np.zeros(body.xm.size)
             s.gamma_bound = 0.0
             s.gamma_total = 0.0
-            s.impulses = [at_rest(complex(*s.x_ref)).to_list()]  # the fluid and the body at rest before t = 0
+            s.impulses = [at_rest(complex(*s.x_ref))]  # the fluid and the body at rest before t = 0
             self.last = None
             return None
         # Converged steady solution at the initial kinematics (linear Kutta
         # condition, no shed panel): the fixed point of constant conditions, held before t = 0.
-        s.motion, s.motion_rate = np.array([u, w, q, theta, delta, w_gust], dtype=float), np.zeros(6)
-        s.motion_accel = np.zeros(6)
+        s.motion = tuple(float(v) for v in (u, w, q, theta, delta, w_gust))
+        s.motion_rate = s.motion_accel = (0.0,) * 6
         s.smooth = True
         kinematics = (u, w, q)
         ku, kv = self._air(body.xm, body.ym, kinematics)
@@ -461,7 +462,7 @@ class UnsteadyPanelSolver:
         imp, g_b, zy = self._impulses(body, frame, qt, sigma, gamma, None, q)
         gust = self._gust_loads(body, frame, g_b, zy, sigma, self._free_vorticity(frame, None)) \
             if s.gust.active else _NO_GUST
-        s.impulses = [imp.to_list()]
+        s.impulses = [imp]
         # The steady flow turns rigidly with the body (q) about the reference point moving at V_a,
         # and keeps its angular impulse about that point.
         v_a = complex(*s.v_ref)
@@ -534,7 +535,7 @@ class UnsteadyPanelSolver:
         frame = self._move(dt, kinematics, theta)
         if gusty:
             s.gust.record(frame.to_inertial(body.x[body.le], body.y[body.le])[0], w_gust, le_before)
-        motion = [*kinematics, theta, delta, w_gust]
+        motion = (*kinematics, theta, delta, w_gust)
         smooth, motion_rate, motion_accel, rate_scale = _motion_step(s, motion, dt, self.chord)
         # BDF2 reaches two steps back: both this step and the last must be smooth.
         rate = _PotentialRate.of(s, dt, smooth and s.smooth)
@@ -543,8 +544,8 @@ class UnsteadyPanelSolver:
         flow = self._flow(body, dt, kinematics, frame, rate)
         sh = flow.sh
         # 6. Bookkeeping and loads at t + dt.
-        self._commit(body, dt, delta, body.mid, flow.phi, sh)
-        s.motion, s.motion_rate, s.motion_accel = np.array(motion), motion_rate, motion_accel
+        self._commit(body, frame, dt, delta, body.mid, flow.phi, sh)
+        s.motion, s.motion_rate, s.motion_accel = motion, motion_rate, motion_accel
         s.rate_scale, s.smooth = rate_scale, smooth
         u, w = kinematics[0], kinematics[1]
         result = UnsteadyStep(s.time, math.nan, math.nan, math.nan, *flow.pressure, math.atan2(w, u),
@@ -554,10 +555,9 @@ class UnsteadyPanelSolver:
         gust = self._gust_loads(body, frame, flow.g_b, flow.zy, sh.sigma, self._free_vorticity(frame, sh)) \
             if s.gust.active else _NO_GUST
         # Rates about the reference point now, held fixed: the same difference weights as dPhi/dt.
-        (pi, b), (pi_1, b_1), (pi_0, b_0) = (v.about(imp.a) for v in (
-            imp, Impulses.from_list(s.impulses[-1]), Impulses.from_list(s.impulses[0])))
+        (pi, b), (pi_1, b_1), (pi_0, b_0) = imp.about(imp.a), s.impulses[-1].about(imp.a), s.impulses[0].about(imp.a)
         self._far_field(imp, rate.of_values(pi, pi_1, pi_0), rate.of_values(b, b_1, b_0), gust, result)
-        s.impulses = [s.impulses[-1], imp.to_list()]
+        s.impulses = [s.impulses[-1], imp]
         # 7. Wake velocities at t + dt, for the next convection step.
         if self.wake_model == "free":
             self._store_wake_velocities(body, frame, sh, flow)
@@ -601,19 +601,18 @@ class UnsteadyPanelSolver:
         length0, ang0 = self._first_guess(body, dt, kinematics)
         flap = s.mid is not body.mid
         parts = [rate.phi_1, rate.phi_0, wake.x, wake.y, wake.g]
+        size = 2 * n + 3 * k
         if flap:
-            parts.append(s.mid.ravel())
+            parts.append(s.mid)
+            size += 2 * n
         if gust.active:
             parts += [*self._gust_on_panels(body), gust.x[::-1], gust.w[::-1]]
-        free = self.wake_model == "free"
-        beta = log_ratio = None
-        if free and k:  # the body's influence at the vortices: numpy's SIMD atan2 and log
-            beta, log_ratio = panel_terms(*frame.to_chord(wake.x, wake.y), body.x, body.y)
-        inputs = (dt, *kinematics, self._pivot, frame.x0, frame.y0, frame.theta, s.gamma_bound + s.pending,
-                  length0, ang0, rate.c_now, rate.c_1, rate.c_0, rate.rest, self.core, self.tol, self.max_iter,
-                  self.core_model == "vatistas", free, k, flap, gust.active, gust.x.size, gust.before,
-                  s.x_ref[0], s.x_ref[1], s.v_ref[0], s.v_ref[1], self.chord)
-        out = self._workspace.flow(body, inputs, parts, beta, log_ratio, k)
+            size += 2 * n + 2 * gust.x.size
+        x0, y0, theta = frame.x0, frame.y0, frame.theta
+        inputs = (dt, *kinematics, x0, y0, theta, s.gamma_bound + s.pending, length0, ang0, rate.c_now, rate.c_1,
+                  rate.c_0, rate.rest, k, flap, gust.active, gust.x.size, gust.before, *s.v_ref.tolist(),
+                  *self._kernel_settings)
+        out = self._workspace.flow(body, inputs, parts, size, k, self.wake_model == "free")
         o = _Out._make(out[:flow_kernels.N_OUT].tolist())
         if o.status == flow_kernels.NOT_CONVERGED:
             raise _not_converged(self.max_iter, s.time + dt, o.length, o.ang)
@@ -627,6 +626,7 @@ class UnsteadyPanelSolver:
                    int(o.iterations))
         imp = Impulses(complex(o.a_re, o.a_im), complex(o.pi_re, o.pi_im), complex(o.q_re, o.gamma_re), o.b_body,
                        complex(o.p_body_re, o.p_body_im), o.b_wake, complex(o.p_wake_re, o.p_wake_im), o.g_wake)
+        free = self.wake_model == "free"
         wake_u, wake_v = arrays[6 * n:].reshape(2, k)
         return _Flow(sh, qt, phi, cp, (o.cl, o.cd, o.cm), imp, g_b, zy, wake_u if free else None,
                      wake_v if free else None, (o.shed_u, o.shed_v))
@@ -634,11 +634,12 @@ class UnsteadyPanelSolver:
     def _move(self, dt, kinematics, theta) -> Frame:
         """Move the reference point to t + dt (trapezoidal rule on its inertial velocity)."""
         s = self._s
-        v_new = inertial_velocity(kinematics[0], kinematics[1], theta)
-        s.x_ref = s.x_ref + 0.5 * dt * (s.v_ref + v_new)
-        s.v_ref = v_new
-        s.theta = theta
-        return self._frame()
+        (vx, vy), (x, y) = s.v_ref.tolist(), s.x_ref.tolist()
+        vx_new, vy_new = inertial_velocity(kinematics[0], kinematics[1], theta)
+        half = 0.5 * dt
+        x, y = x + half * (vx + vx_new), y + half * (vy + vy_new)
+        s.x_ref, s.v_ref, s.theta = np.array([x, y]), np.array([vx_new, vy_new]), theta
+        return Frame(x, y, theta, self._pivot)
 
     def _boundary(self, body, kinematics, v_flap, wcx, wcy) -> _Boundary:
         """Terms of the boundary conditions that do not depend on the shed panel."""
@@ -744,7 +745,7 @@ class UnsteadyPanelSolver:
         # strength, for _store_wake_velocities to take out again.
         return bu + sh.gamma_w * su + vu, bv + sh.gamma_w * sv + vv, (su[-1], sv[-1])
 
-    def _commit(self, body, dt, delta, mid, phi, sh):
+    def _commit(self, body, frame, dt, delta, mid, phi, sh):
         """The state at t + dt."""
         s = self._s
         s.time += dt
@@ -758,7 +759,7 @@ class UnsteadyPanelSolver:
         s.pending = 0.0
         s.shed_hist = ((s.shed_len, s.shed_ang), (sh.length / dt, sh.angle)) if s.steps > 1 else None
         s.shed_len, s.shed_ang, s.shed_gamma = sh.length / dt, sh.angle, sh.g_shed
-        s.shed_mid = np.array(self._frame().to_inertial(sh.mx, sh.my))
+        s.shed_mid = np.array(frame.to_inertial(sh.mx, sh.my))
         s.has_shed = True
 
     def _store_wake_velocities(self, body, frame, sh, flow):
@@ -883,8 +884,7 @@ class UnsteadyPanelSolver:
         s.merges += 1
         (b_after, p_after), (b_before, p_before) = self._wake_impulses(), before
         a = complex(*s.x_ref)
-        s.impulses = [Impulses.from_list(v).with_wake_change(b_after - b_before, p_after - p_before, a).to_list()
-                      for v in s.impulses]
+        s.impulses = [v.with_wake_change(b_after - b_before, p_after - p_before, a) for v in s.impulses]
 
     def _wake_impulses(self) -> tuple[float, complex]:
         """The free wake's angular impulse and impulse about the reference point [m^4/s, m^3/s]."""
@@ -897,7 +897,7 @@ class UnsteadyPanelSolver:
         """A deep copy of the whole evolving state (wake, potential, pose, time)."""
         out = {}
         for k, v in vars(self._s).items():
-            out[k] = v.copy() if isinstance(v, np.ndarray) else list(v) if isinstance(v, list) else \
+            out[k] = v.copy() if isinstance(v, np.ndarray) else [i.to_list() for i in v] if k == "impulses" else \
                 v.to_dict() if isinstance(v, (Wake, Gust)) else v
         return out
 
@@ -909,8 +909,8 @@ class UnsteadyPanelSolver:
             unknown = sorted(set(state) - fields) if isinstance(state, dict) else type(state).__name__
             raise AirfoilError(f"not a state of this solver: unknown fields {unknown}")
         for k, v in state.items():
-            setattr(s, k, v.copy() if isinstance(v, np.ndarray) else list(v) if isinstance(v, list) else
-                    Wake.from_dict(v) if k == "wake" else Gust.from_dict(v) if k == "gust" else v)
+            setattr(s, k, v.copy() if isinstance(v, np.ndarray) else [Impulses.from_list(i) for i in v]
+                    if k == "impulses" else Wake.from_dict(v) if k == "wake" else Gust.from_dict(v) if k == "gust" else v)
         self._s = s
 
     @property

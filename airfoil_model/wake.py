@@ -153,6 +153,14 @@ def vortex_velocity_at(px: float, py: float, vx, vy, gamma, core: float,
 _FIELDS = ("x", "y", "g", "u", "v", "u_prev", "v_prev")
 
 
+def _appended(a: np.ndarray, value: float) -> np.ndarray:
+    """A new array: a with value appended (np.append without its generality's cost)."""
+    out = np.empty(a.size + 1)
+    out[:-1] = a
+    out[-1] = value
+    return out
+
+
 @dataclass
 class Wake:
     """The free vortices of a solver's wake and their recent velocities.
@@ -185,9 +193,9 @@ class Wake:
 
     def add(self, x: float, y: float, g: float, u: float, v: float) -> None:
         """Append a vortex at (x, y) [m] of circulation g [m^2/s] moving at (u, v) [m/s]."""
-        self.x, self.y, self.g = np.append(self.x, x), np.append(self.y, y), np.append(self.g, g)
-        self.u, self.v = np.append(self.u, u), np.append(self.v, v)
-        self.u_prev, self.v_prev = np.append(self.u_prev, np.nan), np.append(self.v_prev, np.nan)
+        self.x, self.y, self.g = _appended(self.x, x), _appended(self.y, y), _appended(self.g, g)
+        self.u, self.v = _appended(self.u, u), _appended(self.v, v)
+        self.u_prev, self.v_prev = _appended(self.u_prev, np.nan), _appended(self.v_prev, np.nan)
 
     def set_velocities(self, u: np.ndarray, v: np.ndarray) -> None:
         """The induced velocities at the new time [m/s]; the current ones become the previous."""

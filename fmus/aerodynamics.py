@@ -28,6 +28,9 @@ VARIABLES = (
     Var("wake_merge", "fixed", "Boolean", True, description="merge far-wake vortices"),
     Var("shed_tol", "fixed", start=1e-9, unit="1", description="shed panel tolerance", min=1e-15),
     Var("shed_max_iter", "fixed", "Integer", 50, description="shed panel iteration limit", min=1, max=10000),
+    Var("kernels", "fixed", "String", "auto",
+        description="the flow of a step: compiled (the kernels built into this FMU) | numpy (the reference "
+                    "stages, same results to rounding) | auto (compiled where they load)"),
     Var("u", "input", start=0.0, unit="m/s",
         description="body-axis x velocity of the reference point (0 until set: the air at rest)"),
     Var("w", "input", start=0.0, unit="m/s", description="body-axis z velocity (down) of the reference point"),
@@ -73,7 +76,7 @@ class Aerodynamics(ModelSlave):
     def build(self):
         v = self.values
         key = (v["airfoil"], v["n_panels"], v["hinge_x"], v["x_cg"], v["chord"], v["rho"], v["start_mode"],
-               v["wake_model"], v["core_radius"], v["wake_merge"], v["shed_tol"], v["shed_max_iter"])
+               v["wake_model"], v["core_radius"], v["wake_merge"], v["shed_tol"], v["shed_max_iter"], v["kernels"])
         if key != self._solver_key:  # a master may iterate in Initialization Mode: geometry once
             airfoil = lib.Airfoil.from_spec(v["airfoil"], n_panels=v["n_panels"])
             merge = lib.panel_unsteady.MergeSettings(enabled=bool(v["wake_merge"]))
@@ -82,7 +85,8 @@ class Aerodynamics(ModelSlave):
                 chord=self.param("chord", positive=True), rho=self.param("rho", positive=True),
                 start=v["start_mode"], wake=v["wake_model"],
                 core_radius=self.param("core_radius", positive=True),
-                tol=self.param("shed_tol", positive=True), max_iter=v["shed_max_iter"], merge=merge)
+                tol=self.param("shed_tol", positive=True), max_iter=v["shed_max_iter"], merge=merge,
+                kernels=None if v["kernels"] == "auto" else v["kernels"])
             self._solver_key = key
         span = self.param("span", positive=True)
         # Dynamic pressure times reference area, per (m/s)^2, and the chord: fixed after here.

@@ -152,13 +152,24 @@ except ImportError as _exc:  # report what is missing through the logger
 '''
 
 
-def _vendor(tmp: Path, package: str, extra: tuple[Path, ...] = ()) -> Path:
-    """The library and the adapters (and extra adapter files) as the FMU's own package."""
+def _flow_kernels(workdir: Path) -> Path:
+    """The compiled flow kernels (airfoil_model.kernel_build), which travel in the FMUs."""
+    from airfoil_model.kernel_build import LIBRARY, compile_kernels
+    try:
+        return compile_kernels(workdir / LIBRARY)
+    except RuntimeError as exc:
+        raise BuildError(str(exc)) from None
+
+
+def _vendor(tmp: Path, package: str, kernels: Path, extra: tuple[Path, ...] = ()) -> Path:
+    """The library with its compiled kernels and the adapters (and extra adapter files) as the
+    FMU's own package."""
     pkg = tmp / package
     pkg.mkdir()
     (pkg / "__init__.py").write_text('"""Model code vendored into an airfoil-cosim FMU."""\n')
-    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "build.py", "guard")
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.so", "build.py", "guard")
     shutil.copytree(ROOT / "airfoil_model", pkg / "airfoil_model", ignore=ignore)
+    shutil.copy(kernels, pkg / "airfoil_model" / kernels.name)
     shutil.copytree(HERE, pkg / "fmus", ignore=ignore)
     for path in extra:
         shutil.copy(path, pkg / "fmus" / Path(path).name)
@@ -334,10 +345,11 @@ def _build_here(out_dir, adapters: dict | None = None) -> list[Path]:
     with tempfile.TemporaryDirectory(prefix="afc_build_") as tmpd:
         tmp = Path(tmpd)
         binaries = _binaries(tmp)
+        kernels = _flow_kernels(tmp)
         for model, module in models.items():
             work = tmp / model
             work.mkdir()
-            pkg = _vendor(work, package, extra)
+            pkg = _vendor(work, package, kernels, extra)
             script = work / f"afc_{module}_{digest}.py"
             script.write_text(SCRIPT.format(model=model, module=module, package=package, digest=digest))
             sys.path.insert(0, str(work))

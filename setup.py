@@ -1,0 +1,43 @@
+"""Install-time build of the compiled flow kernels; everything else is declared in pyproject.toml.
+
+The kernels (``airfoil_model/flow_kernels.c``) are a plain shared library without the Python
+API, loaded with ctypes, so one build serves any Python on the platform. They are compiled by
+``airfoil_model/kernel_build.py`` (the flags the FMU build uses too); where no C compiler is
+found the package installs without them and the solvers run their numpy stages.
+"""
+import importlib.util
+import sys
+from pathlib import Path
+
+from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
+
+_spec = importlib.util.spec_from_file_location(
+    "kernel_build", Path(__file__).resolve().parent / "airfoil_model" / "kernel_build.py")
+kernel_build = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(kernel_build)
+
+
+class BuildKernels(build_ext):
+    """build_ext for a plain shared library: kernel_build's compiler call and file name."""
+
+    def get_ext_filename(self, fullname):
+        return str(Path(*fullname.split("."))) + ".so"
+
+    def build_extension(self, ext):
+        target = Path(self.get_ext_fullpath(ext.name))
+        target.unlink(missing_ok=True)  # no stale library from an earlier build
+        try:
+            kernel_build.compile_kernels(target)
+            if self.editable_mode:  # the checkout's package is the installed one
+                kernel_build.compile_kernels(kernel_build.SOURCE.with_name(kernel_build.LIBRARY))
+        except RuntimeError as exc:
+            print(f"warning: flow kernels not compiled ({exc}); the solvers use their numpy stages",
+                  file=sys.stderr)
+
+    def copy_extensions_to_source(self):  # only what was built (build_extension did the copy)
+        pass
+
+
+setup(ext_modules=[Extension("airfoil_model._flow_kernels", sources=["airfoil_model/flow_kernels.c"])],
+      cmdclass={"build_ext": BuildKernels})
