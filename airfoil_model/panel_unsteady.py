@@ -272,6 +272,9 @@ class _Flow(NamedTuple):
 
 
 _Out = namedtuple("_Out", flow_kernels.OUT_NAMES)  # the compiled flow's scalar results
+_KERNEL_SETTINGS = ["pivot", "core", "tol", "max_iter", "vatistas", "free", "chord"]  # the order _flow_compiled passes
+if flow_kernels.SETTINGS != _KERNEL_SETTINGS:
+    raise ImportError(f"flow_kernels.SETTINGS {flow_kernels.SETTINGS} != the solver's {_KERNEL_SETTINGS}")
 
 
 class UnsteadyPanelSolver:
@@ -362,9 +365,6 @@ class UnsteadyPanelSolver:
         self.merge = merge if merge is not None else MergeSettings()
         self._bodies = FlapCache(self.airfoil, self.hinge_x, lambda shape: UnsteadyBody(shape, self.chord), cache_size)
         self._pivot = self.x_ref * self.chord  # chord-frame abscissa of the reference point [m]
-        settings = {"pivot": self._pivot, "core": self.core, "tol": self.tol, "max_iter": self.max_iter,
-                    "vatistas": self.core_model == "vatistas", "free": self.wake_model == "free", "chord": self.chord}
-        self._kernel_settings = tuple(float(settings[k]) for k in flow_kernels.SETTINGS)
         self._s = _State()
         self.last: UnsteadyStep | None = None
 
@@ -611,7 +611,8 @@ class UnsteadyPanelSolver:
         x0, y0, theta = frame.x0, frame.y0, frame.theta
         inputs = (dt, *kinematics, x0, y0, theta, s.gamma_bound + s.pending, length0, ang0, rate.c_now, rate.c_1,
                   rate.c_0, rate.rest, k, flap, gust.active, gust.x.size, gust.before, *s.v_ref.tolist(),
-                  *self._kernel_settings)
+                  self._pivot, self.core, self.tol, self.max_iter, self.core_model == "vatistas",
+                  self.wake_model == "free", self.chord)  # flow_kernels.SETTINGS, as _KERNEL_SETTINGS checks
         out = self._workspace.flow(body, inputs, parts, size, k, self.wake_model == "free")
         o = _Out._make(out[:flow_kernels.N_OUT].tolist())
         if o.status == flow_kernels.NOT_CONVERGED:
@@ -909,8 +910,9 @@ class UnsteadyPanelSolver:
             unknown = sorted(set(state) - fields) if isinstance(state, dict) else type(state).__name__
             raise AirfoilError(f"not a state of this solver: unknown fields {unknown}")
         for k, v in state.items():
-            setattr(s, k, v.copy() if isinstance(v, np.ndarray) else [Impulses.from_list(i) for i in v]
-                    if k == "impulses" else Wake.from_dict(v) if k == "wake" else Gust.from_dict(v) if k == "gust" else v)
+            restored = [Impulses.from_list(i) for i in v] if k == "impulses" else Wake.from_dict(v) if k == "wake" \
+                else Gust.from_dict(v) if k == "gust" else v.copy() if isinstance(v, np.ndarray) else v
+            setattr(s, k, restored)
         self._s = s
 
     @property
