@@ -55,7 +55,15 @@ from .gust import Gust
 from .influence import panels_at_point, vortex_panel_at_points
 from .panel_steady import kutta_system
 from .unsteady_body import UnsteadyBody
-from .unsteady_loads import Impulses, at_rest, backward_difference, far_field_coefficients, pressure_loads
+from .unsteady_loads import (
+    Impulses,
+    WakeChange,
+    at_rest,
+    backward_difference,
+    far_field_coefficients,
+    moved,
+    pressure_loads,
+)
 from .wake import MergeSettings, Wake, vortex_velocity, vortex_velocity_at
 
 
@@ -144,6 +152,8 @@ class _State:
     # The impulses of the last two instants (unsteady_loads.Impulses; in saved states as
     # Impulses.to_list), the older first.
     impulses: list = field(default_factory=list)
+    # How the last step changed the free vorticity (unsteady_loads.WakeChange; saved as its to_list).
+    wake_change: WakeChange = WakeChange(0j, 0.0, 0j, 0.0)
     steps: int = 0
     merges: int = 0
 
@@ -528,7 +538,7 @@ class UnsteadyPanelSolver:
         s = self._s
         body = self.body(delta)
         # 1. Release the last shed panel as a point vortex and convect the wake to t + dt.
-        self._advance_wake(dt)
+        change = self._advance_wake(dt)
         # 2. Move the body to its pose at t + dt; the gust the leading edge meets there.
         gusty = w_gust != 0.0 or s.gust.active  # still air costs nothing
         le_before = self._frame().to_inertial(body.x[body.le], body.y[body.le])[0] if gusty else 0.0
@@ -555,9 +565,16 @@ class UnsteadyPanelSolver:
         gust = self._gust_loads(body, frame, flow.g_b, flow.zy, sh.sigma, self._free_vorticity(frame, sh)) \
             if s.gust.active else _NO_GUST
         # Rates about the reference point now, held fixed: the same difference weights as dPhi/dt.
-        (pi, b), (pi_1, b_1), (pi_0, b_0) = imp.about(imp.a), s.impulses[-1].about(imp.a), s.impulses[0].about(imp.a)
-        self._far_field(imp, rate.of_values(pi, pi_1, pi_0), rate.of_values(b, b_1, b_0), gust, result)
-        s.impulses = [s.impulses[-1], imp]
+        # The free vorticity's part from the exact changes of this step and the last (Sum c = 0).
+        o = imp.a
+        (pi, b), (pi_1, b_1), (pi_0, b_0) = imp.body_about(o), s.impulses[-1].body_about(o), s.impulses[0].body_about(o)
+        change = change.about(o).with_vortex(sh.g_shed, complex(*frame.to_inertial(sh.mx, sh.my)))
+        last = s.wake_change.about(o)
+        w_now, w_last = rate.c_now, rate.c_now + rate.c_1
+        d_pi = rate.of_values(pi, pi_1, pi_0) + 1j * (w_now * change.ds + w_last * last.ds)
+        d_b = rate.of_values(b, b_1, b_0) + w_now * change.db + w_last * last.db
+        self._far_field(imp, d_pi, d_b, gust, result)
+        s.impulses, s.wake_change = [s.impulses[-1], imp], change
         # 7. Wake velocities at t + dt, for the next convection step.
         if self.wake_model == "free":
             self._store_wake_velocities(body, frame, sh, flow)
@@ -853,39 +870,45 @@ class UnsteadyPanelSolver:
         result.cl, result.cd, result.cm = far_field_coefficients(
             force, moment, self._s.theta, result.alpha, result.speed, self.chord)
 
-    def _advance_wake(self, dt):
-        """Move every free vortex over dt, then turn the last shed panel into a vortex."""
+    def _advance_wake(self, dt) -> WakeChange:
+        """Move every free vortex over dt, then turn the last shed panel into a vortex; how that
+        changed the free vorticity, about the reference point of the step's start."""
         s = self._s
+        a = complex(*s.x_ref)
         free = self.wake_model == "free"
-        if free:
+        change = WakeChange(a, 0.0, 0j, 0.0)
+        if free and s.wake.size:
+            x, y = s.wake.x, s.wake.y
             s.wake.advance(dt)
+            change = moved(a, x, y, s.wake.x - x, s.wake.y - y, s.wake.g)
         if not s.has_shed:
-            return
+            return change
         s.has_shed = False
         g = s.shed_gamma
         scale = max(abs(s.gamma_total), abs(s.gamma_bound), 1e-300)
+        mx, my = s.shed_mid
         if abs(g) <= 1e-13 * scale:
             s.pending += g  # not worth a vortex: kept in the books, shed with the next one
+            change = change.with_vortex(-g, complex(mx, my))
         else:
-            mx, my = s.shed_mid
+            x, y = mx, my
             if free:
                 mx, my = mx + dt * s.shed_vel[0], my + dt * s.shed_vel[1]
             s.wake.add(mx, my, g, s.shed_vel[0], s.shed_vel[1])
+            d = moved(a, np.array([x]), np.array([y]), np.array([mx - x]), np.array([my - y]), np.array([g]))
+            change = WakeChange(a, change.db + d.db, change.ds + d.ds, 0.0)
         if self.merge.enabled and s.steps % self.merge.every == 0 and s.wake.size > 1:
             self._merge()
+        return change
 
     def _merge(self):
-        """Merging passes; the impulses they change (a modelling step, not a motion of the air)
-        are changed alike in the history, so that no load sees them."""
+        """Merging passes (a modelling step, not a motion of the air: no change of the wake's
+        impulses that a load would see, see WakeChange)."""
         s = self._s
         te = self._frame().to_inertial(*self.body(s.delta).te)
-        before = self._wake_impulses()
         for offset in (s.merges % 2, 1 - s.merges % 2):
             s.wake.merge(te, self.chord, self.merge, offset)
         s.merges += 1
-        (b_after, p_after), (b_before, p_before) = self._wake_impulses(), before
-        a = complex(*s.x_ref)
-        s.impulses = [v.with_wake_change(b_after - b_before, p_after - p_before, a) for v in s.impulses]
 
     def _wake_impulses(self) -> tuple[float, complex]:
         """The free wake's angular impulse and impulse about the reference point [m^4/s, m^3/s]."""
@@ -899,7 +922,7 @@ class UnsteadyPanelSolver:
         out = {}
         for k, v in vars(self._s).items():
             out[k] = v.copy() if isinstance(v, np.ndarray) else [i.to_list() for i in v] if k == "impulses" else \
-                v.to_dict() if isinstance(v, (Wake, Gust)) else v
+                v.to_list() if k == "wake_change" else v.to_dict() if isinstance(v, (Wake, Gust)) else v
         return out
 
     def set_state(self, state: dict) -> None:
@@ -910,8 +933,9 @@ class UnsteadyPanelSolver:
             unknown = sorted(set(state) - fields) if isinstance(state, dict) else type(state).__name__
             raise AirfoilError(f"not a state of this solver: unknown fields {unknown}")
         for k, v in state.items():
-            restored = [Impulses.from_list(i) for i in v] if k == "impulses" else Wake.from_dict(v) if k == "wake" \
-                else Gust.from_dict(v) if k == "gust" else v.copy() if isinstance(v, np.ndarray) else v
+            restored = [Impulses.from_list(i) for i in v] if k == "impulses" else WakeChange.from_list(v) \
+                if k == "wake_change" else Wake.from_dict(v) if k == "wake" else Gust.from_dict(v) if k == "gust" \
+                else v.copy() if isinstance(v, np.ndarray) else v
             setattr(s, k, restored)
         self._s = s
 

@@ -136,19 +136,19 @@ class Impulses(NamedTuple):
              + (r.conjugate() * self.p_wake).imag + 0.5 * (r.real * r.real + r.imag * r.imag) * self.g_wake)
         return pi, b
 
+    def body_about(self, o: complex) -> tuple[complex, float]:
+        """(Pi, B) about the fixed point o [m] without the free vorticity's impulses (the rates
+        take those from :class:`WakeChange`)."""
+        r = self.a - o
+        return (self.pi - self.p_wake + (self.q_gamma - 1j * self.g_wake) * r,
+                self.b_body + (r.conjugate() * self.p_body).imag)
+
     def moment_correction(self, v_a: complex) -> float:
         """-Im(conj(V_a) (D_body - P_body)) [m^4/s^2]: the moment of the reference point's motion
         V_a [m/s] through the body's far-field impulse instead of its vorticity's, plus Blasius'
         Q Gamma / 2 pi (zero for a closed body in the limit)."""
         body = self.pi - self.p_body - self.p_wake
         return -(v_a.conjugate() * body).imag + self.q_gamma.real * self.q_gamma.imag / (2.0 * math.pi)
-
-    def with_wake_change(self, d_b: float, d_p: complex, at: complex) -> Impulses:
-        """The same instant with the wake's impulses changed by (d_b, d_p) as seen from ``at``
-        [m] (a merging pass: circulation kept)."""
-        r = at - self.a
-        return Impulses(self.a, self.pi + d_p, self.q_gamma, self.b_body, self.p_body,
-                        self.b_wake + d_b + (r.conjugate() * d_p).imag, self.p_wake + d_p, self.g_wake)
 
     def to_list(self) -> list[float]:
         """Plain floats (saved states)."""
@@ -161,6 +161,52 @@ class Impulses(NamedTuple):
         """The inverse of :meth:`to_list`."""
         return cls(complex(v[0], v[1]), complex(v[2], v[3]), complex(v[4], v[5]), v[6],
                    complex(v[7], v[8]), v[9], complex(v[10], v[11]), v[12])
+
+
+class WakeChange(NamedTuple):
+    """How one step changed the free vorticity (wake vortices and shed panel), about the reference
+    point a [m]: its angular impulse 1/2 sum G |z - a|^2 [m^4/s], its first moment sum G (z - a)
+    [m^3/s] (complex; the impulse is i times it) and its circulation [m^2/s].
+
+    Summed from what happened to each vortex — moved by d: G (d . (z - a) + |d|^2 / 2); shed or
+    dropped into the books — so the rates of the impulses take the wake's part from these exact
+    changes rather than from differences of sums that grow as G |z - a|^2 with the wake's length
+    (their rounding, divided by the step, reached 1e-11 in CM after 600 fine steps). A merge of
+    vortices moves no air: it is not a change.
+    """
+
+    a: complex
+    db: float
+    ds: complex
+    dg: float
+
+    def about(self, o: complex) -> WakeChange:
+        """The same change about the point o [m]."""
+        r = self.a - o
+        return WakeChange(o, self.db + (r.conjugate() * self.ds).real + 0.5 * (r.real * r.real + r.imag * r.imag)
+                          * self.dg, self.ds + self.dg * r, self.dg)
+
+    def with_vortex(self, g: float, z: complex) -> WakeChange:
+        """This change plus a vortex of circulation g [m^2/s] appearing at z [m] (negative g with
+        the vortex there: one that goes)."""
+        zr = z - self.a
+        return WakeChange(self.a, self.db + 0.5 * g * (zr.real * zr.real + zr.imag * zr.imag), self.ds + g * zr,
+                          self.dg + g)
+
+    def to_list(self) -> list[float]:
+        """Plain floats (saved states)."""
+        return [self.a.real, self.a.imag, self.db, self.ds.real, self.ds.imag, self.dg]
+
+    @classmethod
+    def from_list(cls, v) -> WakeChange:
+        """The inverse of :meth:`to_list`."""
+        return cls(complex(v[0], v[1]), float(v[2]), complex(v[3], v[4]), float(v[5]))
+
+
+def moved(a: complex, x, y, dx, dy, g) -> WakeChange:
+    """The change of vortices of circulations g [m^2/s] at (x, y) [m] that moved by (dx, dy) [m]."""
+    db = float(g @ (dx * (x - a.real) + dy * (y - a.imag) + 0.5 * (dx * dx + dy * dy)))
+    return WakeChange(a, db, complex(g @ dx, g @ dy), 0.0)
 
 
 def at_rest(a: complex) -> Impulses:
