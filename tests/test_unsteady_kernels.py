@@ -1,0 +1,180 @@
+"""The compiled flow kernels (flow_kernels.c) against the numpy stages they mirror, run for run."""
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from airfoil_model import Airfoil, AirfoilError, flow_kernels, kernel_build
+from airfoil_model.dynamics import BodyParameters, RigidBody2D
+from airfoil_model.panel_unsteady import ShedPanelConvergenceError, UnsteadyPanelSolver
+from airfoil_model.wake import MergeSettings
+
+RTOL = 1e-12  # of each quantity's scale over the run
+ROUTES = ("numpy", "compiled")
+COEFFICIENTS = ("cl", "cd", "cm", "cl_pressure", "cd_pressure", "cm_pressure")
+
+needs_kernels = pytest.mark.skipif(not flow_kernels.available, reason=f"no compiled kernels: {flow_kernels.WHY_NOT}")
+
+
+def assert_same_runs(runs):
+    """Both routes' steps equal: counts exactly; coefficients to RTOL of the run's largest load
+    coefficient, circulations of the largest bound circulation, cp, angle and speed of their own."""
+    a, b = runs["numpy"], runs["compiled"]
+    assert len(a) == len(b)
+    assert [r.iterations for r in a] == [r.iterations for r in b]
+    assert [r.n_wake for r in a] == [r.n_wake for r in b]
+    get = lambda rows, name: np.array([getattr(r, name) for r in rows])
+    load = max(np.abs(get(a, name)).max() for name in COEFFICIENTS)
+    circulation = np.abs(get(a, "gamma_bound")).max()
+    scales = dict.fromkeys(COEFFICIENTS, load) | {"gamma_bound": circulation, "gamma_shed": circulation,
+                                                   "cp": np.abs(get(a, "cp")).max()}
+    for name in (*COEFFICIENTS, "gamma_bound", "gamma_shed", "cp", "alpha", "speed", "time"):
+        x, y = get(a, name), get(b, name)
+        scale = scales.get(name, np.abs(x).max())
+        np.testing.assert_allclose(y, x, rtol=0, atol=RTOL * scale, err_msg=name)
+
+
+def on_both_routes(make, drive):
+    """{route: the steps of drive(solver)} for a solver made on each route."""
+    return {route: drive(make(route)) for route in ROUTES}
+
+
+@needs_kernels
+def test_wagner_start_is_the_same_on_both_routes():
+    """An impulsive start at 2 deg (Wagner's problem, free wake, Vatistas core) gives the same
+    steps on both routes."""
+    a = math.radians(2.0)
+    make = lambda k: UnsteadyPanelSolver(Airfoil.naca("0012", 80), start="impulsive", core_model="vatistas",
+                                         kernels=k)
+    drive = lambda s: [s.step(0.005, 10 * math.cos(a), 10 * math.sin(a), 0.0, 0.0) for _ in range(200)]
+    assert_same_runs(on_both_routes(make, drive))
+
+
+@needs_kernels
+@pytest.mark.parametrize("wake", ["free", "prescribed"])
+def test_theodorsen_pitch_is_the_same_on_both_routes(wake):
+    """Harmonic pitch at k = 0.5 about the quarter chord (Theodorsen's problem), merging on: the
+    same steps on both routes, with either wake."""
+    speed, k, amp = 10.0, 0.5, math.radians(2.0)
+    omega = 2 * speed * k
+    dt = 2 * math.pi / omega / 40
+
+    def drive(s):
+        rows = []
+        for i in range(1, 161):
+            t = i * dt
+            th = amp * math.sin(omega * t)
+            rows.append(s.step(dt, speed * math.cos(th), speed * math.sin(th), amp * omega * math.cos(omega * t), th))
+        return rows
+
+    make = lambda kern: UnsteadyPanelSolver(Airfoil.naca("0004", 120), wake=wake, merge=MergeSettings(every=5),
+                                            kernels=kern)
+    assert_same_runs(on_both_routes(make, drive))
+
+
+@needs_kernels
+def test_flap_gust_and_uneven_steps_are_the_same_on_both_routes():
+    """A flap ramp, a sharp-edged gust, pitching and plunging in uneven steps about x_ref = 0.3
+    (every optional input of the kernels): the same steps on both routes."""
+    def drive(s):
+        rows = []
+        for i in range(150):
+            delta = math.radians(5) * min(1, i / 20)
+            rows.append(s.step(0.004 if i % 3 else 0.006, 20.0, 1.0 + 0.1 * math.sin(i / 7), 0.3 * math.cos(i / 9),
+                               0.02 * math.sin(i / 9), delta, 0.5 if i > 60 else 0.0))
+        return rows
+
+    make = lambda k: UnsteadyPanelSolver(Airfoil.naca("0012", 80), chord=0.5, x_ref=0.3, start="impulsive",
+                                         kernels=k)
+    assert_same_runs(on_both_routes(make, drive))
+
+
+@needs_kernels
+def test_coupled_flight_is_the_same_on_both_routes():
+    """The paper's airplane (NACA 4415, 100 panels) flying freely from E1's trim with the flap
+    stepped by 1 deg at 1 s (the body and the aerodynamics coupled in-process): the same steps,
+    and the same flight path to 1e-12 of its scale, on both routes."""
+    params = BodyParameters(1000.0, 6.38e4, 1.225, 1.0, 1.0, 9.81)
+    u0, w0, theta0, delta0 = 55.395078170732965, 5.767665961359733, 0.10374493194093391, 0.16912804724606542
+
+    def fly(route):
+        body = RigidBody2D(params, u0, w0, 0.0, theta0, 0.0, 1000.0)
+        aero = UnsteadyPanelSolver(Airfoil.naca("4415", 100), rho=1.225, kernels=route)
+        o = body.outputs()
+        r = aero.initialize(o["u"], o["w"], o["q"], o["theta"], delta0)
+        rows, states = [], []
+        for i in range(300):
+            body.step(0.01, r.cl, 0.0, r.cm)
+            o = body.outputs()
+            delta = delta0 + (math.radians(1.0) if i >= 100 else 0.0)
+            r = aero.step(0.01, o["u"], o["w"], o["q"], o["theta"], delta)
+            rows.append(r)
+            states.append(body.state.copy())
+        return rows, np.array(states)
+
+    (a, path_a), (b, path_b) = fly("numpy"), fly("compiled")
+    assert max(r.n_wake for r in a) > 10  # the flap step shed a wake
+    assert_same_runs({"numpy": a, "compiled": b})
+    for name, x, y in zip(("u", "w", "q", "theta", "x", "z"), path_a.T, path_b.T):
+        np.testing.assert_allclose(y, x, rtol=0, atol=RTOL * np.abs(x).max(), err_msg=name)
+
+
+@needs_kernels
+def test_compiled_rollback_is_bit_identical():
+    """Restoring a saved state (and a step that failed) continues to the last bit as the run
+    that was not interrupted."""
+    def pitching(s, first, count):
+        out = []
+        for i in range(first, first + count):
+            th = 0.03 * math.sin(0.2 * i)
+            out.append(s.step(0.01, 30 * math.cos(th), 30 * math.sin(th), 0.6 * math.cos(0.2 * i), th))
+        return out
+
+    s = UnsteadyPanelSolver(Airfoil.naca("2412", 60), kernels="compiled")
+    pitching(s, 1, 40)
+    saved = s.get_state()
+    straight = pitching(s, 41, 30)
+    s.set_state(saved)
+    s.max_iter = 1
+    with pytest.raises(ShedPanelConvergenceError):
+        s.step(0.01, 30.0, 5.0, 2.0, 0.2)  # a jump the shed panel cannot follow in one iteration
+    s.max_iter = 50
+    again = pitching(s, 41, 30)
+    for x, y in zip(straight, again):
+        assert (x.cl, x.cm, x.cd, x.gamma_bound, x.n_wake) == (y.cl, y.cm, y.cd, y.gamma_bound, y.n_wake)
+        assert np.array_equal(x.cp, y.cp)
+
+
+def test_a_library_of_another_source_is_not_used(tmp_path, monkeypatch):
+    """A compiled library whose source differs from flow_kernels.c beside the module is refused
+    (the solvers then run their numpy stages), with the reason."""
+    source = tmp_path / "flow_kernels.c"
+    source.write_text(kernel_build.SOURCE.read_text() + "\n/* another build */\n")
+    library = kernel_build.compile_kernels(tmp_path / kernel_build.LIBRARY, source)
+    monkeypatch.setattr(flow_kernels, "_candidates", lambda: iter([library]))
+    lib, reason = flow_kernels._load()
+    assert lib is None and "another" in reason
+
+
+def test_numpy_route_when_asked_or_without_the_library(monkeypatch):
+    """AFC_KERNELS=numpy makes the numpy stages the default; asking for the compiled route where
+    it is missing is an error that says why."""
+    code = "from airfoil_model import flow_kernels as f; print(f.default_kernels())"
+    out = subprocess.run([sys.executable, "-c", code], env=dict(os.environ, AFC_KERNELS="numpy"),
+                         capture_output=True, text=True, check=True, cwd=os.path.dirname(os.path.dirname(__file__)))
+    assert out.stdout.strip() == "numpy"
+    monkeypatch.setattr(flow_kernels, "available", False)
+    monkeypatch.setattr(flow_kernels, "WHY_NOT", "no library here")
+    with pytest.raises(AirfoilError, match="no library here"):
+        UnsteadyPanelSolver(Airfoil.naca("0012", 40), kernels="compiled")
+    with pytest.raises(AirfoilError, match="kernels = 'fortran'"):
+        UnsteadyPanelSolver(Airfoil.naca("0012", 40), kernels="fortran")
+
+
+def test_the_install_compiled_the_kernels():
+    """The project's install compiled the kernels from this source (the tests run on both routes)."""
+    assert flow_kernels.available, flow_kernels.WHY_NOT
+    assert flow_kernels.default_kernels() in ROUTES
