@@ -103,29 +103,35 @@ def derivatives(state, cl: float, cd: float, cm: float, p: BodyParameters) -> np
 
     CM is about the centre of gravity, positive nose up.
     """
+    return np.array(_rates(state, cl, cd, cm, p))
+
+
+def _rates(state, cl: float, cd: float, cm: float, p: BodyParameters) -> tuple:
+    """:func:`derivatives` as a tuple of floats (the integrator's form)."""
     u, w, q, theta = state[0], state[1], state[2], state[3]
     v2 = u * u + w * w
     alpha = math.atan2(w, u)
     qbar_s = 0.5 * p.rho * v2 * p.area
     x_force, z_force = aero_to_body(qbar_s * cl, qbar_s * cd, alpha)
     c, s = math.cos(theta), math.sin(theta)
-    return np.array([
-        x_force / p.mass - p.g * s - q * w,
-        z_force / p.mass + p.g * c + q * u,
-        qbar_s * p.chord * cm / p.inertia,
-        q,
-        u * c + w * s,
-        -u * s + w * c,
-    ])
+    return (x_force / p.mass - p.g * s - q * w,
+            z_force / p.mass + p.g * c + q * u,
+            qbar_s * p.chord * cm / p.inertia,
+            q,
+            u * c + w * s,
+            -u * s + w * c)
 
 
-def rk4_step(f, y: np.ndarray, dt: float) -> np.ndarray:
-    """One classical fourth-order Runge-Kutta step of dy/dt = f(y) (autonomous)."""
+def rk4_step(f, y, dt: float) -> list:
+    """One classical fourth-order Runge-Kutta step of dy/dt = f(y) (autonomous), y and f(y)
+    sequences of floats: a few states cost less as Python floats than as numpy arrays."""
+    half = 0.5 * dt
     k1 = f(y)
-    k2 = f(y + 0.5 * dt * k1)
-    k3 = f(y + 0.5 * dt * k2)
-    k4 = f(y + dt * k3)
-    return y + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    k2 = f([a + half * b for a, b in zip(y, k1)])
+    k3 = f([a + half * b for a, b in zip(y, k2)])
+    k4 = f([a + dt * b for a, b in zip(y, k3)])
+    sixth = dt / 6.0
+    return [a + sixth * (b1 + 2.0 * b2 + 2.0 * b3 + b4) for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4)]
 
 
 def integrate_held(f, y: np.ndarray, dt: float, max_substep: float, held: dict, what: str,
@@ -150,8 +156,10 @@ def integrate_held(f, y: np.ndarray, dt: float, max_substep: float, held: dict, 
         raise AirfoilError(f"step dt = {dt!r} s needs {n} RK4 substeps of at most max_substep = "
                            f"{max_substep!r} s (limit {MAX_SUBSTEPS})")
     h = dt / n
+    y = np.asarray(y, dtype=float).tolist()
     for _ in range(n):
         y = rk4_step(f, y, h)
+    y = np.array(y)
     if not np.all(np.isfinite(y)):
         raise AirfoilError(f"{what} state became non-finite at t = {time + dt:g} s")
     return y
@@ -192,7 +200,7 @@ class RigidBody2D:
 
     def step(self, dt: float, cl: float, cd: float, cm: float) -> np.ndarray:
         """Advance by dt [s] with CL, CD, CM (about the c.g.) held; returns the new state."""
-        f = lambda y: derivatives(y, cl, cd, cm, self.params)
+        f = lambda y: _rates(y, cl, cd, cm, self.params)
         self.state = integrate_held(f, self.state, dt, self.max_substep, {"CL": cl, "CD": cd, "CM": cm},
                                     "body", self.time)
         self.time += dt

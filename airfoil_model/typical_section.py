@@ -87,13 +87,13 @@ def plunge_force(lift: float, drag: float, speed: float, h_dot: float) -> float:
     return -(lift * speed + drag * h_dot) / math.hypot(speed, h_dot)
 
 
-def derivatives(state, lift: float, drag: float, moment: float, p: SectionParameters, inv_mass) -> np.ndarray:
-    """Time derivative of [h, alpha, h_dot, alpha_dot] (SI, rad) under the held loads."""
+def derivatives(state, lift: float, drag: float, moment: float, p: SectionParameters, inv_mass) -> tuple:
+    """Time derivative of [h, alpha, h_dot, alpha_dot] (SI, rad) under the held loads (floats)."""
     h, a, hd, ad = state
     f = np.array([plunge_force(lift, drag, p.V, hd) - p.c_h * hd - p.k_h * h,
                   moment - p.c_alpha * ad - p.k_alpha * a])
-    hdd, add = inv_mass @ f
-    return np.array([hd, ad, hdd, add])
+    hdd, add = (inv_mass @ f).tolist()
+    return hd, ad, hdd, add
 
 
 class TypicalSection:
