@@ -201,6 +201,29 @@ typedef struct {
     double *ku, *kv, *kt, *wt, *b0, *s_n, *ms, *q0, *q1, *pu, *pv, *wcx, *wcy;
 } scratch;
 
+/* The free vortices' move over dt (Wake.advance: Adams-Bashforth 2 where the velocity before
+ * is known, Euler where it is NaN) and how it changed the free vorticity about (ax, ay)
+ * (unsteady_loads.moved). wake: x, y, g, u, v, u_prev, v_prev (k each). out: the new x, y
+ * (k each), then the change of the angular impulse and of the first moment (x, y). */
+void afc_advance(long k, const double *wake, double dt, double ax, double ay, double *out)
+{
+    const double *x = wake, *y = x + k, *g = y + k, *u = g + k, *v = u + k, *up = v + k, *vp = up + k;
+    double db = 0.0, dsx = 0.0, dsy = 0.0;
+    for (long j = 0; j < k; j++) {
+        int ab2 = isfinite(up[j]);
+        double dx = dt * (ab2 ? 1.5 * u[j] - 0.5 * up[j] : u[j]);
+        double dy = dt * (ab2 ? 1.5 * v[j] - 0.5 * vp[j] : v[j]);
+        out[j] = x[j] + dx;
+        out[k + j] = y[j] + dy;
+        db += g[j] * (dx * (x[j] - ax) + dy * (y[j] - ay) + 0.5 * (dx * dx + dy * dy));
+        dsx += g[j] * dx;
+        dsy += g[j] * dy;
+    }
+    out[2 * k] = db;
+    out[2 * k + 1] = dsx;
+    out[2 * k + 2] = dsy;
+}
+
 /* The wake as the body sees it (Frame.to_chord). */
 static void wake_in_chord_frame(const double *in, const double *wx, const double *wy, long k, double *wcx,
                                 double *wcy)

@@ -84,6 +84,9 @@ def _load():
         lib.afc_flow.argtypes = [ctypes.c_void_p] * 6
         lib.afc_panel_arguments.restype = None
         lib.afc_panel_arguments.argtypes = [ctypes.c_void_p] * 6
+        lib.afc_advance.restype = None
+        lib.afc_advance.argtypes = [ctypes.c_long, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_double,
+                                    ctypes.c_void_p]
         return lib, ""
     return None, reason
 
@@ -135,6 +138,28 @@ class Workspace:
         self.block = self.out = self.terms = np.zeros(0)
         self._block_at = self._out_at = self._terms_at = 0
 
+    def advance(self, wake, dt: float, a: complex):
+        """Move the free vortices of ``wake`` (a :class:`~airfoil_model.wake.Wake`, replaced by
+        the moved one) over dt [s]: ``Wake.advance``, compiled. Returns the change of the
+        angular impulse [m^4/s] and of the first moment [m^3/s] (complex) about a [m]
+        (``unsteady_loads.moved``)."""
+        k = wake.size
+        self._reserve(7 * k, 2 * k + 3)
+        np.concatenate([wake.x, wake.y, wake.g, wake.u, wake.v, wake.u_prev, wake.v_prev], out=self.block[:7 * k])
+        _LIB.afc_advance(k, self._block_at, dt, a.real, a.imag, self._out_at)
+        moved = self.out[:2 * k + 3].copy()
+        wake.x, wake.y = moved[:k], moved[k:2 * k]
+        return float(moved[2 * k]), complex(moved[2 * k + 1], moved[2 * k + 2])
+
+    def _reserve(self, block: int, out: int) -> None:
+        """Room for ``block`` inputs and ``out`` outputs."""
+        if block > self.block.size:
+            self.block = np.empty(2 * block)
+            self._block_at = self.block.ctypes.data
+        if out > self.out.size:
+            self.out = np.empty(2 * out)
+            self._out_at = self.out.ctypes.data
+
     def flow(self, body, inputs: tuple, parts: list, size: int, n_wake: int, free: bool) -> np.ndarray:
         """Run afc_flow.
 
@@ -167,14 +192,8 @@ class Workspace:
             velocities u, v [m/s] (n_wake each).
         """
         view = body_view(body)
-        if size > self.block.size:
-            self.block = np.empty(2 * size)
-            self._block_at = self.block.ctypes.data
+        self._reserve(size, N_OUT + 6 * body.xm.size + 2 * n_wake)
         np.concatenate(parts, axis=None, out=self.block[:size])
-        n_out = N_OUT + 6 * body.xm.size + 2 * n_wake
-        if n_out > self.out.size:
-            self.out = np.empty(2 * n_out)
-            self._out_at = self.out.ctypes.data
         struct.pack_into(_IN_FORMAT, self.inputs, 0, *inputs)
         beta_at = log_r2_at = None
         if free and n_wake:

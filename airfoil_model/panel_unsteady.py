@@ -878,9 +878,11 @@ class UnsteadyPanelSolver:
         free = self.wake_model == "free"
         change = WakeChange(a, 0.0, 0j, 0.0)
         if free and s.wake.size:
-            x, y = s.wake.x, s.wake.y
-            s.wake.advance(dt)
-            change = moved(a, x, y, s.wake.x - x, s.wake.y - y, s.wake.g)
+            if self._workspace is not None:
+                change = WakeChange(a, *self._workspace.advance(s.wake, dt, a), 0.0)
+            else:
+                x, y = s.wake.x, s.wake.y
+                change = moved(a, x, y, *s.wake.advance(dt), s.wake.g)
         if not s.has_shed:
             return change
         s.has_shed = False
@@ -891,12 +893,12 @@ class UnsteadyPanelSolver:
             s.pending += g  # not worth a vortex: kept in the books, shed with the next one
             change = change.with_vortex(-g, complex(mx, my))
         else:
-            x, y = mx, my
-            if free:
-                mx, my = mx + dt * s.shed_vel[0], my + dt * s.shed_vel[1]
-            s.wake.add(mx, my, g, s.shed_vel[0], s.shed_vel[1])
-            d = moved(a, np.array([x]), np.array([y]), np.array([mx - x]), np.array([my - y]), np.array([g]))
-            change = WakeChange(a, change.db + d.db, change.ds + d.ds, 0.0)
+            u, v = s.shed_vel.tolist()
+            dx, dy = (dt * u, dt * v) if free else (0.0, 0.0)
+            s.wake.add(mx + dx, my + dy, g, u, v)
+            # The shed panel's midpoint moves to where the vortex is released.
+            db = g * (dx * (mx - a.real) + dy * (my - a.imag) + 0.5 * (dx * dx + dy * dy))
+            change = WakeChange(a, change.db + db, change.ds + g * complex(dx, dy), 0.0)
         if self.merge.enabled and s.steps % self.merge.every == 0 and s.wake.size > 1:
             self._merge()
         return change

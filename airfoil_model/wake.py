@@ -183,13 +183,14 @@ class Wake:
         """Number of vortices."""
         return self.g.size
 
-    def advance(self, dt: float) -> None:
+    def advance(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """Move every vortex over dt [s]: second-order Adams–Bashforth where two velocities
-        exist (one wake evaluation per step), Euler otherwise."""
-        if self.g.size:
-            ok = np.isfinite(self.u_prev)
-            self.x = self.x + dt * np.where(ok, 1.5 * self.u - 0.5 * self.u_prev, self.u)
-            self.y = self.y + dt * np.where(ok, 1.5 * self.v - 0.5 * self.v_prev, self.v)
+        exist (one wake evaluation per step), Euler otherwise. Returns the displacements [m]."""
+        ok = np.isfinite(self.u_prev)
+        dx = dt * np.where(ok, 1.5 * self.u - 0.5 * self.u_prev, self.u)
+        dy = dt * np.where(ok, 1.5 * self.v - 0.5 * self.v_prev, self.v)
+        self.x, self.y = self.x + dx, self.y + dy
+        return dx, dy
 
     def add(self, x: float, y: float, g: float, u: float, v: float) -> None:
         """Append a vortex at (x, y) [m] of circulation g [m^2/s] moving at (u, v) [m/s]."""
