@@ -3,7 +3,8 @@
 Run: ``python benchmarks/unsteady.py [--steps N] [--cases]``. ``--cases`` prints only the two
 reference cases of the speed work: trimmed flight (NACA 4415, 100 panels, E1's trim, dt 0.01 s,
 empty wake) and a fine step with a busy free wake (V 30 m/s, dt 0.002 s, 2 deg pitching at
-k = 0.2): medians per step, wake vortices and shed-panel iterations. Otherwise: default settings
+k = 0.2), each on both routes of the flow (the compiled kernels and the numpy stages), interleaved:
+medians per step, the time inside the compiled calls, wake vortices and shed-panel iterations. Otherwise: default settings
 (free wake, Lamb–Oseen core, far-wake merging on), NACA 4415 with 100
 panels, the paper's stepping (V = 55.7 m/s, dt = 0.01 s: 60,000 steps is
 its 600 s run), and a 2 deg pitch oscillation at k = 0.05 so that vorticity
@@ -23,7 +24,7 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from airfoil_model import Airfoil
+from airfoil_model import Airfoil, flow_kernels
 from airfoil_model.panel_unsteady import UnsteadyPanelSolver
 from airfoil_model.wake import MergeSettings
 
@@ -53,14 +54,14 @@ def run(steps: int, merge: bool, report_at: list[int]):
     return total / steps, rows
 
 
-def trimmed_case(steps: int = 3000):
+def trimmed_case(kernels: str, steps: int = 3000):
     """Median step [s] in E1's trimmed flight (the loads it flies on), after 500 warm-up steps."""
     from airfoil_model.trim import trim_alpha_delta, trim_cg_speed
     from tests.factories import paper_body_parameters
     airfoil, params = Airfoil.naca("4415", 100), paper_body_parameters()
     trim = trim_alpha_delta(airfoil, params, trim_cg_speed(airfoil, params, loads="panels").speed, 0.25,
                             loads="panels")
-    solver = UnsteadyPanelSolver(airfoil, chord=1.0, rho=1.0)
+    solver = UnsteadyPanelSolver(airfoil, chord=1.0, rho=1.0, kernels=kernels)
     inputs = (trim.u, trim.w, 0.0, trim.theta, trim.delta)
     solver.initialize(*inputs)
     times = []
@@ -68,12 +69,12 @@ def trimmed_case(steps: int = 3000):
         t0 = time.perf_counter()
         r = solver.step(0.01, *inputs)
         times.append(time.perf_counter() - t0)
-    return statistics.median(times[500:]), r.n_wake, r.iterations
+    return times[500:], r.n_wake, r.iterations, steps
 
 
-def busy_wake_case(steps: int = 2000, speed: float = 30.0, dt: float = 0.002, k: float = 0.2):
+def busy_wake_case(kernels: str, steps: int = 2000, speed: float = 30.0, dt: float = 0.002, k: float = 0.2):
     """Median step [s] with a fine step and a busy free wake (2 deg pitch at k), after 1000 steps."""
-    solver = UnsteadyPanelSolver(Airfoil.naca("4415", 100), chord=1.0)
+    solver = UnsteadyPanelSolver(Airfoil.naca("4415", 100), chord=1.0, kernels=kernels)
     solver.initialize(speed, 0.0)
     omega = 2 * speed * k
     times, n_wake, iterations = [], [], []
@@ -87,16 +88,51 @@ def busy_wake_case(steps: int = 2000, speed: float = 30.0, dt: float = 0.002, k:
         n_wake.append(r.n_wake)
         iterations.append(r.iterations)
     late = slice(steps // 2, steps)
-    return statistics.median(times[late]), statistics.mean(n_wake[late]), statistics.mean(iterations[late])
+    return times[late], statistics.mean(n_wake[late]), statistics.mean(iterations[late]), steps
 
 
-def cases() -> None:
-    med, nw, it = trimmed_case()
-    print(f"trimmed flight (NACA 4415, 100 panels, dt 0.01 s): median {med * 1e6:.0f} us/step, "
-          f"{nw} wake vortices, {it} shed-panel iterations")
-    med, nw, it = busy_wake_case()
-    print(f"fine step, busy free wake (V 30 m/s, dt 0.002 s, 2 deg pitch, k = 0.2): median {med * 1e6:.0f} us/step, "
-          f"{nw:.0f} wake vortices, {it:.1f} shed-panel iterations")
+class _KernelClock:
+    """Time spent inside the compiled library's calls (the arithmetic), per call site."""
+
+    def __init__(self):
+        self.lib, self.total = flow_kernels._LIB, 0.0
+
+    def __getattr__(self, name):
+        fn = getattr(self.lib, name)
+
+        def timed(*args):
+            t0 = time.perf_counter()
+            out = fn(*args)
+            self.total += time.perf_counter() - t0
+            return out
+        return timed
+
+
+def cases(repeats: int = 3) -> None:
+    """Both reference cases on both routes, interleaved; the compiled route's time in its kernels."""
+    rows = {"trimmed": trimmed_case, "busy": busy_wake_case}
+    label = {"trimmed": "trimmed flight (NACA 4415, 100 panels, dt 0.01 s, E1's trim)",
+             "busy": "fine step, busy free wake (V 30 m/s, dt 0.002 s, 2 deg pitch, k = 0.2)"}
+    goal = {"trimmed": 40, "busy": 250}
+    for name, case in rows.items():
+        med = {"compiled": [], "numpy": []}
+        for _ in range(repeats):
+            for route in med:
+                times, nw, it, steps = case(route)
+                med[route].append(statistics.median(times))
+        clock = flow_kernels._LIB = _KernelClock()  # a separate run: the clock's own cost stays out
+        try:
+            case("compiled")
+        finally:
+            flow_kernels._LIB = clock.lib
+        kernel = clock.total / steps
+        c, n = statistics.median(med["compiled"]), statistics.median(med["numpy"])
+        ratios = sorted(a / b for a, b in zip(med["numpy"], med["compiled"]))
+        print(f"{label[name]}: {nw:.0f} wake vortices, {it:.1f} shed-panel iterations")
+        print(f"  compiled kernels: median {c * 1e6:.0f} us/step (goal <= {goal[name]}; repeats "
+              f"{min(med['compiled']) * 1e6:.0f}-{max(med['compiled']) * 1e6:.0f}), of which "
+              f"{kernel * 1e6:.0f} us inside the compiled calls (mean)")
+        print(f"  numpy stages:     median {n * 1e6:.0f} us/step; numpy / compiled {statistics.median(ratios):.1f}x")
 
 
 def main() -> None:
