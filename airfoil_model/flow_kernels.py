@@ -91,13 +91,29 @@ def _load():
     return None, reason
 
 
-_LIB, WHY_NOT = _load()
-available = _LIB is not None
+_LOADED: tuple | None = None  # (library or None, why not): loaded by the first solver that asks
+
+
+def _library():
+    global _LOADED
+    if _LOADED is None:
+        _LOADED = _load()
+    return _LOADED
+
+
+def available() -> bool:
+    """Whether the compiled library of this source loaded (tried once, when first asked)."""
+    return _library()[0] is not None
+
+
+def why_not() -> str:
+    """Why the compiled library is not available ("" when it is)."""
+    return _library()[1]
 
 
 def default_kernels() -> str:
-    """The solvers' default: "compiled" where the library loaded, unless ``AFC_KERNELS=numpy``."""
-    return "compiled" if available and os.environ.get("AFC_KERNELS", "") != "numpy" else "numpy"
+    """The solvers' default: "compiled" where the library loads, unless ``AFC_KERNELS=numpy``."""
+    return "compiled" if os.environ.get("AFC_KERNELS", "") != "numpy" and available() else "numpy"
 
 
 class BodyView:
@@ -133,6 +149,7 @@ class Workspace:
     taken once: a step allocates nothing and asks numpy for no pointer but the wake's terms)."""
 
     def __init__(self):
+        self._lib = _library()[0]
         self.inputs = np.zeros(len(IN_NAMES))
         self._inputs_at = self.inputs.ctypes.data
         self.block = self.out = self.terms = np.zeros(0)
@@ -146,7 +163,7 @@ class Workspace:
         k = wake.size
         self._reserve(7 * k, 2 * k + 3)
         np.concatenate([wake.x, wake.y, wake.g, wake.u, wake.v, wake.u_prev, wake.v_prev], out=self.block[:7 * k])
-        _LIB.afc_advance(k, self._block_at, dt, a.real, a.imag, self._out_at)
+        self._lib.afc_advance(k, self._block_at, dt, a.real, a.imag, self._out_at)
         moved = self.out[:2 * k + 3].copy()
         wake.x, wake.y = moved[:k], moved[k:2 * k]
         return float(moved[2 * k]), complex(moved[2 * k + 1], moved[2 * k + 2])
@@ -205,9 +222,9 @@ class Workspace:
             cross, dot = self.terms[:2 * n_wake * n].reshape(2, n_wake, n)
             r2 = self.terms[2 * n_wake * n:size]
             beta_at, log_r2_at = self._terms_at, self._terms_at + 8 * 2 * n_wake * n
-            _LIB.afc_panel_arguments(view.address, self._inputs_at, self._block_at, beta_at,
+            self._lib.afc_panel_arguments(view.address, self._inputs_at, self._block_at, beta_at,
                                      beta_at + 8 * n_wake * n, log_r2_at)
             np.arctan2(cross, dot, out=cross)
             np.log(r2, out=r2)
-        _LIB.afc_flow(view.address, self._inputs_at, self._block_at, beta_at, log_r2_at, self._out_at)
+        self._lib.afc_flow(view.address, self._inputs_at, self._block_at, beta_at, log_r2_at, self._out_at)
         return self.out

@@ -354,9 +354,9 @@ class UnsteadyPanelSolver:
         kernels = flow_kernels.default_kernels() if kernels is None else kernels
         if kernels not in ("compiled", "numpy"):
             raise AirfoilError(f"kernels = {kernels!r}: expected 'compiled' or 'numpy'")
-        if kernels == "compiled" and not flow_kernels.available:
+        if kernels == "compiled" and not flow_kernels.available():
             raise AirfoilError(f"kernels = 'compiled': the compiled flow kernels are not available "
-                               f"({flow_kernels.WHY_NOT})")
+                               f"({flow_kernels.why_not()})")
         self.kernels = kernels
         self._flow = self._flow_compiled if kernels == "compiled" else self._flow_numpy
         self._workspace = flow_kernels.Workspace() if kernels == "compiled" else None

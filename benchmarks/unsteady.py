@@ -95,7 +95,7 @@ class _KernelClock:
     """Time spent inside the compiled library's calls (the arithmetic), per call site."""
 
     def __init__(self):
-        self.lib, self.total = flow_kernels._LIB, 0.0
+        self.lib, self.total = flow_kernels._library()[0], 0.0
 
     def __getattr__(self, name):
         fn = getattr(self.lib, name)
@@ -120,11 +120,12 @@ def cases(repeats: int = 3) -> None:
             for route in med:
                 times, nw, it, steps = case(route)
                 med[route].append(statistics.median(times))
-        clock = flow_kernels._LIB = _KernelClock()  # a separate run: the clock's own cost stays out
+        loaded, clock = flow_kernels._library(), _KernelClock()
+        flow_kernels._LOADED = (clock, "")  # a separate run: the clock's own cost stays out
         try:
             case("compiled")
         finally:
-            flow_kernels._LIB = clock.lib
+            flow_kernels._LOADED = loaded
         kernel = clock.total / steps
         c, n = statistics.median(med["compiled"]), statistics.median(med["numpy"])
         ratios = sorted(a / b for a, b in zip(med["numpy"], med["compiled"]))

@@ -16,7 +16,7 @@ RTOL = 1e-12  # of each quantity's scale over the run
 ROUTES = ("numpy", "compiled")
 COEFFICIENTS = ("cl", "cd", "cm", "cl_pressure", "cd_pressure", "cm_pressure")
 
-needs_kernels = pytest.mark.skipif(not flow_kernels.available, reason=f"no compiled kernels: {flow_kernels.WHY_NOT}")
+needs_kernels = pytest.mark.skipif(not flow_kernels.available(), reason=f"no compiled kernels: {flow_kernels.why_not()}")
 
 
 def assert_same_runs(runs):
@@ -166,8 +166,7 @@ def test_numpy_route_when_asked_or_without_the_library(monkeypatch):
     out = subprocess.run([sys.executable, "-c", code], env=dict(os.environ, AFC_KERNELS="numpy"),
                          capture_output=True, text=True, check=True, cwd=os.path.dirname(os.path.dirname(__file__)))
     assert out.stdout.strip() == "numpy"
-    monkeypatch.setattr(flow_kernels, "available", False)
-    monkeypatch.setattr(flow_kernels, "WHY_NOT", "no library here")
+    monkeypatch.setattr(flow_kernels, "_LOADED", (None, "no library here"))
     with pytest.raises(AirfoilError, match="no library here"):
         UnsteadyPanelSolver(Airfoil.naca("0012", 40), kernels="compiled")
     with pytest.raises(AirfoilError, match="kernels = 'fortran'"):
@@ -176,5 +175,5 @@ def test_numpy_route_when_asked_or_without_the_library(monkeypatch):
 
 def test_the_install_compiled_the_kernels():
     """The project's install compiled the kernels from this source (the tests run on both routes)."""
-    assert flow_kernels.available, flow_kernels.WHY_NOT
+    assert flow_kernels.available(), flow_kernels.why_not()
     assert flow_kernels.default_kernels() in ROUTES
