@@ -3,9 +3,9 @@
 Run: ``python benchmarks/unsteady.py [--steps N] [--cases]``. ``--cases`` prints only the two
 reference cases of the speed work: trimmed flight (NACA 4415, 100 panels, E1's trim, dt 0.01 s,
 empty wake) and a fine step with a busy free wake (V 30 m/s, dt 0.002 s, 2 deg pitching at
-k = 0.2), each on both routes of the flow (the compiled kernels and the numpy stages), interleaved:
-medians per step, the time inside the compiled calls, wake vortices and shed-panel iterations. Otherwise: default settings
-(free wake, Lamb–Oseen core, far-wake merging on), NACA 4415 with 100
+k = 0.2), each on both routes of the flow (the compiled kernels and the numpy stages),
+interleaved: medians per step, the time inside the compiled calls, wake vortices and shed-panel
+iterations. Otherwise: default settings (free wake, Lamb–Oseen core, far-wake merging on), NACA 4415 with 100
 panels, the paper's stepping (V = 55.7 m/s, dt = 0.01 s: 60,000 steps is
 its 600 s run), and a 2 deg pitch oscillation at k = 0.05 so that vorticity
 is shed all the time (at constant conditions nothing is shed and the wake

@@ -16,7 +16,8 @@ RTOL = 1e-12  # of each quantity's scale over the run
 ROUTES = ("numpy", "compiled")
 COEFFICIENTS = ("cl", "cd", "cm", "cl_pressure", "cd_pressure", "cm_pressure")
 
-needs_kernels = pytest.mark.skipif(not flow_kernels.available(), reason=f"no compiled kernels: {flow_kernels.why_not()}")
+needs_kernels = pytest.mark.skipif(not flow_kernels.available(),
+                                   reason=f"no compiled kernels: {flow_kernels.why_not()}")
 
 
 def assert_same_runs(runs):
