@@ -1,11 +1,20 @@
 """The compiled flow of one unsteady step: the contract of ``flow_kernels.c`` and its loader.
 
-``afc_flow`` is a pure function of arrays: given the body at t + dt (an :class:`UnsteadyBody`),
-the step's kinematics and pose, the wake and the potentials of the last two instants, it returns
-what the numpy stages of :class:`~airfoil_model.panel_unsteady.UnsteadyPanelSolver` compute
-between moving the body and committing the state — the shed panel, the surface velocity and
-potential, the pressure and its loads, the flow's impulses, and the velocities of the free
-vortices — with the same formulas, to rounding (the tests hold the two to 1e-12).
+The library's functions are pure functions of arrays (no state, nothing kept between calls):
+
+- ``afc_flow``: given the body at t + dt (an :class:`~airfoil_model.unsteady_body.UnsteadyBody`),
+  the step's kinematics and pose, the wake and the potentials of the last two instants, what the
+  numpy stages of :class:`~airfoil_model.panel_unsteady.UnsteadyPanelSolver` compute between
+  moving the body and committing the state — the shed panel, the surface velocity and potential,
+  the pressure and its loads, the flow's impulses, and the velocities of the free vortices — with
+  the same formulas, to rounding (the tests hold the two routes to 1e-12);
+- ``afc_panel_arguments``: the arguments of the atan2 and log of the body's influence on the free
+  vortices, which numpy then takes in bulk (its SIMD versions are 5-10x faster than the C
+  library's scalar ones) for ``afc_flow`` to use;
+- ``afc_advance``: the free vortices' move over a step (``Wake.advance``) and how it changed
+  their impulses (``unsteady_loads.moved``).
+
+:class:`Workspace` calls them with a solver's buffers (see its methods for the layouts).
 
 Where it comes from: the library is compiled when the project is installed (``setup.py``) and
 when the FMUs are built (it travels inside them), by :mod:`airfoil_model.kernel_build`; it is
@@ -23,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .influence import panel_directions
 from .kernel_build import LIBRARY, SOURCE, source_digest
 
 # The scalar inputs and outputs of afc_flow, in order (the library's own list must match): the
@@ -35,7 +45,7 @@ OUT_NAMES = ("status iterations length ang ex ey mx my gamma g_shed gamma_w cl c
 _IN_FORMAT = f"{len(IN_NAMES)}d"
 N_OUT = len(OUT_NAMES)
 OK, NOT_CONVERGED, NO_KUTTA_ROOT, NO_MEMORY = 0, 1, 2, 3  # afc_flow's status
-# The body's arrays in afc_body's order (UnsteadyBody attributes; src_c, src_s, gl_w, gl_t: see BodyView).
+# The body's arrays in afc_body's order (UnsteadyBody attributes; src_c, src_s: see BodyView).
 _ARRAYS = ("x y xm ym nx ny cos_t sin_t length src_c src_s minv a_t vt minv_vn w_path w_at ell ray_us "
            "ray_vs_sum ray_x ray_y gl_w gl_t").split()
 _SCALARS = "perimeter w_vt te_x te_y area xc yc j_c".split()
@@ -120,10 +130,7 @@ class BodyView:
     """One body's arrays as afc_flow reads them (kept alive here), built once per body."""
 
     def __init__(self, body):
-        theta = np.arctan2(np.diff(body.y), np.diff(body.x))  # as influence.source_panel_velocity
-        inv_2pi = 0.5 / np.pi
-        extra = {"src_c": np.cos(theta) * inv_2pi, "src_s": np.sin(theta) * inv_2pi,
-                 "gl_w": body.gl_w, "gl_t": body.gl_t}
+        extra = dict(zip(("src_c", "src_s"), panel_directions(body.x, body.y)))
         self.arrays = {name: np.ascontiguousarray(extra[name] if name in extra else getattr(body, name), dtype=float)
                        for name in _ARRAYS}
         scalars = {"te_x": body.te[0], "te_y": body.te[1]}

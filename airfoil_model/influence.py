@@ -79,11 +79,27 @@ def source_panel_velocity(px, py, xn, yn, on_panel: bool = False):
         panel of unit strength induces (v, -u).
     """
     beta, log_ratio = panel_terms(px, py, xn, yn, on_panel)
-    theta = np.arctan2(np.diff(yn), np.diff(xn))
-    c, s = np.cos(theta) * INV_2PI, np.sin(theta) * INV_2PI
+    c, s = panel_directions(xn, yn)
     u = log_ratio * c - beta * s
     v = log_ratio * s + beta * c
     return u, v
+
+
+def panel_directions(xn, yn):
+    """cos and sin of the panels' angles over 2 pi (as :func:`source_panel_velocity` uses them).
+
+    Parameters
+    ----------
+    xn, yn : ndarray, shape (n + 1,)
+        Panel end nodes [any length unit].
+
+    Returns
+    -------
+    c, s : ndarray, shape (n,)
+        [1].
+    """
+    theta = np.arctan2(np.diff(yn), np.diff(xn))
+    return np.cos(theta) * INV_2PI, np.sin(theta) * INV_2PI
 
 
 def normal_tangential_source(xn, yn, cos_t, sin_t):
