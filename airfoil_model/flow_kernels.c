@@ -416,8 +416,8 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
         seg_sum += 0.5 * (g0 + g1) * b->ell[i - 1];
         phi[i] = seg_sum;
     }
-    const long le = b->le;
-    const double phi_le_rel = phi[le - 1] + 0.5 * (qt[le - 1] - s.kt[le - 1]) * b->length[le - 1];
+    const long le = b->le >= 1 && b->le <= n ? b->le - 1 : n - 1;  /* the panel before the node (as numpy's [-1]) */
+    const double phi_le_rel = phi[le] + 0.5 * (qt[le] - s.kt[le]) * b->length[le];
     const double phi_le = 0.5 * in[I_CHORD] * ray_int;
     for (long i = 0; i < n; i++)
         phi[i] = phi[i] - phi_le_rel + phi_le;
