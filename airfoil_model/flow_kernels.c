@@ -20,7 +20,7 @@
 #define AFC_IN_NAMES "dt u w q x0 y0 theta g_c length0 ang0 c_now c_1 c_0 rest n_wake flap " \
     "gust_panels n_gust gust_before v_ref_x v_ref_y pivot core tol max_iter vatistas free chord"
 #define AFC_OUT_NAMES "status iterations length ang ex ey mx my gamma g_shed gamma_w cl cd cm " \
-    "a_re a_im pi_re pi_im q_re gamma_re b_body p_body_re p_body_im b_wake p_wake_re " \
+    "a_re a_im pi_re pi_im q_body gamma_body b_body p_body_re p_body_im p_wake_re " \
     "p_wake_im g_wake shed_u shed_v disc"
 
 /* The step's own values first, the solver's settings last; (x0, y0) is the reference point. */
@@ -28,8 +28,8 @@ enum { I_DT, I_U, I_W, I_Q, I_X0, I_Y0, I_THETA, I_GC, I_LEN0, I_ANG0, I_CNOW, I
        I_NWAKE, I_FLAP, I_GUSTP, I_NGUST, I_GUSTB, I_VRX, I_VRY, I_PIVOT, I_CORE, I_TOL, I_MAXIT,
        I_VATISTAS, I_FREE, I_CHORD, N_IN };
 enum { O_STATUS, O_ITER, O_LEN, O_ANG, O_EX, O_EY, O_MX, O_MY, O_GAMMA, O_GSHED, O_GAMMAW, O_CL,
-       O_CD, O_CM, O_A_RE, O_A_IM, O_PI_RE, O_PI_IM, O_Q, O_GAMMA_TOT, O_BBODY, O_PB_RE, O_PB_IM,
-       O_BWAKE, O_PW_RE, O_PW_IM, O_GWAKE, O_SHED_U, O_SHED_V, O_DISC, N_OUT };
+       O_CD, O_CM, O_A_RE, O_A_IM, O_PI_RE, O_PI_IM, O_QBODY, O_GAMMA_BODY, O_BBODY, O_PB_RE, O_PB_IM,
+       O_PW_RE, O_PW_IM, O_GWAKE, O_SHED_U, O_SHED_V, O_DISC, N_OUT };
 
 /* Status codes (O_STATUS). */
 enum { AFC_OK = 0, AFC_NOT_CONVERGED = 1, AFC_NO_KUTTA_ROOT = 2, AFC_NO_MEMORY = 3 };
@@ -438,7 +438,8 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
     out[O_CD] = fx * ca + fy * sa;
     out[O_CM] = -m_ccw;
 
-    /* 6. The impulses (_impulses, _wake_impulses), the shed panel counted with the wake. */
+    /* 6. The impulses (_impulses): the body's, and the free vorticity's impulse and circulation
+     *    (the shed panel counted with the wake, as the vortex it becomes). */
     const double omega = -q, area = b->area;
     const double zc_re = cth * (b->xc - pivot) + sth * b->yc, zc_im = -sth * (b->xc - pivot) + cth * b->yc;
     const double va_re = in[I_VRX], va_im = in[I_VRY];
@@ -473,24 +474,21 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
     b_body -= area * (zc_re * va_im + -zc_im * va_re) + omega * inertia;
     pb_re -= mom_re;
     pb_im -= mom_im;
-    double wb = 0.0, wgx = 0.0, wgy = 0.0, g_wake = 0.0;
+    double wgx = 0.0, wgy = 0.0, g_wake = 0.0;
     for (long j = 0; j < k; j++) {
         double zx = wx[j] - in[I_X0], zyw = wy[j] - in[I_Y0];
-        wb += wg[j] * (zx * zx + zyw * zyw);
         wgx += wg[j] * zx;
         wgy += wg[j] * zyw;
         g_wake += wg[j];
     }
     const double zs_re = cth * (mx - pivot) + sth * my, zs_im = -sth * (mx - pivot) + cth * my;
-    const double zs = hypot(zs_re, zs_im);
-    const double b_wake = 0.5 * wb + 0.5 * g_shed * (zs * zs);
     const double pw_re = -wgy + -g_shed * zs_im, pw_im = wgx + g_shed * zs_re;
     g_wake += g_shed;
     out[O_A_RE] = in[I_X0], out[O_A_IM] = in[I_Y0];
-    out[O_PI_RE] = db_re + pw_re - mom_re, out[O_PI_IM] = db_im + pw_im - mom_im;
-    out[O_Q] = q_sum, out[O_GAMMA_TOT] = circulation + g_wake;
+    out[O_PI_RE] = db_re - mom_re, out[O_PI_IM] = db_im - mom_im;
+    out[O_QBODY] = q_sum, out[O_GAMMA_BODY] = circulation;
     out[O_BBODY] = b_body, out[O_PB_RE] = pb_re, out[O_PB_IM] = pb_im;
-    out[O_BWAKE] = b_wake, out[O_PW_RE] = pw_re, out[O_PW_IM] = pw_im, out[O_GWAKE] = g_wake;
+    out[O_PW_RE] = pw_re, out[O_PW_IM] = pw_im, out[O_GWAKE] = g_wake;
 
     /* 7. Free wake: the velocities at the vortices and the shed panel's midpoint at t + dt
      *    (_field, _store_wake_velocities), inertial; the shed panel's own induction at its

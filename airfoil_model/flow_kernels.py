@@ -41,7 +41,7 @@ IN_NAMES = ("dt u w q x0 y0 theta g_c length0 ang0 c_now c_1 c_0 rest n_wake fla
             "v_ref_x v_ref_y pivot core tol max_iter vatistas free chord").split()
 SETTINGS = IN_NAMES[IN_NAMES.index("pivot"):]
 OUT_NAMES = ("status iterations length ang ex ey mx my gamma g_shed gamma_w cl cd cm a_re a_im pi_re pi_im "
-             "q_re gamma_re b_body p_body_re p_body_im b_wake p_wake_re p_wake_im g_wake shed_u shed_v disc").split()
+             "q_body gamma_body b_body p_body_re p_body_im p_wake_re p_wake_im g_wake shed_u shed_v disc").split()
 _IN_FORMAT = f"{len(IN_NAMES)}d"
 N_OUT = len(OUT_NAMES)
 OK, NOT_CONVERGED, NO_KUTTA_ROOT, NO_MEMORY = 0, 1, 2, 3  # afc_flow's status

@@ -35,6 +35,11 @@ would need two, and it is second-order accurate, where Euler is first.
 
 Far-wake vortices are merged (see :class:`airfoil_model.wake.MergeSettings`)
 so that the cost per step stays bounded on long runs.
+
+Two routes compute the flow of a step (stages 3 to 5 of :meth:`UnsteadyPanelSolver._step`) and
+the wake's move: the numpy stages below, the reference, and the same formulas compiled
+(``flow_kernels``), the default where they are installed; everything else — the state, the
+kink test, the impulse rates, merging, rollback — is this module's, shared by both.
 """
 from __future__ import annotations
 
@@ -476,7 +481,7 @@ class UnsteadyPanelSolver:
         # The steady flow turns rigidly with the body (q) about the reference point moving at V_a,
         # and keeps its angular impulse about that point.
         v_a = complex(*s.v_ref)
-        d_pi = -1j * q * imp.pi + imp.q_gamma * v_a
+        d_pi = -1j * q * (imp.pi + imp.p_wake) + (imp.q_gamma + 1j * imp.g_wake) * v_a
         self._far_field(imp, d_pi, (v_a.conjugate() * (imp.p_body + imp.p_wake)).imag, gust, self.last)
         return self.last
 
@@ -642,8 +647,8 @@ class UnsteadyPanelSolver:
         sigma, qt, phi, cp, g_b, zy = arrays[:6 * n].reshape(6, n)
         sh = _Shed(o.length, o.ang, o.ex, o.ey, o.mx, o.my, sigma, o.gamma, o.g_shed, o.gamma_w, None,
                    int(o.iterations))
-        imp = Impulses(complex(o.a_re, o.a_im), complex(o.pi_re, o.pi_im), complex(o.q_re, o.gamma_re), o.b_body,
-                       complex(o.p_body_re, o.p_body_im), o.b_wake, complex(o.p_wake_re, o.p_wake_im), o.g_wake)
+        imp = Impulses(complex(o.a_re, o.a_im), complex(o.pi_re, o.pi_im), complex(o.q_body, o.gamma_body), o.b_body,
+                       complex(o.p_body_re, o.p_body_im), complex(o.p_wake_re, o.p_wake_im), o.g_wake)
         free = self.wake_model == "free"
         wake_u, wake_v = arrays[6 * n:].reshape(2, k)
         return _Flow(sh, qt, phi, cp, (o.cl, o.cd, o.cm), imp, g_b, zy, wake_u if free else None,
@@ -760,7 +765,7 @@ class UnsteadyPanelSolver:
         if px.size > nr:  # the body's part off the ray
             bu[nr:], bv[nr:] = body.panel_velocity(px[nr:], py[nr:], sh.sigma, sh.gamma)
         # The last point (free wake) is the shed panel's midpoint: its own induction there, per unit
-        # strength, for _store_wake_velocities to take out again.
+        # strength, for _flow_numpy to take out again.
         return bu + sh.gamma_w * su + vu, bv + sh.gamma_w * sv + vv, (su[-1], sv[-1])
 
     def _commit(self, body, frame, dt, delta, mid, phi, sh):
@@ -826,15 +831,16 @@ class UnsteadyPanelSolver:
         momentum = body.area * (v_a + 1j * omega * zc)
         b_body -= body.area * (zc.conjugate() * v_a).imag + omega * inertia
         p_body -= momentum
-        b_wake, p_wake = self._wake_impulses()
+        # The free vorticity: the wake, and the shed panel as the point vortex it becomes.
+        zx_w, zy_w = s.wake.x - s.x_ref[0], s.wake.y - s.x_ref[1]
+        p_wake = 1j * complex(s.wake.g @ zx_w, s.wake.g @ zy_w)
         g_wake = float(s.wake.g.sum())
-        if shed is not None:  # free vorticity from here on: with the wake, as the point vortex it becomes
+        if shed is not None:
             zs = complex(*frame.vector_to_inertial(shed.mx - frame.pivot, shed.my))
-            b_wake += 0.5 * shed.g_shed * abs(zs) ** 2
             p_wake += 1j * shed.g_shed * zs
             g_wake += shed.g_shed
-        imp = Impulses(a, d_body + p_wake - momentum, complex(sigma @ body.length, circulation + g_wake),
-                       float(b_body), p_body, b_wake, p_wake, g_wake)
+        imp = Impulses(a, d_body - momentum, complex(sigma @ body.length, circulation), float(b_body), p_body,
+                       p_wake, g_wake)
         return imp, g_b, zy
 
     def _free_vorticity(self, frame, shed):
@@ -911,12 +917,6 @@ class UnsteadyPanelSolver:
         for offset in (s.merges % 2, 1 - s.merges % 2):
             s.wake.merge(te, self.chord, self.merge, offset)
         s.merges += 1
-
-    def _wake_impulses(self) -> tuple[float, complex]:
-        """The free wake's angular impulse and impulse about the reference point [m^4/s, m^3/s]."""
-        s = self._s
-        zx, zy = s.wake.x - s.x_ref[0], s.wake.y - s.x_ref[1]
-        return 0.5 * float(s.wake.g @ (zx * zx + zy * zy)), 1j * complex(s.wake.g @ zx, s.wake.g @ zy)
 
     # ----------------------------------------------------------------- state
     def get_state(self) -> dict:

@@ -90,15 +90,16 @@ def far_field_coefficients(force: complex, moment: float, theta: float, alpha: f
 
 
 class Impulses(NamedTuple):
-    """The impulses of the flow at one instant, per unit density, about the reference point a of
-    that instant (inertial axes, the air at rest at infinity).
+    """The body's impulses at one instant, per unit density, about the reference point a of that
+    instant (inertial axes, the air at rest at infinity), and the free vorticity's totals.
 
-    The loads are the rates of these about one fixed point (:meth:`about`): the force is
-    -d Pi / dt and the counter-clockwise moment -dB/dt, with Pi taken from the far field of the
-    singularities (so that steady flow gives the steady solver's Kutta–Joukowski lift and
-    Blasius moment exactly) and B from the equivalent vorticity (body sheet, interior rotation,
-    shed panel, wake); ``moment_correction`` carries the moment over from the one impulse of the
-    body to the other.
+    The loads are rates about one fixed point: the force is -d Pi / dt and the counter-clockwise
+    moment -dB/dt, Pi taken from the far field of the singularities (so that steady flow gives the
+    steady solver's Kutta–Joukowski lift and Blasius moment exactly), B from the equivalent
+    vorticity. The body's part is differenced from these records (:meth:`body_about`); the free
+    vorticity's (wake and shed panel) from the exact changes of each step (:class:`WakeChange`);
+    :meth:`moment_correction` carries the moment over from the one impulse of the body to the
+    other.
 
     Attributes
     ----------
@@ -106,16 +107,15 @@ class Impulses(NamedTuple):
         The reference point [m].
     pi : complex
         D - A V_c: 2 pi times the second Laurent coefficient of the perturbation velocity of
-        the body's panels, the shed panel and the wake (z from a), less the momentum of the
-        fluid that would fill the body moving with it [m^3/s].
+        the body's panels (z from a), less the momentum of the fluid that would fill the body
+        moving with it [m^3/s].
     q_gamma : complex
-        Total source and circulation of those singularities, Q + i Gamma [m^2/s].
+        The body's total source and circulation, Q + i Gamma_body [m^2/s].
     b_body, p_body : float, complex
         Angular impulse 1/2 sum G |z - a|^2 and impulse i sum G (z - a) of the body's equivalent
         vorticity, less the interior fluid's angular momentum and momentum [m^4/s, m^3/s].
-    b_wake, p_wake, g_wake : float, complex, float
-        The same of the free vorticity (wake and shed panel), and its circulation
-        [m^4/s, m^3/s, m^2/s].
+    p_wake, g_wake : complex, float
+        The impulse i sum G (z - a) and the circulation of the free vorticity [m^3/s, m^2/s].
     """
 
     a: complex
@@ -123,44 +123,32 @@ class Impulses(NamedTuple):
     q_gamma: complex
     b_body: float
     p_body: complex
-    b_wake: float
     p_wake: complex
     g_wake: float
 
-    def about(self, o: complex) -> tuple[complex, float]:
-        """(Pi, B) about the fixed point o [m]. The body's 1/2 |a - o|^2 Gamma_body is left out:
-        its rate vanishes when a = o, and a difference formula would not see that."""
-        r = self.a - o
-        pi = self.pi + self.q_gamma * r
-        b = (self.b_body + (r.conjugate() * self.p_body).imag + self.b_wake
-             + (r.conjugate() * self.p_wake).imag + 0.5 * (r.real * r.real + r.imag * r.imag) * self.g_wake)
-        return pi, b
-
     def body_about(self, o: complex) -> tuple[complex, float]:
-        """(Pi, B) about the fixed point o [m] without the free vorticity's impulses (the rates
-        take those from :class:`WakeChange`)."""
+        """The body's (Pi, B) about the fixed point o [m]. Its 1/2 |a - o|^2 Gamma_body is left
+        out: that rate vanishes when a = o, and a difference formula would not see it."""
         r = self.a - o
-        return (self.pi - self.p_wake + (self.q_gamma - 1j * self.g_wake) * r,
-                self.b_body + (r.conjugate() * self.p_body).imag)
+        return self.pi + self.q_gamma * r, self.b_body + (r.conjugate() * self.p_body).imag
 
     def moment_correction(self, v_a: complex) -> float:
         """-Im(conj(V_a) (D_body - P_body)) [m^4/s^2]: the moment of the reference point's motion
         V_a [m/s] through the body's far-field impulse instead of its vorticity's, plus Blasius'
-        Q Gamma / 2 pi (zero for a closed body in the limit)."""
-        body = self.pi - self.p_body - self.p_wake
-        return -(v_a.conjugate() * body).imag + self.q_gamma.real * self.q_gamma.imag / (2.0 * math.pi)
+        Q Gamma / 2 pi (Gamma the total circulation; zero for a closed body in the limit)."""
+        gamma = self.q_gamma.imag + self.g_wake
+        return -(v_a.conjugate() * (self.pi - self.p_body)).imag + self.q_gamma.real * gamma / (2.0 * math.pi)
 
     def to_list(self) -> list[float]:
         """Plain floats (saved states)."""
         return [self.a.real, self.a.imag, self.pi.real, self.pi.imag, self.q_gamma.real, self.q_gamma.imag,
-                self.b_body, self.p_body.real, self.p_body.imag, self.b_wake, self.p_wake.real,
-                self.p_wake.imag, self.g_wake]
+                self.b_body, self.p_body.real, self.p_body.imag, self.p_wake.real, self.p_wake.imag, self.g_wake]
 
     @classmethod
     def from_list(cls, v) -> Impulses:
         """The inverse of :meth:`to_list`."""
-        return cls(complex(v[0], v[1]), complex(v[2], v[3]), complex(v[4], v[5]), v[6],
-                   complex(v[7], v[8]), v[9], complex(v[10], v[11]), v[12])
+        return cls(complex(v[0], v[1]), complex(v[2], v[3]), complex(v[4], v[5]), v[6], complex(v[7], v[8]),
+                   complex(v[9], v[10]), v[11])
 
 
 class WakeChange(NamedTuple):
@@ -211,4 +199,4 @@ def moved(a: complex, x, y, dx, dy, g) -> WakeChange:
 
 def at_rest(a: complex) -> Impulses:
     """The impulses of the fluid and the body at rest (before an impulsive start)."""
-    return Impulses(a, 0j, 0j, 0.0, 0j, 0.0, 0j, 0.0)
+    return Impulses(a, 0j, 0j, 0.0, 0j, 0j, 0.0)
