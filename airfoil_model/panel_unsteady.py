@@ -195,15 +195,17 @@ def _motion_step(s: _State, new: tuple, dt: float, chord: float):
     scale = tuple([max(abs(r), RATE_MEMORY * c) for r, c in zip(rate, s.rate_scale)])
     if s.motion_rate is None:
         return False, rate, None, scale
-    accel = tuple([(r - last) / dt for r, last in zip(rate, s.motion_rate)])
     speed = math.hypot(new[0], new[1])
     significant = (speed, speed, speed / chord, 1.0, 1.0, speed)
     before = s.motion_accel if s.motion_accel is not None else (0.0,) * 6
-    for r, last, a, b, sc, sg in zip(rate, s.motion_rate, accel, before, scale, significant):
-        change = min(abs(r - last), abs(a - b) * dt)
-        if change > KINK * sc and change > SIGNIFICANT * sg / dt:
-            return False, rate, accel, scale
-    return True, rate, accel, scale
+    accel, smooth = [], True
+    for r, last, b, sc, sg in zip(rate, s.motion_rate, before, scale, significant):
+        a = (r - last) / dt
+        accel.append(a)
+        if smooth:
+            change = min(abs(r - last), abs(a - b) * dt)
+            smooth = not (change > KINK * sc and change > SIGNIFICANT * sg / dt)
+    return smooth, rate, tuple(accel), scale
 
 
 class _PotentialRate(NamedTuple):

@@ -222,4 +222,7 @@ class Wake:
         """The wake of :meth:`to_dict`."""
         if not isinstance(saved, dict) or set(saved) != set(_FIELDS):
             raise AirfoilError(f"not a saved wake: fields {sorted(saved) if isinstance(saved, dict) else saved!r}")
-        return cls(**{k: np.array(saved[k], dtype=float) for k in _FIELDS})
+        arrays = {k: np.array(saved[k], dtype=float) for k in _FIELDS}
+        if len({a.shape for a in arrays.values()}) != 1 or arrays["g"].ndim != 1:
+            raise AirfoilError(f"saved wake: its fields differ in shape {[a.shape for a in arrays.values()]}")
+        return cls(**arrays)

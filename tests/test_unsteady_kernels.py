@@ -178,3 +178,15 @@ def test_the_install_compiled_the_kernels():
     """The project's install compiled the kernels from this source (the tests run on both routes)."""
     assert flow_kernels.available(), flow_kernels.why_not()
     assert flow_kernels.default_kernels() in ROUTES
+
+
+def test_a_saved_wake_of_uneven_arrays_is_refused():
+    """set_state refuses a wake whose arrays differ in length (neither route reads past one)."""
+    s = UnsteadyPanelSolver(Airfoil.naca("0012", 40))
+    s.initialize(10.0, 1.0)
+    for _ in range(5):
+        s.step(0.01, 10.0, 1.0 + 0.1 * _, 0.0, 0.0)
+    state = s.get_state()
+    state["wake"]["g"] = state["wake"]["g"][:-1]
+    with pytest.raises(AirfoilError, match="differ in shape"):
+        s.set_state(state)
