@@ -40,10 +40,13 @@ def clean(log):
 
 @pytest.mark.slow
 def test_c_host_runs_are_clean(sanitized, tmp_path):
-    """Each FMU alone (twice in one process), the closed loop and a missing runtime, under ASan
-    and UBSan: the results are right and the sanitizers report nothing."""
+    """Each FMU alone (twice in one process; the aerodynamics on its compiled kernels), the closed
+    loop and a missing runtime, under ASan and UBSan: the results are right and the sanitizers
+    report nothing."""
     fmus, host, _ = sanitized
-    for model, start, rec in [("Aerodynamics", {"n_panels": 40, "u": 20.0, "w": 1.0}, "CL"),
+    # The Aerodynamics FMU on its compiled kernels, shedding a wake from an impulsive start.
+    aero = {"n_panels": 40, "kernels": "compiled", "start_mode": "impulsive", "u": 20.0, "w": 1.0}
+    for model, start, rec in [("Aerodynamics", aero, "CL"),
                               ("BodyDynamics", {"CL": 0.3}, "h"),
                               ("Controller", {"mode": "pid", "theta": -0.01}, "delta")]:
         plan = Plan(tmp_path / model)
