@@ -57,12 +57,14 @@ class _Body(ctypes.Structure):
 
 
 def _candidates():
-    """Where the library may be: beside this module (an installed package, an FMU), else in an
-    installed distribution of the project (a checkout whose tests run on its sources)."""
+    """Where the library may be: beside this module (an installed package, an FMU); for the
+    top-level package also in an installed distribution of the project (a checkout whose tests
+    run on its sources). An FMU's vendored copy looks only beside itself: it is self-contained."""
     yield Path(__file__).with_name(LIBRARY)
-    from importlib.metadata import distributions
-    for dist in distributions(name="airfoil-cosim"):
-        yield Path(dist.locate_file(f"airfoil_model/{LIBRARY}"))
+    if __name__ == "airfoil_model.flow_kernels":
+        from importlib.metadata import distributions
+        for dist in distributions(name="airfoil-cosim"):
+            yield Path(dist.locate_file(f"airfoil_model/{LIBRARY}"))
 
 
 def _load():

@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 
 from ._lib import lib
-from .glue import PARAMETERS, ModelSlave, StepDiscard, Var
+from .glue import PARAMETERS, Fmi2Status, ModelSlave, StepDiscard, Var
 
 R, DEG = "rad", "deg"
 # The loads after doStep(t, h) follow the kinematics set for t + h (direct feedthrough); the
@@ -88,6 +88,9 @@ class Aerodynamics(ModelSlave):
                 tol=self.param("shed_tol", positive=True), max_iter=v["shed_max_iter"], merge=merge,
                 kernels=None if v["kernels"] == "auto" else v["kernels"])
             self._solver_key = key
+            if v["kernels"] == "auto" and self._solver.kernels == "numpy" and lib.flow_kernels.why_not():
+                self.log(f"the compiled flow kernels did not load ({lib.flow_kernels.why_not()}): the numpy "
+                         "stages run, with the same results, about 4 times slower", Fmi2Status.warning)
         span = self.param("span", positive=True)
         # Dynamic pressure times reference area, per (m/s)^2, and the chord: fixed after here.
         self._scale = (0.5 * v["rho"] * v["chord"] * span, v["chord"])

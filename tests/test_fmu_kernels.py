@@ -1,6 +1,10 @@
 """The compiled flow kernels inside the Aerodynamics FMU: carried in it, chosen by its parameter."""
+import json
 import math
+import subprocess
+import sys
 import zipfile
+from pathlib import Path
 
 import numpy as np
 
@@ -44,6 +48,29 @@ def test_kernels_parameter_gives_the_same_flow(built_fmus):
         load = scale[OUTPUTS.index("L")] if name in ("L", "M") else scale[:6].max() if j < 6 else scale[j]
         np.testing.assert_allclose(runs["compiled"][:, j], runs["numpy"][:, j], rtol=0, atol=1e-12 * load,
                                    err_msg=name)
+
+
+def test_without_its_library_the_fmu_runs_the_numpy_stages(built_fmus, tmp_path):
+    """An Aerodynamics FMU stripped of its compiled library (another platform's, say) warns once
+    and runs the numpy stages: the same outputs as the compiled route to 1e-12, the same wake.
+    (In a fresh process: FMUs of one build share their loaded code within a process.)"""
+    stripped = tmp_path / "Aerodynamics.fmu"
+    with zipfile.ZipFile(built_fmus["Aerodynamics"]) as src, zipfile.ZipFile(stripped, "w") as dst:
+        for item in src.infolist():
+            if not item.filename.endswith(LIBRARY):
+                dst.writestr(item, src.read(item.filename))
+    code = ("import json, sys; from tests.test_fmu_kernels import pitching_flap_run, OpenFMU; "
+            "f = OpenFMU(sys.argv[1]).initialize(airfoil='NACA4415', n_panels=80, u=30.0); "
+            "warned = [m for s, m in f.messages if s == 1]; f.close(); "
+            "print(json.dumps([warned, pitching_flap_run(sys.argv[1], 'auto').tolist()]))")
+    done = subprocess.run([sys.executable, "-c", code, str(stripped)], capture_output=True, text=True, timeout=120,
+                          cwd=Path(__file__).resolve().parents[1], check=True)
+    warned, fallback = json.loads(done.stdout)
+    assert len(warned) == 1 and "numpy stages run" in warned[0] and "no _flow_kernels.so" in warned[0]
+    fallback, compiled = np.array(fallback), pitching_flap_run(built_fmus["Aerodynamics"], "compiled")
+    np.testing.assert_array_equal(fallback[:, -1], compiled[:, -1])
+    np.testing.assert_allclose(fallback[:, :6], compiled[:, :6], rtol=0, atol=1e-12 * np.abs(compiled[:, :6]).max())
+    assert not np.array_equal(fallback[:, :6], compiled[:, :6])  # a different route, not the same code
 
 
 def test_unknown_kernels_is_an_initialization_error(built_fmus):
