@@ -571,22 +571,26 @@ class UnsteadyPanelSolver:
         imp = flow.imp
         gust = self._gust_loads(body, frame, flow.g_b, flow.zy, sh.sigma, self._free_vorticity(frame, sh)) \
             if s.gust.active else _NO_GUST
-        # Rates about the reference point now, held fixed: the same difference weights as dPhi/dt.
-        # The free vorticity's part from the exact changes of this step and the last (Sum c = 0).
-        o = imp.a
-        (pi, b), (pi_1, b_1), (pi_0, b_0) = imp.body_about(o), s.impulses[-1].body_about(o), s.impulses[0].body_about(o)
-        change = change.about(o).with_vortex(sh.g_shed, complex(*frame.to_inertial(sh.mx, sh.my)))
-        last = s.wake_change.about(o)
-        w_now, w_last = rate.c_now, rate.c_now + rate.c_1
-        d_pi = rate.of_values(pi, pi_1, pi_0) + 1j * (w_now * change.ds + w_last * last.ds)
-        d_b = rate.of_values(b, b_1, b_0) + w_now * change.db + w_last * last.db
-        self._far_field(imp, d_pi, d_b, gust, result)
+        change = change.about(imp.a).with_vortex(sh.g_shed, complex(*frame.to_inertial(sh.mx, sh.my)))
+        self._far_field(imp, *self._impulse_rates(imp, change, rate), gust, result)
         s.impulses, s.wake_change = [s.impulses[-1], imp], change
         # 7. Wake velocities at t + dt, for the next convection step.
         if self.wake_model == "free":
             self._store_wake_velocities(body, frame, sh, flow)
         self.last = result
         return result
+
+    def _impulse_rates(self, imp: Impulses, change: WakeChange, rate: _PotentialRate) -> tuple[complex, float]:
+        """The rates of the impulse [m^3/s^2] and the angular impulse [m^4/s^2] about the reference
+        point now, held fixed, with the weights of dPhi/dt: the body's from the records of the
+        last instants, the free vorticity's from the exact changes ``change`` of this step and
+        the last (the weights sum to zero)."""
+        s, o = self._s, imp.a
+        (pi, b), (pi_1, b_1), (pi_0, b_0) = imp.body_about(o), s.impulses[-1].body_about(o), s.impulses[0].body_about(o)
+        last = s.wake_change.about(o)
+        w_now, w_last = rate.c_now, rate.c_now + rate.c_1
+        return (rate.of_values(pi, pi_1, pi_0) + 1j * (w_now * change.ds + w_last * last.ds),
+                rate.of_values(b, b_1, b_0) + w_now * change.db + w_last * last.db)
 
     def _flow_numpy(self, body, dt, kinematics, frame, rate) -> _Flow:
         """The flow at t + dt by the numpy stages (the reference of the compiled kernels)."""
@@ -632,12 +636,12 @@ class UnsteadyPanelSolver:
         if gust.active:
             parts += [*self._gust_on_panels(body), gust.x[::-1], gust.w[::-1]]
             size += 2 * n + 2 * gust.x.size
-        x0, y0, theta = frame.x0, frame.y0, frame.theta
-        inputs = (dt, *kinematics, x0, y0, theta, s.gamma_bound + s.pending, length0, ang0, rate.c_now, rate.c_1,
-                  rate.c_0, rate.rest, k, flap, gust.active, gust.x.size, gust.before, *s.v_ref.tolist(),
-                  self._pivot, self.core, self.tol, self.max_iter, self.core_model == "vatistas",
-                  self.wake_model == "free", self.chord)  # flow_kernels.SETTINGS, as _KERNEL_SETTINGS checks
-        out = self._workspace.flow(body, inputs, parts, size, k, self.wake_model == "free")
+        free = self.wake_model == "free"
+        inputs = (dt, *kinematics, frame.x0, frame.y0, frame.theta, s.gamma_bound + s.pending, length0, ang0,
+                  rate.c_now, rate.c_1, rate.c_0, rate.rest, k, flap, gust.active, gust.x.size, gust.before,
+                  *s.v_ref.tolist(), self._pivot, self.core, self.tol, self.max_iter, self.core_model == "vatistas",
+                  free, self.chord)  # flow_kernels.SETTINGS, as _KERNEL_SETTINGS checks
+        out = self._workspace.flow(body, inputs, parts, size, k, free)
         o = _Out._make(out[:flow_kernels.N_OUT].tolist())
         if o.status == flow_kernels.NOT_CONVERGED:
             raise _not_converged(self.max_iter, s.time + dt, o.length, o.ang)
@@ -651,7 +655,6 @@ class UnsteadyPanelSolver:
                    int(o.iterations))
         imp = Impulses(complex(o.a_re, o.a_im), complex(o.pi_re, o.pi_im), complex(o.q_body, o.gamma_body), o.b_body,
                        complex(o.p_body_re, o.p_body_im), complex(o.p_wake_re, o.p_wake_im), o.g_wake)
-        free = self.wake_model == "free"
         wake_u, wake_v = arrays[6 * n:].reshape(2, k)
         return _Flow(sh, qt, phi, cp, (o.cl, o.cd, o.cm), imp, g_b, zy, wake_u if free else None,
                      wake_v if free else None, (o.shed_u, o.shed_v))
