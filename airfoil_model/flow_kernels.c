@@ -17,19 +17,33 @@
 #define INV_2PI (0.5 / 3.14159265358979323846)
 
 /* The layout of the scalar inputs and outputs: checked against flow_kernels.py at load. */
-#define AFC_IN_NAMES "dt u w q x0 y0 theta g_c length0 ang0 c_now c_1 c_0 rest n_wake flap " \
-    "gust_panels n_gust gust_before v_ref_x v_ref_y pivot core tol max_iter vatistas free chord"
+#define AFC_IN_NAMES "dt u w q x0 y0 theta delta w_gust g_c length0 ang0 n_wake flap gust_panels " \
+    "n_gust gust_before v_ref_x v_ref_y has_motion has_rate has_accel has_phi_prev smooth_last last_dt " \
+    "pivot core tol max_iter vatistas free chord kink rate_memory significant"
+/* After the scalars, the step's history (flow_kernels.HISTORY): the last inputs, their rates,
+ * the change of those and the rate scale (6 each), the impulses of the last two instants (12
+ * each, Impulses.to_list, the last first), the free vorticity's change over the last step and
+ * its change over this step so far (6 each, WakeChange.to_list). */
+#define AFC_HISTORY "motion:6 motion_rate:6 motion_accel:6 rate_scale:6 impulses_last:12 impulses_before:12 " \
+    "wake_change_last:6 wake_change:6"
 #define AFC_OUT_NAMES "status iterations length ang ex ey mx my gamma g_shed gamma_w cl cd cm " \
     "a_re a_im pi_re pi_im q_body gamma_body b_body p_body_re p_body_im p_wake_re " \
-    "p_wake_im g_wake shed_u shed_v disc"
+    "p_wake_im g_wake shed_u shed_v disc smooth has_rate has_accel cl_far cd_far cm_far d_pi_re d_pi_im " \
+    "d_b change_a_re change_a_im change_db change_ds_re change_ds_im change_dg"
 
 /* The step's own values first, the solver's settings last; (x0, y0) is the reference point. */
-enum { I_DT, I_U, I_W, I_Q, I_X0, I_Y0, I_THETA, I_GC, I_LEN0, I_ANG0, I_CNOW, I_C1, I_C0, I_REST,
-       I_NWAKE, I_FLAP, I_GUSTP, I_NGUST, I_GUSTB, I_VRX, I_VRY, I_PIVOT, I_CORE, I_TOL, I_MAXIT,
-       I_VATISTAS, I_FREE, I_CHORD, N_IN };
+enum { I_DT, I_U, I_W, I_Q, I_X0, I_Y0, I_THETA, I_DELTA, I_WGUST, I_GC, I_LEN0, I_ANG0, I_NWAKE,
+       I_FLAP, I_GUSTP, I_NGUST, I_GUSTB, I_VRX, I_VRY, I_HAS_MOTION, I_HAS_RATE, I_HAS_ACCEL,
+       I_HAS_PHI_PREV, I_SMOOTH_LAST, I_LAST_DT, I_PIVOT, I_CORE, I_TOL, I_MAXIT, I_VATISTAS, I_FREE,
+       I_CHORD, I_KINK, I_RATE_MEMORY, I_SIGNIFICANT, N_IN };
+enum { H_MOTION = N_IN, H_RATE = H_MOTION + 6, H_ACCEL = H_RATE + 6, H_SCALE = H_ACCEL + 6,
+       H_IMP_LAST = H_SCALE + 6, H_IMP_BEFORE = H_IMP_LAST + 12, H_CHANGE_LAST = H_IMP_BEFORE + 12,
+       H_CHANGE = H_CHANGE_LAST + 6, N_IN_ALL = H_CHANGE + 6 };
 enum { O_STATUS, O_ITER, O_LEN, O_ANG, O_EX, O_EY, O_MX, O_MY, O_GAMMA, O_GSHED, O_GAMMAW, O_CL,
        O_CD, O_CM, O_A_RE, O_A_IM, O_PI_RE, O_PI_IM, O_QBODY, O_GAMMA_BODY, O_BBODY, O_PB_RE, O_PB_IM,
-       O_PW_RE, O_PW_IM, O_GWAKE, O_SHED_U, O_SHED_V, O_DISC, N_OUT };
+       O_PW_RE, O_PW_IM, O_GWAKE, O_SHED_U, O_SHED_V, O_DISC, O_SMOOTH, O_HAS_RATE, O_HAS_ACCEL,
+       O_CL_FAR, O_CD_FAR, O_CM_FAR, O_DPI_RE, O_DPI_IM, O_DB, O_CH_A_RE, O_CH_A_IM, O_CH_DB, O_CH_DS_RE,
+       O_CH_DS_IM, O_CH_DG, N_OUT };
 
 /* Status codes (O_STATUS). */
 enum { AFC_OK = 0, AFC_NOT_CONVERGED = 1, AFC_NO_KUTTA_ROOT = 2, AFC_NO_MEMORY = 3 };
@@ -54,6 +68,7 @@ typedef struct {
 /* The digest of this source the library was compiled from (kernel_build.py passes it). */
 const char *afc_source_digest(void) { return AFC_SOURCE_DIGEST; }
 const char *afc_in_names(void) { return AFC_IN_NAMES; }
+const char *afc_history(void) { return AFC_HISTORY; }
 const char *afc_out_names(void) { return AFC_OUT_NAMES; }
 long afc_body_size(void) { return (long)sizeof(afc_body); }
 
@@ -261,6 +276,67 @@ void afc_panel_arguments(const afc_body *b, const double *in, const double *blk,
     }
 }
 
+/* The kink test of the inputs (panel_unsteady._motion_step): their rates, the change of those per
+ * second and the rate scale into out (6 each); returns whether this step continues the last
+ * ones smoothly. */
+static int motion_step(const double *in, double *rate, double *accel, double *scale, int *has_rate,
+                       int *has_accel)
+{
+    const double dt = in[I_DT], now[6] = {in[I_U], in[I_W], in[I_Q], in[I_THETA], in[I_DELTA], in[I_WGUST]};
+    const double *last = in + H_MOTION, *last_rate = in + H_RATE, *last_accel = in + H_ACCEL;
+    *has_rate = *has_accel = 0;
+    if (in[I_HAS_MOTION] == 0.0) {
+        memcpy(scale, in + H_SCALE, 6 * sizeof(double));
+        return 0;
+    }
+    for (int i = 0; i < 6; i++) {
+        rate[i] = (now[i] - last[i]) / dt;
+        double r = fabs(rate[i]), c = in[I_RATE_MEMORY] * in[H_SCALE + i];
+        scale[i] = r >= c ? r : c;
+    }
+    *has_rate = 1;
+    if (in[I_HAS_RATE] == 0.0)
+        return 0;
+    *has_accel = 1;
+    const double speed = hypot(now[0], now[1]);
+    const double significant[6] = {speed, speed, speed / in[I_CHORD], 1.0, 1.0, speed};
+    int smooth = 1;
+    for (int i = 0; i < 6; i++) {
+        accel[i] = (rate[i] - last_rate[i]) / dt;
+        if (smooth) {
+            double before = in[I_HAS_ACCEL] != 0.0 ? last_accel[i] : 0.0;
+            double c1 = fabs(rate[i] - last_rate[i]), c2 = fabs(accel[i] - before) * dt;
+            double change = c2 < c1 ? c2 : c1;
+            smooth = !(change > in[I_KINK] * scale[i] && change > in[I_SIGNIFICANT] * significant[i] / dt);
+        }
+    }
+    return smooth;
+}
+
+/* complex helpers on (re, im) pairs */
+typedef struct { double re, im; } cplx;
+static cplx cmul(cplx a, cplx b) { return (cplx){a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re}; }
+static cplx cadd(cplx a, cplx b) { return (cplx){a.re + b.re, a.im + b.im}; }
+static cplx csub(cplx a, cplx b) { return (cplx){a.re - b.re, a.im - b.im}; }
+static cplx cscale(double s, cplx a) { return (cplx){s * a.re, s * a.im}; }
+
+/* Impulses.body_about: the body's (Pi, B) of a stored instant h (Impulses.to_list) about o. */
+static void body_about(const double *h, cplx o, cplx *pi, double *b)
+{
+    cplx r = csub((cplx){h[0], h[1]}, o), p_body = {h[7], h[8]};
+    *pi = cadd((cplx){h[2], h[3]}, cmul((cplx){h[4], h[5]}, r));
+    *b = h[6] + (r.re * p_body.im + -r.im * p_body.re);  /* Im(conj(r) p_body) */
+}
+
+/* WakeChange.about: a change (to_list: a, db, ds, dg) about o, written to c. */
+static void change_about(const double *w, cplx o, double c[6])
+{
+    cplx r = csub((cplx){w[0], w[1]}, o), ds = {w[3], w[4]};
+    double db = w[2] + (r.re * ds.re - -r.im * ds.im) + 0.5 * (r.re * r.re + r.im * r.im) * w[5];
+    cplx ds_o = cadd(ds, cscale(w[5], r));
+    c[0] = o.re, c[1] = o.im, c[2] = db, c[3] = ds_o.re, c[4] = ds_o.im, c[5] = w[5];
+}
+
 /* The flow at t + dt. in: N_IN scalars. blk: phi_1[n], phi_0[n], then wake x, y, g [n_wake each,
  * inertial], then (flap) the last step's midpoints x[n], y[n], then (gust_panels) the gust on
  * the panels gu[n], gv[n] (chord-frame components), then the gust's records xs[n_gust],
@@ -270,6 +346,18 @@ void afc_panel_arguments(const afc_body *b, const double *in, const double *blk,
 int afc_flow(const afc_body *b, const double *in, const double *blk, const double *beta,
              const double *log_r2, double *out)
 {
+    /* 0. Whether the inputs continue smoothly, and the weights of d/dt (_PotentialRate.of):
+     *    second order where this step and the last are smooth, first order otherwise. */
+    double rate[6] = {0}, accel[6] = {0}, scale[6] = {0};
+    int has_rate, has_accel;
+    const int smooth = motion_step(in, rate, accel, scale, &has_rate, &has_accel);
+    double c_now = 1.0 / in[I_DT], c_1 = -1.0 / in[I_DT], c_0 = 0.0;
+    if (in[I_HAS_PHI_PREV] != 0.0 && smooth && in[I_SMOOTH_LAST] != 0.0) {
+        const double h1 = in[I_LAST_DT], h2 = in[I_DT];
+        c_now = (2 * h2 + h1) / (h2 * (h1 + h2));
+        c_1 = -(h1 + h2) / (h1 * h2);
+        c_0 = h2 / (h1 * (h1 + h2));
+    }
     const long n = b->n, nr = b->nr, k = (long)in[I_NWAKE], n_gust = (long)in[I_NGUST];
     const double dt = in[I_DT], u = in[I_U], w = in[I_W], q = in[I_Q], pivot = in[I_PIVOT];
     const double cth = cos(in[I_THETA]), sth = sin(in[I_THETA]), x0 = in[I_X0];
@@ -279,9 +367,14 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
     const double *old_mid = wg + k;
     const double *gust_p = old_mid + (in[I_FLAP] != 0.0 ? 2 * n : 0);
     const double *gust_x = gust_p + (in[I_GUSTP] != 0.0 ? 2 * n : 0), *gust_w = gust_x + n_gust;
-    double *sigma = out + N_OUT, *qt = sigma + n, *phi = qt + n, *cp = phi + n, *g_b = cp + n;
+    double *sigma = out + N_OUT + 18, *qt = sigma + n, *phi = qt + n, *cp = phi + n, *g_b = cp + n;
     double *zy = g_b + n, *wake_u = zy + n, *wake_v = wake_u + k;
+    const double rest = c_1 * (phi_1[n - 1] - phi_1[0]) + c_0 * (phi_0[n - 1] - phi_0[0]);
     memset(out, 0, N_OUT * sizeof(double));
+    out[O_SMOOTH] = smooth, out[O_HAS_RATE] = has_rate, out[O_HAS_ACCEL] = has_accel;
+    memcpy(out + N_OUT, rate, sizeof rate);
+    memcpy(out + N_OUT + 6, accel, sizeof accel);
+    memcpy(out + N_OUT + 12, scale, sizeof scale);
 
     double *mem = malloc((size_t)(11 * n + 2 * k + 1) * sizeof(double));
     if (!mem) {
@@ -351,7 +444,7 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
         double w_st = dot(b->w_path, st, n);
         double phi_a = w_wt + dot(b->w_at, s.q0, n) + gl * w_st;
         double phi_b = dot(b->w_at, s.q1, n) + b->w_vt - pl * w_st;
-        if (!kutta_root(a_ends, b_ends, phi_a, phi_b, in[I_CNOW], in[I_REST], dvp2, &gamma, &out[O_DISC])) {
+        if (!kutta_root(a_ends, b_ends, phi_a, phi_b, c_now, rest, dvp2, &gamma, &out[O_DISC])) {
             status = AFC_NO_KUTTA_ROOT;
             break;
         }
@@ -426,7 +519,7 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
     const double chord = in[I_CHORD], v2 = u * u + w * w;
     double fx = 0.0, fy = 0.0, m_ccw = 0.0;
     for (long i = 0; i < n; i++) {
-        double dphi = in[I_CNOW] * phi[i] + in[I_C1] * phi_1[i] + in[I_C0] * phi_0[i];
+        double dphi = c_now * phi[i] + c_1 * phi_1[i] + c_0 * phi_0[i];
         cp[i] = (s.ku[i] * s.ku[i] + s.kv[i] * s.kv[i] - qt[i] * qt[i] - 2.0 * dphi) / v2;
         double fl = -cp[i] * b->length[i] / chord;
         fx += fl * b->nx[i];
@@ -489,6 +582,37 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
     out[O_QBODY] = q_sum, out[O_GAMMA_BODY] = circulation;
     out[O_BBODY] = b_body, out[O_PB_RE] = pb_re, out[O_PB_IM] = pb_im;
     out[O_PW_RE] = pw_re, out[O_PW_IM] = pw_im, out[O_GWAKE] = g_wake;
+
+    /* 6b. The rates of the impulses about the reference point now, held fixed, with the weights
+     *     of dPhi/dt (_impulse_rates): the body's from the stored instants, the free vorticity's
+     *     from the exact changes of this step (with the shed panel) and the last; and the
+     *     far-field loads without a gust (_far_field, far_field_coefficients). */
+    const cplx o = {in[I_X0], in[I_Y0]}, pi_now = {out[O_PI_RE], out[O_PI_IM]};
+    cplx pi_1, pi_0;
+    double b_1, b_0, change[6], last[6];
+    body_about(in + H_IMP_LAST, o, &pi_1, &b_1);
+    body_about(in + H_IMP_BEFORE, o, &pi_0, &b_0);
+    change_about(in + H_CHANGE, o, change);
+    const cplx zr = {x0 + cth * (mx - pivot) + sth * my - o.re, in[I_Y0] - sth * (mx - pivot) + cth * my - o.im};
+    change[2] = change[2] + 0.5 * g_shed * (zr.re * zr.re + zr.im * zr.im);
+    change[3] = change[3] + g_shed * zr.re, change[4] = change[4] + g_shed * zr.im, change[5] = change[5] + g_shed;
+    change_about(in + H_CHANGE_LAST, o, last);
+    const double w_now = c_now, w_last = c_now + c_1;
+    const cplx wave = {w_now * change[3] + w_last * last[3], w_now * change[4] + w_last * last[4]};
+    const cplx d_pi = cadd(cadd(cadd(cscale(c_now, pi_now), cscale(c_1, pi_1)), cscale(c_0, pi_0)),
+                           (cplx){-wave.im, wave.re});
+    const double d_b = c_now * b_body + c_1 * b_1 + c_0 * b_0 + w_now * change[2] + w_last * last[2];
+    const double gamma_all = circulation + g_wake;  /* Impulses.moment_correction */
+    const cplx body_far = csub(pi_now, (cplx){pb_re, pb_im});
+    const double moment = -d_b + (-(va_re * body_far.im + -va_im * body_far.re)
+                                  + q_sum * gamma_all / (2.0 * 3.14159265358979323846));
+    const double fcx = cth * -d_pi.re - sth * -d_pi.im, fcy = sth * -d_pi.re + cth * -d_pi.im;
+    const double speed = sqrt(u * u + w * w), qd = 0.5 * speed * speed * chord;
+    out[O_CL_FAR] = (-fcx * sa + fcy * ca) / qd;
+    out[O_CD_FAR] = (fcx * ca + fcy * sa) / qd;
+    out[O_CM_FAR] = -moment / (qd * chord);
+    out[O_DPI_RE] = d_pi.re, out[O_DPI_IM] = d_pi.im, out[O_DB] = d_b;
+    memcpy(out + O_CH_A_RE, change, sizeof change);
 
     /* 7. Free wake: the velocities at the vortices and the shed panel's midpoint at t + dt
      *    (_field, _store_wake_velocities), inertial; the shed panel's own induction at its

@@ -35,15 +35,23 @@ import numpy as np
 from .influence import panel_directions
 from .kernel_build import LIBRARY, SOURCE, source_digest
 
-# The scalar inputs and outputs of afc_flow, in order (the library's own list must match): the
-# step's values (x0, y0: the reference point, inertial), then the solver's settings (SETTINGS).
-IN_NAMES = ("dt u w q x0 y0 theta g_c length0 ang0 c_now c_1 c_0 rest n_wake flap gust_panels n_gust gust_before "
-            "v_ref_x v_ref_y pivot core tol max_iter vatistas free chord").split()
+# The scalar inputs and outputs of afc_flow, in order (the library's own lists must match): the
+# step's values (x0, y0: the reference point, inertial; flags as 0/1), then the solver's settings
+# (SETTINGS), then the step's history (HISTORY: name and length, the solver's state).
+IN_NAMES = ("dt u w q x0 y0 theta delta w_gust g_c length0 ang0 n_wake flap gust_panels n_gust gust_before "
+            "v_ref_x v_ref_y has_motion has_rate has_accel has_phi_prev smooth_last last_dt "
+            "pivot core tol max_iter vatistas free chord kink rate_memory significant").split()
 SETTINGS = IN_NAMES[IN_NAMES.index("pivot"):]
+HISTORY = (("motion", 6), ("motion_rate", 6), ("motion_accel", 6), ("rate_scale", 6), ("impulses_last", 12),
+           ("impulses_before", 12), ("wake_change_last", 6), ("wake_change", 6))
 OUT_NAMES = ("status iterations length ang ex ey mx my gamma g_shed gamma_w cl cd cm a_re a_im pi_re pi_im "
-             "q_body gamma_body b_body p_body_re p_body_im p_wake_re p_wake_im g_wake shed_u shed_v disc").split()
-_IN_FORMAT = f"{len(IN_NAMES)}d"
+             "q_body gamma_body b_body p_body_re p_body_im p_wake_re p_wake_im g_wake shed_u shed_v disc "
+             "smooth has_rate has_accel cl_far cd_far cm_far d_pi_re d_pi_im d_b change_a_re change_a_im change_db "
+             "change_ds_re change_ds_im change_dg").split()
+N_IN = len(IN_NAMES) + sum(size for _, size in HISTORY)
+_IN_FORMAT = f"{N_IN}d"
 N_OUT = len(OUT_NAMES)
+N_MOTION = 18  # after the scalar outputs: the inputs' rates, the change of those, the rate scale
 OK, NOT_CONVERGED, NO_KUTTA_ROOT, NO_MEMORY = 0, 1, 2, 3  # afc_flow's status
 # The body's arrays in afc_body's order (UnsteadyBody attributes; src_c, src_s: see BodyView).
 _ARRAYS = ("x y xm ym nx ny cos_t sin_t length src_c src_s minv a_t vt minv_vn w_path w_at ell ray_us "
@@ -85,11 +93,12 @@ def _load():
         if lib.afc_source_digest() != digest:
             reason = f"{path} was compiled from another {SOURCE.name}"
             continue
-        for fn in (lib.afc_in_names, lib.afc_out_names):
+        for fn in (lib.afc_in_names, lib.afc_out_names, lib.afc_history):
             fn.restype = ctypes.c_char_p
         lib.afc_body_size.restype = ctypes.c_long
+        history = [f"{name}:{size}" for name, size in HISTORY]
         if (lib.afc_in_names().decode().split() != IN_NAMES or lib.afc_out_names().decode().split() != OUT_NAMES
-                or lib.afc_body_size() != ctypes.sizeof(_Body)):
+                or lib.afc_history().decode().split() != history or lib.afc_body_size() != ctypes.sizeof(_Body)):
             reason = f"{path}: its layout differs from {Path(__file__).name}'s"
             continue
         lib.afc_flow.restype = ctypes.c_int
@@ -159,7 +168,7 @@ class Workspace:
 
     def __init__(self):
         self._lib = _library()[0]
-        self.inputs = np.zeros(len(IN_NAMES))
+        self.inputs = np.zeros(N_IN)
         self._inputs_at = self.inputs.ctypes.data
         self.block = self.out = self.terms = np.zeros(0)
         self._block_at = self._out_at = self._terms_at = 0
@@ -194,7 +203,8 @@ class Workspace:
         body : UnsteadyBody
             The body at t + dt.
         inputs : tuple of float
-            The scalars named by ``IN_NAMES`` (SI units, radians; flags as 0/1).
+            The scalars named by ``IN_NAMES`` (SI units, radians; flags as 0/1), then the history
+            (``HISTORY``).
         parts : list of ndarray
             The array inputs (``size`` values in all), in this order: the potentials of the last two instants [m^2/s]
             (n each); the wake's inertial x, y [m] and circulations [m^2/s] (n_wake each); as
@@ -212,13 +222,15 @@ class Workspace:
         ndarray
             This workspace's output buffer (valid until the next call): ``N_OUT`` scalars named
             by ``OUT_NAMES`` (status, shed panel, body strength, pressure loads, impulses, the
-            shed midpoint's velocity), then sigma [m/s], qt [m/s], phi [m^2/s], cp [1], the
+            shed midpoint's velocity, whether the inputs were smooth, the far-field loads without
+            a gust, the impulse rates, the free vorticity's change), the inputs' rates, the change
+            of those per second and the rate scale (6 each), then sigma [m/s], qt [m/s], phi [m^2/s], cp [1], the
             body's sheet circulations g_b [m^2/s] and the inertial heights of its midpoints
             above the reference point zy [m] (n each), and the free vortices' inertial
             velocities u, v [m/s] (n_wake each).
         """
         view = body_view(body)
-        self._reserve(size, N_OUT + 6 * body.xm.size + 2 * n_wake)
+        self._reserve(size, N_OUT + N_MOTION + 6 * body.xm.size + 2 * n_wake)
         np.concatenate(parts, axis=None, out=self.block[:size])
         struct.pack_into(_IN_FORMAT, self.inputs, 0, *inputs)
         beta_at = log_r2_at = None

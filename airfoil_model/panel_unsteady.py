@@ -270,10 +270,11 @@ class _Shed(NamedTuple):
 
 
 class _Flow(NamedTuple):
-    """The flow at t + dt, by either route (the numpy stages or the compiled kernels): the shed
-    panel with the body's strengths, the surface velocity and potential, the pressure and its
-    loads, the impulses, and (free wake) the velocities of the vortices and of the shed panel's
-    midpoint (inertial, the gust's own velocity not included)."""
+    """The flow at t + dt and its loads, by either route (the numpy stages or the compiled
+    kernels): the shed panel with the body's strengths, the surface velocity and potential, the
+    pressure and its loads, the impulses, (free wake) the velocities of the vortices and of the
+    shed panel's midpoint (inertial, the gust's own velocity not included), the kink test of the
+    inputs, and the rates of the impulses with the far-field loads they give in still air."""
 
     sh: _Shed
     qt: np.ndarray  # tangential velocity relative to the body [m/s]
@@ -286,10 +287,20 @@ class _Flow(NamedTuple):
     wake_u: np.ndarray | None  # [m/s]
     wake_v: np.ndarray | None
     shed_vel: tuple  # [m/s]
+    smooth: bool  # the inputs continued the last steps smoothly (_motion_step) ...
+    motion_rate: tuple | None  # ... their rates, the change of those per second, the rate scale
+    motion_accel: tuple | None
+    rate_scale: tuple
+    change: WakeChange  # how this step changed the free vorticity, the shed panel included
+    d_pi: complex  # the rates of the impulses (_impulse_rates) [m^3/s^2, m^4/s^2]
+    d_b: float
+    far: tuple  # cl, cd, cm from them, without a gust [1]
 
 
 _Out = namedtuple("_Out", flow_kernels.OUT_NAMES)  # the compiled flow's scalar results
-_KERNEL_SETTINGS = ["pivot", "core", "tol", "max_iter", "vatistas", "free", "chord"]  # the order _flow_compiled passes
+# The order _flow_compiled passes the settings in.
+_KERNEL_SETTINGS = ["pivot", "core", "tol", "max_iter", "vatistas", "free", "chord", "kink", "rate_memory",
+                    "significant"]
 if flow_kernels.SETTINGS != _KERNEL_SETTINGS:
     raise ImportError(f"flow_kernels.SETTINGS {flow_kernels.SETTINGS} != the solver's {_KERNEL_SETTINGS}")
 
@@ -484,7 +495,8 @@ class UnsteadyPanelSolver:
         # and keeps its angular impulse about that point.
         v_a = complex(*s.v_ref)
         d_pi = -1j * q * (imp.pi + imp.p_wake) + (imp.q_gamma + 1j * imp.g_wake) * v_a
-        self._far_field(imp, d_pi, (v_a.conjugate() * (imp.p_body + imp.p_wake)).imag, gust, self.last)
+        self.last.cl, self.last.cd, self.last.cm = self._far_field(
+            imp, d_pi, (v_a.conjugate() * (imp.p_body + imp.p_wake)).imag, gust, self.last.alpha, self.last.speed)
         return self.last
 
     def step(self, dt: float, u: float, w: float, q: float, theta: float,
@@ -553,27 +565,24 @@ class UnsteadyPanelSolver:
         if gusty:
             s.gust.record(frame.to_inertial(body.x[body.le], body.y[body.le])[0], w_gust, le_before)
         motion = (*kinematics, theta, delta, w_gust)
-        smooth, motion_rate, motion_accel, rate_scale = _motion_step(s, motion, dt, self.chord)
-        # BDF2 reaches two steps back: both this step and the last must be smooth.
-        rate = _PotentialRate.of(s, dt, smooth and s.smooth)
-        # 3.-5. The flow at t + dt: boundary conditions, shed panel, surface velocity, potential
-        #    and pressure, impulses, the velocities of the free vortices.
-        flow = self._flow(body, dt, kinematics, frame, rate)
+        # 3.-5. The flow at t + dt: the kink test of the inputs, boundary conditions, shed panel,
+        #    surface velocity, potential and pressure, impulses, the velocities of the free
+        #    vortices, the rates of the impulses.
+        flow = self._flow(body, dt, kinematics, motion, frame, change)
         sh = flow.sh
         # 6. Bookkeeping and loads at t + dt.
         self._commit(body, frame, dt, delta, body.mid, flow.phi, sh)
-        s.motion, s.motion_rate, s.motion_accel = motion, motion_rate, motion_accel
-        s.rate_scale, s.smooth = rate_scale, smooth
+        s.motion, s.motion_rate, s.motion_accel, s.rate_scale = motion, flow.motion_rate, flow.motion_accel, \
+            flow.rate_scale
+        s.smooth = flow.smooth
         u, w = kinematics[0], kinematics[1]
-        result = UnsteadyStep(s.time, math.nan, math.nan, math.nan, *flow.pressure, math.atan2(w, u),
-                              math.sqrt(u * u + w * w), flow.cp, float(sh.gamma * body.perimeter), float(sh.g_shed),
-                              int(sh.iterations), int(s.wake.size))
-        imp = flow.imp
-        gust = self._gust_loads(body, frame, flow.g_b, flow.zy, sh.sigma, self._free_vorticity(frame, sh)) \
-            if s.gust.active else _NO_GUST
-        change = change.about(imp.a).with_vortex(sh.g_shed, complex(*frame.to_inertial(sh.mx, sh.my)))
-        self._far_field(imp, *self._impulse_rates(imp, change, rate), gust, result)
-        s.impulses, s.wake_change = [s.impulses[-1], imp], change
+        result = UnsteadyStep(s.time, *flow.far, *flow.pressure, math.atan2(w, u), math.sqrt(u * u + w * w), flow.cp,
+                              float(sh.gamma * body.perimeter), float(sh.g_shed), int(sh.iterations), int(s.wake.size))
+        if s.gust.active:  # the far-field loads with what the gust adds
+            gust = self._gust_loads(body, frame, flow.g_b, flow.zy, sh.sigma, self._free_vorticity(frame, sh))
+            result.cl, result.cd, result.cm = self._far_field(flow.imp, flow.d_pi, flow.d_b, gust, result.alpha,
+                                                              result.speed)
+        s.impulses, s.wake_change = [s.impulses[-1], flow.imp], flow.change
         # 7. Wake velocities at t + dt, for the next convection step.
         if self.wake_model == "free":
             self._store_wake_velocities(body, frame, sh, flow)
@@ -592,9 +601,13 @@ class UnsteadyPanelSolver:
         return (rate.of_values(pi, pi_1, pi_0) + 1j * (w_now * change.ds + w_last * last.ds),
                 rate.of_values(b, b_1, b_0) + w_now * change.db + w_last * last.db)
 
-    def _flow_numpy(self, body, dt, kinematics, frame, rate) -> _Flow:
-        """The flow at t + dt by the numpy stages (the reference of the compiled kernels)."""
+    def _flow_numpy(self, body, dt, kinematics, motion, frame, change) -> _Flow:
+        """The flow at t + dt and its loads by the numpy stages (the reference of the compiled
+        kernels), given the inputs ``motion`` and the free vorticity's ``change`` so far."""
         s = self._s
+        smooth, motion_rate, motion_accel, rate_scale = _motion_step(s, motion, dt, self.chord)
+        # BDF2 reaches two steps back: both this step and the last must be smooth.
+        rate = _PotentialRate.of(s, dt, smooth and s.smooth)
         wcx, wcy = frame.to_chord(s.wake.x, s.wake.y)  # the wake as the body sees it
         # 3. The known part of the boundary conditions: the air's motion relative to the
         #    surface (a moving flap included) and the wake's velocity at the midpoints.
@@ -619,16 +632,23 @@ class UnsteadyPanelSolver:
             fv[-1] -= sh.gamma_w * shed_self[1]
             iu, iv = frame.vector_to_inertial(fu, fv)
             wake_u, wake_v, shed_vel = iu[:-1], iv[:-1], (iu[-1], iv[-1])
-        return _Flow(sh, qt, phi, cp, (cl, cd, cm), imp, g_b, zy, wake_u, wake_v, shed_vel)
+        # 6. The rates of the impulses and the far-field loads in still air.
+        change = change.about(imp.a).with_vortex(sh.g_shed, complex(*frame.to_inertial(sh.mx, sh.my)))
+        d_pi, d_b = self._impulse_rates(imp, change, rate)
+        u, w = kinematics[0], kinematics[1]
+        far = self._far_field(imp, d_pi, d_b, _NO_GUST, math.atan2(w, u), math.sqrt(u * u + w * w))
+        return _Flow(sh, qt, phi, cp, (cl, cd, cm), imp, g_b, zy, wake_u, wake_v, shed_vel, smooth, motion_rate,
+                     motion_accel, rate_scale, change, d_pi, d_b, far)
 
-    def _flow_compiled(self, body, dt, kinematics, frame, rate) -> _Flow:
-        """The flow at t + dt by the compiled kernels (``flow_kernels``: the same stages)."""
+    def _flow_compiled(self, body, dt, kinematics, motion, frame, change) -> _Flow:
+        """The flow at t + dt and its loads by the compiled kernels (``flow_kernels``: the same
+        stages and formulas)."""
         s = self._s
         wake, gust = s.wake, s.gust
         n, k = body.xm.size, wake.size
         length0, ang0 = self._first_guess(body, dt, kinematics)
         flap = s.mid is not body.mid
-        parts = [rate.phi_1, rate.phi_0, wake.x, wake.y, wake.g]
+        parts = [s.phi, s.phi_prev if s.phi_prev is not None else s.phi, wake.x, wake.y, wake.g]
         size = 2 * n + 3 * k
         if flap:
             parts.append(s.mid)
@@ -637,10 +657,14 @@ class UnsteadyPanelSolver:
             parts += [*self._gust_on_panels(body), gust.x[::-1], gust.w[::-1]]
             size += 2 * n + 2 * gust.x.size
         free = self.wake_model == "free"
-        inputs = (dt, *kinematics, frame.x0, frame.y0, frame.theta, s.gamma_bound + s.pending, length0, ang0,
-                  rate.c_now, rate.c_1, rate.c_0, rate.rest, k, flap, gust.active, gust.x.size, gust.before,
-                  *s.v_ref.tolist(), self._pivot, self.core, self.tol, self.max_iter, self.core_model == "vatistas",
-                  free, self.chord)  # flow_kernels.SETTINGS, as _KERNEL_SETTINGS checks
+        inputs = (dt, *kinematics, frame.x0, frame.y0, frame.theta, motion[4], motion[5], s.gamma_bound + s.pending,
+                  length0, ang0, k, flap, gust.active, gust.x.size, gust.before, *s.v_ref.tolist(),
+                  s.motion is not None, s.motion_rate is not None, s.motion_accel is not None, s.phi_prev is not None,
+                  s.smooth, s.last_dt,
+                  self._pivot, self.core, self.tol, self.max_iter, self.core_model == "vatistas", free, self.chord,
+                  KINK, RATE_MEMORY, SIGNIFICANT,  # flow_kernels.SETTINGS, as _KERNEL_SETTINGS checks
+                  *_six(s.motion), *_six(s.motion_rate), *_six(s.motion_accel), *s.rate_scale,
+                  *s.impulses[-1].to_list(), *s.impulses[0].to_list(), *s.wake_change.to_list(), *change.to_list())
         out = self._workspace.flow(body, inputs, parts, size, k, free)
         o = _Out._make(out[:flow_kernels.N_OUT].tolist())
         if o.status == flow_kernels.NOT_CONVERGED:
@@ -649,15 +673,21 @@ class UnsteadyPanelSolver:
             raise _no_kutta_root(o.disc)
         if o.status != flow_kernels.OK:
             raise MemoryError("the flow kernels could not allocate their scratch arrays")
-        arrays = out[flow_kernels.N_OUT:flow_kernels.N_OUT + 6 * n + 2 * k].copy()  # the buffer is reused
+        first = flow_kernels.N_OUT + flow_kernels.N_MOTION
+        history = out[flow_kernels.N_OUT:first].tolist()
+        arrays = out[first:first + 6 * n + 2 * k].copy()  # the buffer is reused
         sigma, qt, phi, cp, g_b, zy = arrays[:6 * n].reshape(6, n)
         sh = _Shed(o.length, o.ang, o.ex, o.ey, o.mx, o.my, sigma, o.gamma, o.g_shed, o.gamma_w, None,
                    int(o.iterations))
         imp = Impulses(complex(o.a_re, o.a_im), complex(o.pi_re, o.pi_im), complex(o.q_body, o.gamma_body), o.b_body,
                        complex(o.p_body_re, o.p_body_im), complex(o.p_wake_re, o.p_wake_im), o.g_wake)
         wake_u, wake_v = arrays[6 * n:].reshape(2, k)
+        change = WakeChange(complex(o.change_a_re, o.change_a_im), o.change_db,
+                            complex(o.change_ds_re, o.change_ds_im), o.change_dg)
         return _Flow(sh, qt, phi, cp, (o.cl, o.cd, o.cm), imp, g_b, zy, wake_u if free else None,
-                     wake_v if free else None, (o.shed_u, o.shed_v))
+                     wake_v if free else None, (o.shed_u, o.shed_v), bool(o.smooth),
+                     tuple(history[:6]) if o.has_rate else None, tuple(history[6:12]) if o.has_accel else None,
+                     tuple(history[12:]), change, complex(o.d_pi_re, o.d_pi_im), o.d_b, (o.cl_far, o.cd_far, o.cm_far))
 
     def _move(self, dt, kinematics, theta) -> Frame:
         """Move the reference point to t + dt (trapezoidal rule on its inertial velocity)."""
@@ -872,14 +902,15 @@ class UnsteadyPanelSolver:
         moment = float(g_b @ (w_b * zy) + g_f @ (w_f * y_f))
         return _GustLoads(force, moment, 1j * float(gust.at(np.array([self._s.x_ref[0]]))[0]))
 
-    def _far_field(self, imp: Impulses, d_pi: complex, d_b: float, gust: _GustLoads, result) -> None:
-        """The far-field loads from the rates of the impulses about the reference point held
-        fixed, d_pi [m^3/s^2] and d_b [m^4/s^2]: force -d_pi, moment -d_b plus the correction
-        to the far-field impulse of the body, and the gust's force and moment."""
+    def _far_field(self, imp: Impulses, d_pi: complex, d_b: float, gust: _GustLoads, alpha: float,
+                   speed: float) -> tuple[float, float, float]:
+        """The far-field loads (cl, cd, cm) from the rates of the impulses about the reference point
+        held fixed, d_pi [m^3/s^2] and d_b [m^4/s^2]: force -d_pi, moment -d_b plus the correction
+        to the far-field impulse of the body, and the gust's force and moment; at the angle of
+        attack alpha [rad] and airspeed speed [m/s]."""
         force = -d_pi + gust.force
         moment = -d_b + imp.moment_correction(complex(*self._s.v_ref) - gust.air) + gust.moment
-        result.cl, result.cd, result.cm = far_field_coefficients(
-            force, moment, self._s.theta, result.alpha, result.speed, self.chord)
+        return far_field_coefficients(force, moment, self._s.theta, alpha, speed, self.chord)
 
     def _advance_wake(self, dt) -> WakeChange:
         """Move every free vortex over dt, then turn the last shed panel into a vortex; how that
@@ -991,6 +1022,11 @@ def _kutta_root(a, b, phi_a, phi_b, c_now, rest, dvp2):
     qq = -0.5 * (qb + math.copysign(root, qb))
     roots = (qq / qa, qc / qq if qq != 0.0 else -qb / qa)
     return min(roots, key=lambda g: abs(g - lin))
+
+
+def _six(values):
+    """Six floats: the values, or zeros for None (the compiled kernels' form of an unknown history)."""
+    return (0.0,) * 6 if values is None else values
 
 
 def _shallow_copy(obj):
