@@ -129,9 +129,9 @@ class _State:
 
     time: float = 0.0
     started: bool = False
-    x_ref: np.ndarray = field(default_factory=lambda: np.zeros(2))  # inertial position [m]
+    x_ref: tuple = (0.0, 0.0)  # inertial position [m]
     theta: float = 0.0
-    v_ref: np.ndarray = field(default_factory=lambda: np.zeros(2))  # inertial velocity [m/s]
+    v_ref: tuple = (0.0, 0.0)  # inertial velocity [m/s]
     delta: float = 0.0
     gamma_bound: float = 0.0
     gamma_total: float = 0.0
@@ -149,8 +149,8 @@ class _State:
     shed_hist: tuple | None = None
     shed_ang: float = 0.0
     shed_gamma: float = 0.0
-    shed_mid: np.ndarray = field(default_factory=lambda: np.zeros(2))  # inertial
-    shed_vel: np.ndarray = field(default_factory=lambda: np.zeros(2))  # inertial, induced
+    shed_mid: tuple = (0.0, 0.0)  # inertial
+    shed_vel: tuple = (0.0, 0.0)  # inertial, induced
     has_shed: bool = False
     wake: Wake = field(default_factory=Wake)  # the free vortices (inertial)
     gust: Gust = field(default_factory=Gust)  # the vertical gust field met so far (inertial)
@@ -448,7 +448,7 @@ class UnsteadyPanelSolver:
         _check_inputs(u, w, q, theta, delta, w_gust)
         s = self._s = _State()
         s.theta = float(theta)
-        s.v_ref = np.array(inertial_velocity(u, w, theta))
+        s.v_ref = tuple(float(v) for v in inertial_velocity(u, w, theta))
         s.delta = float(delta)
         body = self.body(delta)
         s.mid = body.mid
@@ -658,7 +658,7 @@ class UnsteadyPanelSolver:
             size += 2 * n + 2 * gust.x.size
         free = self.wake_model == "free"
         inputs = (dt, *kinematics, frame.x0, frame.y0, frame.theta, motion[4], motion[5], s.gamma_bound + s.pending,
-                  length0, ang0, k, flap, gust.active, gust.x.size, gust.before, *s.v_ref.tolist(),
+                  length0, ang0, k, flap, gust.active, gust.x.size, gust.before, *s.v_ref,
                   s.motion is not None, s.motion_rate is not None, s.motion_accel is not None, s.phi_prev is not None,
                   s.smooth, s.last_dt,
                   self._pivot, self.core, self.tol, self.max_iter, self.core_model == "vatistas", free, self.chord,
@@ -692,11 +692,11 @@ class UnsteadyPanelSolver:
     def _move(self, dt, kinematics, theta) -> Frame:
         """Move the reference point to t + dt (trapezoidal rule on its inertial velocity)."""
         s = self._s
-        (vx, vy), (x, y) = s.v_ref.tolist(), s.x_ref.tolist()
+        (vx, vy), (x, y) = s.v_ref, s.x_ref
         vx_new, vy_new = inertial_velocity(kinematics[0], kinematics[1], theta)
         half = 0.5 * dt
         x, y = x + half * (vx + vx_new), y + half * (vy + vy_new)
-        s.x_ref, s.v_ref, s.theta = np.array([x, y]), np.array([vx_new, vy_new]), theta
+        s.x_ref, s.v_ref, s.theta = (x, y), (vx_new, vy_new), theta
         return Frame(x, y, theta, self._pivot)
 
     def _boundary(self, body, kinematics, v_flap, wcx, wcy) -> _Boundary:
@@ -817,7 +817,7 @@ class UnsteadyPanelSolver:
         s.pending = 0.0
         s.shed_hist = ((s.shed_len, s.shed_ang), (sh.length / dt, sh.angle)) if s.steps > 1 else None
         s.shed_len, s.shed_ang, s.shed_gamma = sh.length / dt, sh.angle, sh.g_shed
-        s.shed_mid = np.array(frame.to_inertial(sh.mx, sh.my))
+        s.shed_mid = frame.to_inertial(sh.mx, sh.my)
         s.has_shed = True
 
     def _store_wake_velocities(self, body, frame, sh, flow):
@@ -832,7 +832,7 @@ class UnsteadyPanelSolver:
             te_x = frame.to_inertial(*body.te)[0]
             gust.forget_beyond(max(float(wake.x.max()) if wake.size else te_x, te_x) + self.chord)
         self._s.wake.set_velocities(flow.wake_u, wake_v)
-        self._s.shed_vel = np.array([shed_u, shed_v])
+        self._s.shed_vel = (shed_u, shed_v)
 
     def _loads(self, body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, nw):
         """Pressure coefficients and load coefficients about the reference point."""
@@ -935,7 +935,7 @@ class UnsteadyPanelSolver:
             s.pending += g  # not worth a vortex: kept in the books, shed with the next one
             change = change.with_vortex(-g, complex(mx, my))
         else:
-            u, v = s.shed_vel.tolist()
+            u, v = s.shed_vel
             dx, dy = (dt * u, dt * v) if free else (0.0, 0.0)
             s.wake.add(mx + dx, my + dy, g, u, v)
             # The shed panel's midpoint moves to where the vortex is released.
