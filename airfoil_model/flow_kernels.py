@@ -172,6 +172,7 @@ class Workspace:
         self._inputs_at = self.inputs.ctypes.data
         self.block = self.out = self.terms = np.zeros(0)
         self._block_at = self._out_at = self._terms_at = 0
+        self._body = self._view = None  # the last body seen and its view
 
     def advance(self, wake, dt: float, a: complex):
         """Move the free vortices of ``wake`` (a :class:`~airfoil_model.wake.Wake`, replaced by
@@ -188,6 +189,8 @@ class Workspace:
 
     def _reserve(self, block: int, out: int) -> None:
         """Room for ``block`` inputs and ``out`` outputs."""
+        if block <= self.block.size and out <= self.out.size:
+            return
         if block > self.block.size:
             self.block = np.empty(2 * block)
             self._block_at = self.block.ctypes.data
@@ -229,7 +232,9 @@ class Workspace:
             above the reference point zy [m] (n each), and the free vortices' inertial
             velocities u, v [m/s] (n_wake each).
         """
-        view = body_view(body)
+        if body is not self._body:
+            self._body, self._view = body, body_view(body)
+        view = self._view
         self._reserve(size, N_OUT + N_MOTION + 6 * body.xm.size + 2 * n_wake)
         np.concatenate(parts, axis=None, out=self.block[:size])
         struct.pack_into(_IN_FORMAT, self.inputs, 0, *inputs)

@@ -648,7 +648,9 @@ class UnsteadyPanelSolver:
         n, k = body.xm.size, wake.size
         length0, ang0 = self._first_guess(body, dt, kinematics)
         flap = s.mid is not body.mid
-        parts = [s.phi, s.phi_prev if s.phi_prev is not None else s.phi, wake.x, wake.y, wake.g]
+        parts = [s.phi, s.phi_prev if s.phi_prev is not None else s.phi]
+        if k:
+            parts += [wake.x, wake.y, wake.g]
         size = 2 * n + 3 * k
         if flap:
             parts.append(s.mid)
