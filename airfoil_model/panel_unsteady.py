@@ -261,7 +261,7 @@ class _Shed(NamedTuple):
     ey: float
     mx: float  # its midpoint [m]
     my: float
-    sigma: np.ndarray  # source strengths [m/s]
+    sigma: np.ndarray | None  # source strengths [m/s] (the compiled route keeps them in a gust only)
     gamma: float  # body vortex strength [m/s]
     g_shed: float  # its circulation, clockwise [m^2/s]
     gamma_w: float  # its strength g_shed / length [m/s]
@@ -277,13 +277,13 @@ class _Flow(NamedTuple):
     inputs, and the rates of the impulses with the far-field loads they give in still air."""
 
     sh: _Shed
-    qt: np.ndarray  # tangential velocity relative to the body [m/s]
+    qt: np.ndarray | None  # tangential velocity relative to the body [m/s] (as sigma)
     phi: np.ndarray  # surface potential [m^2/s]
     cp: np.ndarray  # pressure coefficient [1]
     pressure: tuple  # cl, cd, cm of the pressure [1]
     imp: Impulses
-    g_b: np.ndarray  # the body's equivalent sheet, circulation per panel [m^2/s]
-    zy: np.ndarray  # inertial heights of the midpoints above the reference point [m]
+    g_b: np.ndarray | None  # the body's equivalent sheet, circulation per panel [m^2/s] (as sigma)
+    zy: np.ndarray | None  # inertial heights of the midpoints above the reference point [m] (as sigma)
     wake_u: np.ndarray | None  # [m/s]
     wake_v: np.ndarray | None
     shed_vel: tuple  # [m/s]
@@ -678,12 +678,15 @@ class UnsteadyPanelSolver:
         first = flow_kernels.N_OUT + flow_kernels.N_MOTION
         history = out[flow_kernels.N_OUT:first].tolist()
         arrays = out[first:first + 6 * n + 2 * k].copy()  # the buffer is reused
-        sigma, qt, phi, cp, g_b, zy = arrays[:6 * n].reshape(6, n)
+        phi, cp = arrays[2 * n:3 * n], arrays[3 * n:4 * n]
+        # sigma, qt, g_b and zy serve the gust's loads only
+        sigma, qt, g_b, zy = (arrays[:n], arrays[n:2 * n], arrays[4 * n:5 * n], arrays[5 * n:6 * n]) if gust.active \
+            else (None, None, None, None)
         sh = _Shed(o.length, o.ang, o.ex, o.ey, o.mx, o.my, sigma, o.gamma, o.g_shed, o.gamma_w, None,
                    int(o.iterations))
         imp = Impulses(complex(o.a_re, o.a_im), complex(o.pi_re, o.pi_im), complex(o.q_body, o.gamma_body), o.b_body,
                        complex(o.p_body_re, o.p_body_im), complex(o.p_wake_re, o.p_wake_im), o.g_wake)
-        wake_u, wake_v = arrays[6 * n:].reshape(2, k)
+        wake_u, wake_v = arrays[6 * n:6 * n + k], arrays[6 * n + k:]
         change = WakeChange(complex(o.change_a_re, o.change_a_im), o.change_db,
                             complex(o.change_ds_re, o.change_ds_im), o.change_dg)
         return _Flow(sh, qt, phi, cp, (o.cl, o.cd, o.cm), imp, g_b, zy, wake_u if free else None,
