@@ -3,11 +3,13 @@
 The library's functions are pure functions of arrays (no state, nothing kept between calls):
 
 - ``afc_flow``: given the body at t + dt (an :class:`~airfoil_model.unsteady_body.UnsteadyBody`),
-  the step's kinematics and pose, the wake and the potentials of the last two instants, what the
+  the step's inputs and pose, the wake, and the step's history (the last inputs and their rates,
+  the potentials and impulses of the last two instants, the free vorticity's changes), what the
   numpy stages of :class:`~airfoil_model.panel_unsteady.UnsteadyPanelSolver` compute between
-  moving the body and committing the state — the shed panel, the surface velocity and potential,
-  the pressure and its loads, the flow's impulses, and the velocities of the free vortices — with
-  the same formulas, to rounding (the tests hold the two routes to 1e-12);
+  moving the body and committing the state — the kink test of the inputs and the weights of
+  d/dt, the shed panel, the surface velocity and potential, the pressure and its loads, the
+  flow's impulses and their rates with the far-field loads in still air, and the velocities of
+  the free vortices — with the same formulas, to rounding (the tests hold the two routes to 1e-12);
 - ``afc_panel_arguments``: the arguments of the atan2 and log of the body's influence on the free
   vortices, which numpy then takes in bulk (its SIMD versions are 5-10x faster than the C
   library's scalar ones) for ``afc_flow`` to use;

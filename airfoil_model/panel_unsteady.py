@@ -36,10 +36,11 @@ would need two, and it is second-order accurate, where Euler is first.
 Far-wake vortices are merged (see :class:`airfoil_model.wake.MergeSettings`)
 so that the cost per step stays bounded on long runs.
 
-Two routes compute the flow of a step (stages 3 to 5 of :meth:`UnsteadyPanelSolver._step`) and
+Two routes compute the flow of a step and its loads (stages 3 to 6 of
+:meth:`UnsteadyPanelSolver._step`: the kink test of the inputs, the flow, the impulse rates) and
 the wake's move: the numpy stages below, the reference, and the same formulas compiled
-(``flow_kernels``), the default where they are installed; everything else — the state, the
-kink test, the impulse rates, merging, rollback — is this module's, shared by both.
+(``flow_kernels``), the default where they are installed; the state, merging, the gust's records
+and loads, and rollback are this module's, shared by both.
 """
 from __future__ import annotations
 
