@@ -90,7 +90,7 @@ class Aerodynamics(ModelSlave):
             self._solver_key = key
             if v["kernels"] == "auto" and self._solver.kernels == "numpy" and lib.flow_kernels.why_not():
                 self.log(f"the compiled flow kernels did not load ({lib.flow_kernels.why_not()}): the numpy "
-                         "stages run, with the same results, about 4 times slower", Fmi2Status.warning)
+                         "stages run, with the same results, 4 to 6 times slower", Fmi2Status.warning)
         span = self.param("span", positive=True)
         # Dynamic pressure times reference area, per (m/s)^2, and the chord: fixed after here.
         self._scale = (0.5 * v["rho"] * v["chord"] * span, v["chord"])
