@@ -1,12 +1,14 @@
 /* The flow of one unsteady step, compiled: the same stages and formulas as the numpy
  * reference in panel_unsteady.py (see flow_kernels.py for the contract).
  *
- * Given the body at t + dt (panels, factored source matrix), the wake as the body sees it and
- * the step's kinematics, afc_flow computes: the known part of the boundary conditions, the shed
- * panel's iterations (flow tangency, Kelvin, the unsteady Kutta condition in closed form), the
- * surface velocity and potential, the pressure loads, the flow's impulses, and the velocities
- * of the free vortices and of the shed panel's midpoint at t + dt. No allocation survives a call,
- * no global state: a pure function of its arguments.
+ * Given the body at t + dt (panels, factored source matrix), the wake, the step's inputs and its
+ * history, afc_flow computes: the kink test of the inputs and the weights of d/dt, the known part
+ * of the boundary conditions, the shed panel's iterations (flow tangency, Kelvin, the unsteady
+ * Kutta condition in closed form), the surface velocity and potential, the pressure loads, the
+ * flow's impulses and their rates with the far-field loads in still air, and the velocities of
+ * the free vortices and of the shed panel's midpoint at t + dt. afc_advance moves the free
+ * vortices; afc_panel_arguments prepares the arguments numpy takes atan2 and log of in bulk.
+ * No allocation survives a call, no global state: pure functions of their arguments.
  *
  * Chord frame: x aft, y up, metres. Vortices are clockwise positive.
  */
@@ -69,6 +71,7 @@ typedef struct {
 const char *afc_source_digest(void) { return AFC_SOURCE_DIGEST; }
 const char *afc_in_names(void) { return AFC_IN_NAMES; }
 const char *afc_history(void) { return AFC_HISTORY; }
+long afc_n_inputs(void) { return N_IN_ALL; }
 const char *afc_out_names(void) { return AFC_OUT_NAMES; }
 long afc_body_size(void) { return (long)sizeof(afc_body); }
 

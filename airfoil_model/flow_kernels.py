@@ -97,10 +97,11 @@ def _load():
             continue
         for fn in (lib.afc_in_names, lib.afc_out_names, lib.afc_history):
             fn.restype = ctypes.c_char_p
-        lib.afc_body_size.restype = ctypes.c_long
+        lib.afc_body_size.restype = lib.afc_n_inputs.restype = ctypes.c_long
         history = [f"{name}:{size}" for name, size in HISTORY]
         if (lib.afc_in_names().decode().split() != IN_NAMES or lib.afc_out_names().decode().split() != OUT_NAMES
-                or lib.afc_history().decode().split() != history or lib.afc_body_size() != ctypes.sizeof(_Body)):
+                or lib.afc_history().decode().split() != history or lib.afc_n_inputs() != N_IN
+                or lib.afc_body_size() != ctypes.sizeof(_Body)):
             reason = f"{path}: its layout differs from {Path(__file__).name}'s"
             continue
         lib.afc_flow.restype = ctypes.c_int
