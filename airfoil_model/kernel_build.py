@@ -22,18 +22,26 @@ def source_digest(source: Path = SOURCE) -> str:
     return hashlib.sha256(Path(source).read_bytes()).hexdigest()[:16]
 
 
-def compile_kernels(out: Path, source: Path = SOURCE) -> Path:
-    """Compile ``source`` into the shared library ``out`` (``CC``, default gcc; warnings are
-    errors; ``AFC_EXTRA_CFLAGS`` adds flags). Raises RuntimeError naming the cause."""
-    out = Path(out)
+def compile_library(source: Path, out: Path, flags, purpose: str, includes=(), libs=()) -> Path:
+    """Compile one C source into the shared library ``out`` with ``flags`` (``CC``, default gcc;
+    ``AFC_EXTRA_CFLAGS`` adds flags, e.g. the tests' sanitizers). Raises RuntimeError naming the
+    cause (``purpose`` says what the compiler was wanted for)."""
+    source, out = Path(source), Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     cc = os.environ.get("CC", "gcc")
-    cmd = [cc, *CFLAGS, *shlex.split(os.environ.get("AFC_EXTRA_CFLAGS", "")),
-           f'-DAFC_SOURCE_DIGEST="{source_digest(source)}"', "-o", str(out), str(source), "-lm"]
+    cmd = [cc, *flags, *shlex.split(os.environ.get("AFC_EXTRA_CFLAGS", "")), *(f"-I{d}" for d in includes),
+           "-o", str(out), str(source), *libs]
     try:
         subprocess.run(cmd, check=True, capture_output=True, text=True)
     except FileNotFoundError:
-        raise RuntimeError(f"no C compiler '{cc}' for the flow kernels") from None
+        raise RuntimeError(f"no C compiler '{cc}' {purpose}") from None
     except subprocess.CalledProcessError as exc:
         raise RuntimeError(f"compiling {source.name} failed: {exc.stderr.strip()[:500]}") from None
     return out
+
+
+def compile_kernels(out: Path, source: Path = SOURCE) -> Path:
+    """Compile the flow kernels ``source`` into the shared library ``out``, carrying the
+    source's digest (warnings are errors). Raises RuntimeError naming the cause."""
+    flags = (*CFLAGS, f'-DAFC_SOURCE_DIGEST="{source_digest(source)}"')
+    return compile_library(source, out, flags, "for the flow kernels", libs=("-lm",))

@@ -11,7 +11,6 @@ from __future__ import annotations
 import hashlib
 import math
 import os
-import shlex
 import shutil
 import subprocess
 import sys
@@ -69,18 +68,12 @@ CFLAGS = ["-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror"]
 def _compile(workdir: Path, source: str, out_name: str, includes: list[str], libs: list[str]) -> Path:
     """Compile one C source of fmus/guard into a shared library (warnings are errors;
     ``AFC_EXTRA_CFLAGS`` adds flags, e.g. the sanitizers for the tests)."""
-    out = workdir / out_name
-    cc = os.environ.get("CC", "gcc")
-    extra = shlex.split(os.environ.get("AFC_EXTRA_CFLAGS", ""))
-    cmd = [cc, *CFLAGS, *extra] + [f"-I{d}" for d in includes] + [
-        "-o", str(out), str(HERE / "guard" / source)] + libs
+    from airfoil_model.kernel_build import compile_library
     try:
-        subprocess.run(cmd, check=True, capture_output=True, text=True)
-    except FileNotFoundError:
-        raise BuildError(f"no C compiler '{cc}' to build the FMU binary (install gcc)") from None
-    except subprocess.CalledProcessError as exc:
-        raise BuildError(f"compiling {source} failed: {exc.stderr.strip()[:500]}") from None
-    return out
+        return compile_library(HERE / "guard" / source, workdir / out_name, CFLAGS,
+                               "to build the FMU binary (install gcc)", includes, libs)
+    except RuntimeError as exc:
+        raise BuildError(str(exc)) from None
 
 
 def _binaries(workdir: Path) -> tuple[Path, Path, Path]:
