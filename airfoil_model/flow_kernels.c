@@ -7,7 +7,7 @@
  * Kutta condition in closed form), the surface velocity and potential, the pressure loads, the
  * flow's impulses and their rates with the far-field loads in still air, and the velocities of
  * the free vortices and of the shed panel's midpoint at t + dt. afc_advance moves the free
- * vortices; afc_panel_arguments prepares the arguments numpy takes atan2 and log of in bulk.
+ * vortices and afc_merge merges far ones; afc_panel_arguments prepares the arguments numpy takes atan2 and log of in bulk.
  * No allocation survives a call, no global state: pure functions of their arguments.
  *
  * Chord frame: x aft, y up, metres. Vortices are clockwise positive.
@@ -61,6 +61,10 @@ typedef struct {
     const double *ray_us, *ray_vs_sum;         /* nr x n, nr */
     const double *ray_x, *ray_y, *gl_w, *gl_t; /* nr */
     double perimeter, w_vt, te_x, te_y, area, xc, yc, j_c;
+    /* The body's panels as a multipole about (mp_x, mp_y), for points beyond MP_FAR times
+     * mp_radius from it (afc_body_moments fills them; mp: see there). */
+    const double *mp;
+    double mp_x, mp_y, mp_radius;
 } afc_body;
 
 #ifndef AFC_SOURCE_DIGEST
@@ -113,6 +117,13 @@ static void matvec(const double *m, const double *x, double *out, long n)
     for (long i = 0; i < n; i++)
         out[i] = dot(m + i * n, x, n);
 }
+
+/* complex helpers on (re, im) pairs */
+typedef struct { double re, im; } cplx;
+static cplx cmul(cplx a, cplx b) { return (cplx){a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re}; }
+static cplx cadd(cplx a, cplx b) { return (cplx){a.re + b.re, a.im + b.im}; }
+static cplx csub(cplx a, cplx b) { return (cplx){a.re - b.re, a.im - b.im}; }
+static cplx cscale(double s, cplx a) { return (cplx){s * a.re, s * a.im}; }
 
 /* The factor f(r^2) of a desingularised vortex, u = f G (dy, -dx) / 2 pi (wake.vortex_velocity). */
 static double core_factor(double r2, double neg_inv_core2, double core4, int vatistas)
@@ -219,14 +230,18 @@ typedef struct {
     double *ku, *kv, *kt, *wt, *b0, *s_n, *ms, *q0, *q1, *pu, *pv, *wcx, *wcy;
 } scratch;
 
+/* The free vortices as one block (wake.Wake.data): rows x, y, g, u, v, u_prev, v_prev of k. */
+enum { W_X, W_Y, W_G, W_U, W_V, W_UP, W_VP, W_ROWS };
+
 /* The free vortices' move over dt (Wake.advance: Adams-Bashforth 2 where the velocity before
  * is known, Euler where it is NaN) and how it changed the free vorticity about (ax, ay)
- * (unsteady_loads.moved). wake: x, y, g, u, v, u_prev, v_prev (k each). out: the new x, y
- * (k each), then the change of the angular impulse and of the first moment (x, y). */
-void afc_advance(long k, const double *wake, double dt, double ax, double ay, double *out)
+ * (unsteady_loads.moved). wake, out: blocks of k vortices (out: the moved wake); change: the
+ * change of the angular impulse and of the first moment (x, y). */
+void afc_advance(long k, const double *wake, double dt, double ax, double ay, double *out, double *change)
 {
     const double *x = wake, *y = x + k, *g = y + k, *u = g + k, *v = u + k, *up = v + k, *vp = up + k;
     double db = 0.0, dsx = 0.0, dsy = 0.0;
+    memcpy(out + W_G * k, g, (size_t)(W_ROWS - W_G) * (size_t)k * sizeof(double));
     for (long j = 0; j < k; j++) {
         int ab2 = isfinite(up[j]);
         double dx = dt * (ab2 ? 1.5 * u[j] - 0.5 * up[j] : u[j]);
@@ -237,9 +252,173 @@ void afc_advance(long k, const double *wake, double dt, double ax, double ay, do
         dsx += g[j] * dx;
         dsy += g[j] * dy;
     }
-    out[2 * k] = db;
-    out[2 * k + 1] = dsx;
-    out[2 * k + 2] = dsy;
+    change[0] = db;
+    change[1] = dsx;
+    change[2] = dsy;
+}
+
+/* One merging pass over the pairs (i, i + 1), i = offset, offset + 2, ... (wake.merge_pass):
+ * blk of k vortices in, out of the returned count (rows of stride k). A merged vortex restarts
+ * its velocity history (NaN). The pairs are disjoint: each is decided on its own values. */
+static long merge_pass(long k, const double *blk, double *out, const double *set, long offset)
+{
+    const double te_x = set[0], te_y = set[1], chord = set[2], near = set[3], spacing = set[4],
+                 power = set[5], far = set[6];
+    const double *x = blk, *y = x + k, *g = y + k;
+    long m = 0;
+    for (long i = 0; i < k; i++) {
+        long j = i + 1;
+        int pair = i >= offset && (i - offset) % 2 == 0 && j < k, ok = 0;
+        if (pair) {
+            double d = hypot(0.5 * (x[i] + x[j]) - te_x, 0.5 * (y[i] + y[j]) - te_y) / chord;
+            double sep = hypot(x[i] - x[j], y[i] - y[j]) / chord;
+            double target = spacing * pow(d / near > 1.0 ? d / near : 1.0, power);
+            ok = d > near && sep < target && (g[i] * g[j] > 0 || d > far);
+        }
+        if (!ok) {
+            for (int r = 0; r < W_ROWS; r++)
+                out[r * k + m] = blk[r * k + i];
+            m++;
+            continue;
+        }
+        double gi = g[i], gj = g[j], same = gi * gj > 0;
+        /* Same sign: circulation-weighted centroid (first moment exact); opposite signs (far
+         * only): |circulation|-weighted, circulation exact. */
+        double w = same ? gi : fabs(gi), wsum = same ? gi + gj : fabs(gi) + fabs(gj);
+        out[W_X * k + m] = (w * x[i] + (wsum - w) * x[j]) / wsum;
+        out[W_Y * k + m] = (w * y[i] + (wsum - w) * y[j]) / wsum;
+        out[W_G * k + m] = gi + gj;
+        for (int r = W_U; r < W_ROWS; r++)
+            out[r * k + m] = NAN;
+        m++;
+        i++; /* j is merged into i */
+    }
+    return m;
+}
+
+/* Rows of stride k holding m <= k values each made a block of m (rows moved down in order). */
+static long compact(double *blk, long k, long m)
+{
+    for (int r = 1; r < W_ROWS; r++)
+        memmove(blk + r * m, blk + r * k, (size_t)m * sizeof(double));
+    return m;
+}
+
+/* Two merging passes (Wake.merge with offsets first, 1 - first), as the solver merges: blk of k
+ * vortices in; out: the merged wake as a block of the returned count (scratch: 7 k). set: the
+ * trailing edge (x, y) [m], the chord [m], then MergeSettings near, spacing, power, far. */
+long afc_merge(long k, const double *blk, const double *set, long first, double *scratch, double *out)
+{
+    long m = compact(scratch, k, merge_pass(k, blk, scratch, set, first));
+    return compact(out, m, merge_pass(m, scratch, out, set, 1 - first));
+}
+
+/* The body's influence at far points as a multipole expansion. The conjugate velocity of the
+ * panels (sources sigma_j, one clockwise vortex strength gamma) is W = u - i v =
+ * 1/(2 pi) sum_j (sigma_j + i gamma) int_j ds / (z - zeta); with t = 1 / (z - z0),
+ * 1 / (z - zeta) = sum_k (zeta - z0)^k t^(k+1), and over the straight panel from b to a
+ * (relative to z0) int (zeta - z0)^k ds = len (a^(k+1) - b^(k+1)) / ((a - b)(k + 1)) =
+ * len h_k / (k + 1), h_k = sum_m a^m b^(k-m) (h_k = a h_(k-1) + b^k: no difference of close
+ * numbers). Beyond MP_FAR radii of every node, MP_TERMS terms leave out less than
+ * (1/MP_FAR)^MP_TERMS / (1 - 1/MP_FAR) < 2^-53 of sum_j |sigma_j + i gamma| len_j / r, below the
+ * rounding of the direct sum of the panels' terms, which it replaces (and their atan2 and log). */
+#define MP_TERMS 27
+#define MP_FAR 4.0
+long afc_multipole_terms(void) { return MP_TERMS; }
+
+/* Fill mp (2 MP_TERMS (n + 1) values: the panels' moments len h_k / (k + 1), real parts
+ * (MP_TERMS x n, row k), imaginary parts (the same), then their sums over the panels, real and
+ * imaginary (MP_TERMS each)) and the centre and radius of the expansion. */
+void afc_body_moments(afc_body *b, double *mp)
+{
+    const long n = b->n;
+    double xmin = b->x[0], xmax = b->x[0], ymin = b->y[0], ymax = b->y[0], r2max = 0.0;
+    for (long i = 1; i <= n; i++) {
+        xmin = fmin(xmin, b->x[i]), xmax = fmax(xmax, b->x[i]);
+        ymin = fmin(ymin, b->y[i]), ymax = fmax(ymax, b->y[i]);
+    }
+    b->mp_x = 0.5 * (xmin + xmax), b->mp_y = 0.5 * (ymin + ymax);
+    for (long i = 0; i <= n; i++) {
+        double dx = b->x[i] - b->mp_x, dy = b->y[i] - b->mp_y;
+        r2max = fmax(r2max, dx * dx + dy * dy);
+    }
+    b->mp_radius = sqrt(r2max);
+    b->mp = mp;
+    double *re = mp, *im = mp + MP_TERMS * n, *sum_re = im + MP_TERMS * n, *sum_im = sum_re + MP_TERMS;
+    for (long i = 0; i < n; i++) {
+        cplx bb = {b->x[i] - b->mp_x, b->y[i] - b->mp_y}, a = {b->x[i + 1] - b->mp_x, b->y[i + 1] - b->mp_y};
+        cplx h = {1.0, 0.0}, bk = {1.0, 0.0};
+        for (long k = 0; k < MP_TERMS; k++) {
+            if (k) {
+                bk = cmul(bk, bb);
+                h = cadd(cmul(a, h), bk);
+            }
+            re[k * n + i] = b->length[i] * h.re / (double)(k + 1);
+            im[k * n + i] = b->length[i] * h.im / (double)(k + 1);
+        }
+    }
+    for (long k = 0; k < MP_TERMS; k++) {
+        sum_re[k] = sum(re + k * n, n);
+        sum_im[k] = sum(im + k * n, n);
+    }
+}
+
+/* Whether the body's influence at the chord-frame point (px, py) is its multipole's. */
+static int is_far(const afc_body *b, double px, double py)
+{
+    double dx = px - b->mp_x, dy = py - b->mp_y, r = MP_FAR * b->mp_radius;
+    return dx * dx + dy * dy >= r * r;
+}
+
+/* The expansion's coefficients for the strengths sigma, gamma: M_k = sum_j (sigma_j + i gamma)
+ * len h_k / (k + 1), divided by 2 pi. */
+static void multipole_of(const afc_body *b, const double *sigma, double gamma, cplx *m)
+{
+    const long n = b->n;
+    const double *re = b->mp, *im = re + MP_TERMS * n, *sum_re = im + MP_TERMS * n, *sum_im = sum_re + MP_TERMS;
+    for (long k = 0; k < MP_TERMS; k++)
+        m[k] = (cplx){INV_2PI * (dot(sigma, re + k * n, n) - gamma * sum_im[k]),
+                      INV_2PI * (dot(sigma, im + k * n, n) + gamma * sum_re[k])};
+}
+
+/* The body's velocity (u, v) at a far point from its expansion m (Horner in t = 1 / (z - z0)). */
+static void multipole_at(const afc_body *b, const cplx *m, double px, double py, double *u, double *v)
+{
+    double dx = px - b->mp_x, dy = py - b->mp_y, r2 = dx * dx + dy * dy;
+    cplx t = {dx / r2, -dy / r2}, acc = m[MP_TERMS - 1];
+    for (long k = MP_TERMS - 2; k >= 0; k--)
+        acc = cadd(cmul(acc, t), m[k]);
+    acc = cmul(acc, t);
+    *u = acc.re;
+    *v = -acc.im;
+}
+
+/* The body's velocity (u, v) at m chord-frame points for the strengths sigma[n], gamma, as
+ * afc_flow takes it at the free vortices: from the multipole beyond MP_FAR radii, the panels'
+ * terms (influence.panel_velocity) nearer. For the tests of the expansion. */
+void afc_body_velocity(const afc_body *b, const double *sigma, double gamma, long m, const double *px,
+                       const double *py, double *u, double *v)
+{
+    cplx mp[MP_TERMS];
+    multipole_of(b, sigma, gamma, mp);
+    for (long j = 0; j < m; j++) {
+        if (is_far(b, px[j], py[j])) {
+            multipole_at(b, mp, px[j], py[j], u + j, v + j);
+            continue;
+        }
+        double su = 0.0, sv = 0.0, s1u = 0.0, s1v = 0.0;
+        double dx0 = b->x[0] - px[j], dy0 = b->y[0] - py[j];
+        for (long i = 0; i < b->n; i++) {
+            double dx1 = b->x[i + 1] - px[j], dy1 = b->y[i + 1] - py[j];
+            double beta = atan2(dx0 * dy1 - dy0 * dx1, dx0 * dx1 + dy0 * dy1);
+            double log_ratio = 0.5 * (log(dx0 * dx0 + dy0 * dy0) - log(dx1 * dx1 + dy1 * dy1));
+            double ui = log_ratio * b->src_c[i] - beta * b->src_s[i], vi = log_ratio * b->src_s[i] + beta * b->src_c[i];
+            su += ui * sigma[i], s1u += ui, sv += vi * sigma[i], s1v += vi;
+            dx0 = dx1, dy0 = dy1;
+        }
+        u[j] = su + gamma * s1v;
+        v[j] = sv - gamma * s1u;
+    }
 }
 
 /* The wake as the body sees it (Frame.to_chord). */
@@ -254,19 +433,23 @@ static void wake_in_chord_frame(const double *in, const double *wx, const double
     }
 }
 
-/* The arguments of influence.panel_terms for the body's panels seen from the free vortices,
- * for numpy to take their atan2 and log in bulk (its SIMD versions are several times faster
- * than the C library's): cross and dot products of the vectors to each panel's end nodes
- * (k x n each) and the squared distances to the nodes (k x (n + 1)). in, blk: as afc_flow. */
-void afc_panel_arguments(const afc_body *b, const double *in, const double *blk, double *cross, double *dotp,
+/* The arguments of influence.panel_terms for the body's panels seen from the free vortices near
+ * it (not is_far), for numpy to take their atan2 and log in bulk (its SIMD versions are several
+ * times faster than the C library's): cross and dot products of the vectors to each panel's end
+ * nodes (n each per vortex) and the squared distances to the nodes (n + 1 each), in the order
+ * of the vortices. Returns the number of near vortices. in, blk: as afc_flow. */
+long afc_panel_arguments(const afc_body *b, const double *in, const double *blk, double *cross, double *dotp,
                          double *r2)
 {
     const long n = b->n, k = (long)in[I_NWAKE];
     const double *wx = blk + 2 * n, *wy = wx + k;
+    long m = 0;
     for (long j = 0; j < k; j++) {
         double px, py;
         wake_in_chord_frame(in, wx + j, wy + j, 1, &px, &py);
-        double *c = cross + j * n, *d = dotp + j * n, *r = r2 + j * (n + 1);
+        if (is_far(b, px, py))
+            continue;
+        double *c = cross + m * n, *d = dotp + m * n, *r = r2 + m * (n + 1);
         double dx0 = b->x[0] - px, dy0 = b->y[0] - py;
         r[0] = dx0 * dx0 + dy0 * dy0;
         for (long i = 0; i < n; i++) {
@@ -276,7 +459,9 @@ void afc_panel_arguments(const afc_body *b, const double *in, const double *blk,
             r[i + 1] = dx1 * dx1 + dy1 * dy1;
             dx0 = dx1, dy0 = dy1;
         }
+        m++;
     }
+    return m;
 }
 
 /* The kink test of the inputs (panel_unsteady._motion_step): their rates, the change of those per
@@ -315,13 +500,6 @@ static int motion_step(const double *in, double *rate, double *accel, double *sc
     }
     return smooth;
 }
-
-/* complex helpers on (re, im) pairs */
-typedef struct { double re, im; } cplx;
-static cplx cmul(cplx a, cplx b) { return (cplx){a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re}; }
-static cplx cadd(cplx a, cplx b) { return (cplx){a.re + b.re, a.im + b.im}; }
-static cplx csub(cplx a, cplx b) { return (cplx){a.re - b.re, a.im - b.im}; }
-static cplx cscale(double s, cplx a) { return (cplx){s * a.re, s * a.im}; }
 
 /* Impulses.body_about: the body's (Pi, B) of a stored instant h (Impulses.to_list) about o. */
 static void body_about(const double *h, cplx o, cplx *pi, double *b)
@@ -621,12 +799,21 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
      *    (_field, _store_wake_velocities), inertial; the shed panel's own induction at its
      *    midpoint left out. */
     if (free_wake) {
+        cplx mp[MP_TERMS];
+        int have_mp = 0;
+        long near = 0;  /* the vortices near the body so far: their rows of beta and log_r2 */
         for (long j = 0; j <= k; j++) {
             double px = j < k ? s.wcx[j] : mx, py = j < k ? s.wcy[j] : my;
             double su, sv, vu = 0.0, vv = 0.0, bu = 0.0, bv = 0.0;
-            if (j < k) {
+            if (j < k && is_far(b, px, py)) {
                 vortex_panel_at(px, py, te_x, te_y, ex, ey, pc, ps, &su, &sv);
-                const double *bt = beta + j * n, *lr = log_r2 + j * (n + 1);
+                if (!have_mp)
+                    multipole_of(b, sigma, gamma, mp), have_mp = 1;
+                multipole_at(b, mp, px, py, &bu, &bv);
+            } else if (j < k) {
+                vortex_panel_at(px, py, te_x, te_y, ex, ey, pc, ps, &su, &sv);
+                const double *bt = beta + near * n, *lr = log_r2 + near * (n + 1);
+                near++;
                 double us_s = 0.0, us_1 = 0.0, vs_s = 0.0, vs_1 = 0.0;
                 for (long i = 0; i < n; i++) {
                     double log_ratio = (lr[i] - lr[i + 1]) * 0.5;

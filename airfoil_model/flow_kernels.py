@@ -11,10 +11,13 @@ The library's functions are pure functions of arrays (no state, nothing kept bet
   flow's impulses and their rates with the far-field loads in still air, and the velocities of
   the free vortices — with the same formulas, to rounding (the tests hold the two routes to 1e-12);
 - ``afc_panel_arguments``: the arguments of the atan2 and log of the body's influence on the free
-  vortices, which numpy then takes in bulk (its SIMD versions are 5-10x faster than the C
-  library's scalar ones) for ``afc_flow`` to use;
+  vortices near it, which numpy then takes in bulk (its SIMD versions are 5-10x faster than the C
+  library's scalar ones) for ``afc_flow`` to use; beyond four radii of the body ``afc_flow``
+  takes its influence from a multipole expansion (``afc_body_moments``, once per body) whose
+  terms left out are below the rounding of the direct sum;
 - ``afc_advance``: the free vortices' move over a step (``Wake.advance``) and how it changed
-  their impulses (``unsteady_loads.moved``).
+  their impulses (``unsteady_loads.moved``);
+- ``afc_merge``: the far wake's two merging passes of a step that merges (``Wake.merge``).
 
 :class:`Workspace` calls them with a solver's buffers (see its methods for the layouts).
 
@@ -63,7 +66,8 @@ _SCALARS = "perimeter w_vt te_x te_y area xc yc j_c".split()
 
 class _Body(ctypes.Structure):
     _fields_ = ([("n", ctypes.c_long), ("nr", ctypes.c_long), ("le", ctypes.c_long)]
-                + [(name, ctypes.c_void_p) for name in _ARRAYS] + [(name, ctypes.c_double) for name in _SCALARS])
+                + [(name, ctypes.c_void_p) for name in _ARRAYS] + [(name, ctypes.c_double) for name in _SCALARS]
+                + [("mp", ctypes.c_void_p)] + [(name, ctypes.c_double) for name in ("mp_x", "mp_y", "mp_radius")])
 
 
 def _candidates():
@@ -106,11 +110,20 @@ def _load():
             continue
         lib.afc_flow.restype = ctypes.c_int
         lib.afc_flow.argtypes = [ctypes.c_void_p] * 6
-        lib.afc_panel_arguments.restype = None
+        lib.afc_panel_arguments.restype = ctypes.c_long
         lib.afc_panel_arguments.argtypes = [ctypes.c_void_p] * 6
         lib.afc_advance.restype = None
         lib.afc_advance.argtypes = [ctypes.c_long, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_double,
-                                    ctypes.c_void_p]
+                                    ctypes.c_void_p, ctypes.c_void_p]
+        lib.afc_multipole_terms.restype = ctypes.c_long
+        lib.afc_body_moments.restype = None
+        lib.afc_body_moments.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+        lib.afc_body_velocity.restype = None
+        lib.afc_body_velocity.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_double, ctypes.c_long,
+                                          ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+        lib.afc_merge.restype = ctypes.c_long
+        lib.afc_merge.argtypes = [ctypes.c_long, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_long, ctypes.c_void_p,
+                                  ctypes.c_void_p]
         return lib, ""
     return None, reason
 
@@ -152,6 +165,10 @@ class BodyView:
                             *(a.ctypes.data for a in self.arrays.values()),
                             *(float(scalars[k] if k in scalars else getattr(body, k)) for k in _SCALARS))
         self.address = ctypes.addressof(self.struct)
+        # The panels' moments of the multipole that stands for them far away (afc_body_moments).
+        lib = _library()[0]
+        self.moments = np.empty(2 * lib.afc_multipole_terms() * (body.xm.size + 1))
+        lib.afc_body_moments(self.address, self.moments.ctypes.data)
 
 
 _VIEWS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -165,6 +182,20 @@ def body_view(body) -> BodyView:
     return view
 
 
+def body_velocity(body, sigma, gamma: float, px, py) -> tuple[np.ndarray, np.ndarray]:
+    """The velocity [m/s] the body's panels (source strengths ``sigma`` [m/s], vortex strength
+    ``gamma`` [m/s]) induce at chord-frame points (px, py) [m], as the compiled flow takes it at
+    the free vortices: from the multipole beyond four radii of the body, from the panels nearer
+    (``influence.panel_velocity``'s formulas)."""
+    view = body_view(body)
+    sigma = np.ascontiguousarray(sigma, dtype=float)
+    px, py = (np.ascontiguousarray(p, dtype=float) for p in np.broadcast_arrays(px, py))
+    u, v = np.empty(px.size), np.empty(px.size)
+    _library()[0].afc_body_velocity(view.address, sigma.ctypes.data, gamma, px.size, px.ctypes.data, py.ctypes.data,
+                                    u.ctypes.data, v.ctypes.data)
+    return u, v
+
+
 class Workspace:
     """The buffers afc_flow reads and writes for one solver, kept between steps (their addresses
     taken once: a step allocates nothing and asks numpy for no pointer but the wake's terms)."""
@@ -176,19 +207,32 @@ class Workspace:
         self.block = self.out = self.terms = np.zeros(0)
         self._block_at = self._out_at = self._terms_at = 0
         self._body = self._view = None  # the last body seen and its view
+        self._change = np.zeros(3)  # afc_advance's change of the impulses
+        self._change_at = self._change.ctypes.data
+        self._merge_settings = np.zeros(7)  # afc_merge's settings
+        self._merge_at = self._merge_settings.ctypes.data
 
     def advance(self, wake, dt: float, a: complex):
-        """Move the free vortices of ``wake`` (a :class:`~airfoil_model.wake.Wake`, replaced by
-        the moved one) over dt [s]: ``Wake.advance``, compiled. Returns the change of the
-        angular impulse [m^4/s] and of the first moment [m^3/s] (complex) about a [m]
-        (``unsteady_loads.moved``)."""
+        """Move the free vortices of ``wake`` (a :class:`~airfoil_model.wake.Wake`, given the moved
+        block) over dt [s]: ``Wake.advance``, compiled. Returns the change of the angular impulse
+        [m^4/s] and of the first moment [m^3/s] (complex) about a [m] (``unsteady_loads.moved``)."""
         k = wake.size
-        self._reserve(7 * k, 2 * k + 3)
-        np.concatenate([wake.x, wake.y, wake.g, wake.u, wake.v, wake.u_prev, wake.v_prev], out=self.block[:7 * k])
-        self._lib.afc_advance(k, self._block_at, dt, a.real, a.imag, self._out_at)
-        moved = self.out[:2 * k + 3].copy()
-        wake.x, wake.y = moved[:k], moved[k:2 * k]
-        return float(moved[2 * k]), complex(moved[2 * k + 1], moved[2 * k + 2])
+        moved = np.empty_like(wake.data)
+        self._lib.afc_advance(k, wake.data.ctypes.data, dt, a.real, a.imag, moved.ctypes.data, self._change_at)
+        wake.data = moved
+        db, dsx, dsy = self._change.tolist()
+        return db, complex(dsx, dsy)
+
+    def merge(self, wake, te, chord: float, settings, first: int) -> None:
+        """Two merging passes over ``wake`` (``Wake.merge`` with offsets ``first``, 1 - ``first``;
+        trailing edge ``te`` [m], inertial; ``settings`` a MergeSettings), compiled."""
+        k = wake.size
+        self._reserve(7 * k, 0)
+        self._merge_settings[:] = (*te, chord, settings.near, settings.spacing, settings.power, settings.far)
+        out = np.empty((7, k))
+        m = self._lib.afc_merge(k, wake.data.ctypes.data, self._merge_at, first, self._block_at, out.ctypes.data)
+        if m < k:
+            wake.data = out.ravel()[:7 * m].reshape(7, m)
 
     def _reserve(self, block: int, out: int) -> None:
         """Room for ``block`` inputs and ``out`` outputs."""
@@ -248,12 +292,14 @@ class Workspace:
             if size > self.terms.size:
                 self.terms = np.empty(2 * size)
                 self._terms_at = self.terms.ctypes.data
-            cross, dot = self.terms[:2 * n_wake * n].reshape(2, n_wake, n)
-            r2 = self.terms[2 * n_wake * n:size]
             beta_at, log_r2_at = self._terms_at, self._terms_at + 8 * 2 * n_wake * n
-            self._lib.afc_panel_arguments(view.address, self._inputs_at, self._block_at, beta_at,
-                                     beta_at + 8 * n_wake * n, log_r2_at)
-            np.arctan2(cross, dot, out=cross)
-            np.log(r2, out=r2)
+            near = self._lib.afc_panel_arguments(view.address, self._inputs_at, self._block_at, beta_at,
+                                                 beta_at + 8 * n_wake * n, log_r2_at)
+            if near:  # the vortices near the body: rows of cross, dot and r2 (the far ones: its multipole)
+                terms = self.terms
+                cross, dot = terms[:near * n], terms[n_wake * n:(n_wake + near) * n]
+                r2 = terms[2 * n_wake * n:2 * n_wake * n + near * (n + 1)]
+                np.arctan2(cross, dot, out=cross)
+                np.log(r2, out=r2)
         self._lib.afc_flow(view.address, self._inputs_at, self._block_at, beta_at, log_r2_at, self._out_at)
         return self.out

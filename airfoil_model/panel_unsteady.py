@@ -550,7 +550,7 @@ class UnsteadyPanelSolver:
         only the gust's records in place, so copying those and the two records is enough."""
         s = self._s
         saved = _shallow_copy(s)
-        saved.wake = _shallow_copy(s.wake)
+        saved.wake = s.wake.copy()
         saved.gust = Gust(s.gust.x.copy(), s.gust.w.copy(), s.gust.before) if s.gust.active else s.gust
         return saved
 
@@ -651,7 +651,7 @@ class UnsteadyPanelSolver:
         flap = s.mid is not body.mid
         parts = [s.phi, s.phi_prev if s.phi_prev is not None else s.phi]
         if k:
-            parts += [wake.x, wake.y, wake.g]
+            parts.append(wake.data[:3])  # x, y, g
         size = 2 * n + 3 * k
         if flap:
             parts.append(s.mid)
@@ -956,8 +956,12 @@ class UnsteadyPanelSolver:
         impulses that a load would see, see WakeChange)."""
         s = self._s
         te = self._frame().to_inertial(*self.body(s.delta).te)
-        for offset in (s.merges % 2, 1 - s.merges % 2):
-            s.wake.merge(te, self.chord, self.merge, offset)
+        first = s.merges % 2
+        if self._workspace is not None:
+            self._workspace.merge(s.wake, te, self.chord, self.merge, first)
+        else:
+            for offset in (first, 1 - first):
+                s.wake.merge(te, self.chord, self.merge, offset)
         s.merges += 1
 
     # ----------------------------------------------------------------- state

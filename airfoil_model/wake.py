@@ -6,7 +6,7 @@ convention of the body's vortex panels: positive = positive lift).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -150,38 +150,44 @@ def vortex_velocity_at(px: float, py: float, vx, vy, gamma, core: float,
     return float(f @ dy), -float(f @ dx)
 
 
-_FIELDS = ("x", "y", "g", "u", "v", "u_prev", "v_prev")
+_FIELDS = ("x", "y", "g", "u", "v", "u_prev", "v_prev")  # the rows of Wake.data, in order
 
 
-def _appended(a: np.ndarray, value: float) -> np.ndarray:
-    """A new array: a with value appended (np.append without its generality's cost)."""
-    out = np.empty(a.size + 1)
-    out[:-1] = a
-    out[-1] = value
-    return out
+def _row(i: int, doc: str) -> property:
+    return property(lambda self: self.data[i], doc=doc)
 
 
-@dataclass
 class Wake:
     """The free vortices of a solver's wake and their recent velocities.
 
-    Inertial frame, shedding order (oldest first). ``x``, ``y`` positions [m]; ``g`` clockwise
-    circulations [m^2/s]; ``u``, ``v`` the induced velocity at the last step and ``u_prev``,
-    ``v_prev`` the one before (NaN where none: a new or merged vortex) [m/s].
+    Inertial frame, shedding order (oldest first), one block ``data`` of shape (7, k) whose rows
+    are ``x``, ``y`` positions [m]; ``g`` clockwise circulations [m^2/s]; ``u``, ``v`` the
+    induced velocity at the last step and ``u_prev``, ``v_prev`` the one before (NaN where none:
+    a new or merged vortex) [m/s]. Every change makes a new block (a saved reference to the old
+    one stays valid: the solver's rollback relies on it).
     """
 
-    x: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    y: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    g: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    u: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    v: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    u_prev: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    v_prev: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    __slots__ = ("data",)
+
+    x = _row(0, "positions, inertial x [m]")
+    y = _row(1, "positions, inertial y [m]")
+    g = _row(2, "clockwise circulations [m^2/s]")
+    u = _row(3, "induced velocities at the last step, x [m/s]")
+    v = _row(4, "induced velocities at the last step, y [m/s]")
+    u_prev = _row(5, "induced velocities at the step before, x (NaN: none) [m/s]")
+    v_prev = _row(6, "induced velocities at the step before, y (NaN: none) [m/s]")
+
+    def __init__(self, data: np.ndarray | None = None):
+        self.data = np.zeros((len(_FIELDS), 0)) if data is None else data
 
     @property
     def size(self) -> int:
         """Number of vortices."""
-        return self.g.size
+        return self.data.shape[1]
+
+    def copy(self) -> Wake:
+        """A wake sharing this one's block (which no method changes in place)."""
+        return Wake(self.data)
 
     def advance(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """Move every vortex over dt [s]: second-order Adams–Bashforth where two velocities
@@ -189,40 +195,43 @@ class Wake:
         ok = np.isfinite(self.u_prev)
         dx = dt * np.where(ok, 1.5 * self.u - 0.5 * self.u_prev, self.u)
         dy = dt * np.where(ok, 1.5 * self.v - 0.5 * self.v_prev, self.v)
-        self.x, self.y = self.x + dx, self.y + dy
+        data = self.data.copy()
+        data[0], data[1] = self.x + dx, self.y + dy
+        self.data = data
         return dx, dy
 
     def add(self, x: float, y: float, g: float, u: float, v: float) -> None:
         """Append a vortex at (x, y) [m] of circulation g [m^2/s] moving at (u, v) [m/s]."""
-        self.x, self.y, self.g = _appended(self.x, x), _appended(self.y, y), _appended(self.g, g)
-        self.u, self.v = _appended(self.u, u), _appended(self.v, v)
-        self.u_prev, self.v_prev = _appended(self.u_prev, np.nan), _appended(self.v_prev, np.nan)
+        k = self.size
+        data = np.empty((len(_FIELDS), k + 1))
+        data[:, :k] = self.data
+        data[:, k] = (x, y, g, u, v, np.nan, np.nan)
+        self.data = data
 
     def set_velocities(self, u: np.ndarray, v: np.ndarray) -> None:
         """The induced velocities at the new time [m/s]; the current ones become the previous."""
-        self.u_prev, self.v_prev = self.u, self.v
-        self.u, self.v = u, v
+        data = np.empty_like(self.data)
+        data[:3], data[3], data[4], data[5:] = self.data[:3], u, v, self.data[3:5]
+        self.data = data
 
     def merge(self, te, chord: float, settings: MergeSettings, offset: int) -> None:
         """One merging pass (:func:`merge_pass`); a merged vortex restarts its velocity history."""
         x, y, g, src, merged = merge_pass(self.x, self.y, self.g, te, chord, settings, offset)
-        if src.size == self.x.size:
+        if src.size == self.size:
             return
-        self.x, self.y, self.g = x, y, g
         nan = np.where(merged, np.nan, 1.0)
-        self.u, self.v = self.u[src] * nan, self.v[src] * nan
-        self.u_prev, self.v_prev = self.u_prev[src] * nan, self.v_prev[src] * nan
+        self.data = np.concatenate([[x, y, g], self.data[3:, src] * nan])
 
     def to_dict(self) -> dict:
         """A deep copy as plain arrays (for saved states)."""
-        return {k: getattr(self, k).copy() for k in _FIELDS}
+        return {k: row.copy() for k, row in zip(_FIELDS, self.data)}
 
     @classmethod
     def from_dict(cls, saved: dict) -> Wake:
         """The wake of :meth:`to_dict`."""
         if not isinstance(saved, dict) or set(saved) != set(_FIELDS):
             raise AirfoilError(f"not a saved wake: fields {sorted(saved) if isinstance(saved, dict) else saved!r}")
-        arrays = {k: np.array(saved[k], dtype=float) for k in _FIELDS}
-        if len({a.shape for a in arrays.values()}) != 1 or arrays["g"].ndim != 1:
-            raise AirfoilError(f"saved wake: its fields differ in shape {[a.shape for a in arrays.values()]}")
-        return cls(**arrays)
+        arrays = [np.array(saved[k], dtype=float) for k in _FIELDS]
+        if len({a.shape for a in arrays}) != 1 or arrays[2].ndim != 1:
+            raise AirfoilError(f"saved wake: its fields differ in shape {[a.shape for a in arrays]}")
+        return cls(np.stack(arrays))

@@ -10,7 +10,7 @@ import pytest
 from airfoil_model import Airfoil, AirfoilError, flow_kernels, kernel_build
 from airfoil_model.dynamics import BodyParameters, RigidBody2D
 from airfoil_model.panel_unsteady import ShedPanelConvergenceError, UnsteadyPanelSolver
-from airfoil_model.wake import MergeSettings
+from airfoil_model.wake import MergeSettings, Wake
 
 RTOL = 1e-12  # of each quantity's scale over the run
 ROUTES = ("numpy", "compiled")
@@ -121,6 +121,65 @@ def test_coupled_flight_is_the_same_on_both_routes():
     assert_same_runs({"numpy": a, "compiled": b})
     for name, x, y in zip(("u", "w", "q", "theta", "x", "z"), path_a.T, path_b.T):
         np.testing.assert_allclose(y, x, rtol=0, atol=RTOL * np.abs(x).max(), err_msg=name)
+
+
+@needs_kernels
+@pytest.mark.parametrize("seed", range(6))
+def test_compiled_merge_equals_the_numpy_passes(seed):
+    """A far wake of mixed signs and spacings merges to the same vortices on both routes (two
+    passes, both offsets; merged vortices restart their velocity history)."""
+    rng = np.random.default_rng(seed)
+    k = 120
+    x = np.cumsum(rng.uniform(0.02, 1.5, k))  # from the trailing edge out to ~90 chords
+    y = rng.normal(0.0, 0.3, k)
+    g = rng.normal(0.0, 1.0, k) * rng.choice([1.0, 1e-3], k)
+    u, v = rng.normal(size=k), rng.normal(size=k)
+    up = np.where(rng.random(k) < 0.2, np.nan, rng.normal(size=k))
+    te, settings = (0.1, 0.02), MergeSettings(near=3.0, spacing=0.4, far=30.0)
+    for first in (0, 1):
+        data = np.stack([x, y, g, u, v, up, rng.normal(size=k)])
+        reference, compiled = Wake(data.copy()), Wake(data.copy())
+        for offset in (first, 1 - first):
+            reference.merge(te, 1.0, settings, offset)
+        flow_kernels.Workspace().merge(compiled, te, 1.0, settings, first)
+        assert 0 < reference.size < k
+        np.testing.assert_array_equal(compiled.data, reference.data)
+
+
+def _panels_in_extended_precision(body, sigma, gamma, px, py):
+    """influence.panel_velocity's formulas in numpy's longdouble (64-bit mantissa here): a reference
+    about a thousand times finer than double precision."""
+    ld = np.longdouble
+    x, y = body.x.astype(ld), body.y.astype(ld)
+    dx, dy = x[None, :] - px.astype(ld)[:, None], y[None, :] - py.astype(ld)[:, None]
+    beta = np.arctan2(dx[:, :-1] * dy[:, 1:] - dy[:, :-1] * dx[:, 1:], dx[:, :-1] * dx[:, 1:] + dy[:, :-1] * dy[:, 1:])
+    r2 = dx * dx + dy * dy
+    log_ratio = 0.5 * (np.log(r2[:, :-1]) - np.log(r2[:, 1:]))
+    angle = np.arctan2(y[1:] - y[:-1], x[1:] - x[:-1])
+    c, s = np.cos(angle) / (2 * np.pi), np.sin(angle) / (2 * np.pi)
+    ui, vi = log_ratio * c - beta * s, log_ratio * s + beta * c
+    return ui @ sigma.astype(ld) + ld(gamma) * vi.sum(axis=1), vi @ sigma.astype(ld) - ld(gamma) * ui.sum(axis=1)
+
+
+@needs_kernels
+@pytest.mark.parametrize("spec, delta", [("4415", 0.0), ("0012", 0.25), ("23012", -0.3)])
+def test_far_influence_of_the_body_is_exact_to_rounding(spec, delta):
+    """The compiled flow's multipole for the body's influence far away (and its panels' terms near
+    it) agrees with the panel formulas in extended precision to 2e-15 of the panels' own scale,
+    from 1 to 100 chords; the double-precision panel sum it replaces loses digits with distance."""
+    body = UnsteadyPanelSolver(Airfoil.naca(spec, 100), chord=1.0).body(delta)
+    sigma, gamma = np.random.default_rng(3).normal(size=body.xm.size), 0.7
+    angle = np.linspace(0.0, 2 * np.pi, 40, endpoint=False)
+    for r in (1.0, 1.9, 2.1, 3.0, 10.0, 100.0):
+        px, py = 0.5 + r * np.cos(angle), r * np.sin(angle)
+        scale = float(np.abs(sigma) @ body.length + abs(gamma) * body.perimeter) / (2 * np.pi * r)
+        ref_u, ref_v = _panels_in_extended_precision(body, sigma, gamma, px, py)
+        u, v = flow_kernels.body_velocity(body, sigma, gamma, px, py)
+        error = float(np.max(np.hypot(u - ref_u, v - ref_v))) / scale
+        assert error < 2e-15, (r, error)
+        if r >= 10.0:
+            pu, pv = body.panel_velocity(px, py, sigma, gamma)
+            assert error < 0.1 * float(np.max(np.hypot(pu - ref_u, pv - ref_v))) / scale
 
 
 @needs_kernels
