@@ -25,6 +25,7 @@ from .errors import AirfoilError
 MAX_SUBSTEPS = 1_000_000  # RK4 substeps in one step: more is a unit mistake, not a simulation
 
 STATE_NAMES = ("u", "w", "q", "theta", "x_e", "z_e")
+OUTPUT_NAMES = ("u", "w", "q", "theta", "x", "z", "h", "h_dot", "alpha", "V")  # RigidBody2D.output_values
 G0 = 9.80665  # standard gravity [m/s^2]
 RHO_SEA_LEVEL = 1.225  # ISA sea-level air density [kg/m^3]: every default density
 
@@ -159,10 +160,9 @@ def integrate_held(f, y: np.ndarray, dt: float, max_substep: float, held: dict, 
     y = np.asarray(y, dtype=float).tolist()
     for _ in range(n):
         y = rk4_step(f, y, h)
-    y = np.array(y)
-    if not np.all(np.isfinite(y)):
+    if not all(map(math.isfinite, y)):
         raise AirfoilError(f"{what} state became non-finite at t = {time + dt:g} s")
-    return y
+    return np.array(y)
 
 
 class RigidBody2D:
@@ -230,10 +230,13 @@ class RigidBody2D:
 
     def outputs(self) -> dict[str, float]:
         """All outputs: u, w, q, theta, x, z, h, h_dot, alpha, V (SI, rad)."""
+        return dict(zip(OUTPUT_NAMES, self.output_values()))
+
+    def output_values(self) -> tuple[float, ...]:
+        """The outputs' values in the order of ``OUTPUT_NAMES`` (SI, rad)."""
         u, w, q, theta, x, z = self.state.tolist()  # Python floats: one conversion
-        return {"u": u, "w": w, "q": q, "theta": theta, "x": x, "z": z, "h": -z,
-                "h_dot": u * math.sin(theta) - w * math.cos(theta), "alpha": math.atan2(w, u),
-                "V": math.hypot(u, w)}
+        return (u, w, q, theta, x, z, -z, u * math.sin(theta) - w * math.cos(theta), math.atan2(w, u),
+                math.hypot(u, w))
 
     def get_state(self) -> np.ndarray:
         """Everything needed to resume exactly: [time, u, w, q, theta, x_e, z_e]."""

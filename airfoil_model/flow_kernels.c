@@ -235,22 +235,31 @@ enum { W_X, W_Y, W_G, W_U, W_V, W_UP, W_VP, W_ROWS };
 
 /* The free vortices' move over dt (Wake.advance: Adams-Bashforth 2 where the velocity before
  * is known, Euler where it is NaN) and how it changed the free vorticity about (ax, ay)
- * (unsteady_loads.moved). wake, out: blocks of k vortices (out: the moved wake); change: the
+ * (unsteady_loads.moved); then, unless vortex is NULL, the vortex (x, y, g, u, v) appended as
+ * Wake.add does. wake: a block of k vortices; out: the new block (k or k + 1); change: the move's
  * change of the angular impulse and of the first moment (x, y). */
-void afc_advance(long k, const double *wake, double dt, double ax, double ay, double *out, double *change)
+void afc_advance(long k, const double *wake, double dt, double ax, double ay, const double *vortex, double *out,
+                 double *change)
 {
     const double *x = wake, *y = x + k, *g = y + k, *u = g + k, *v = u + k, *up = v + k, *vp = up + k;
+    const long m = k + (vortex != NULL);
     double db = 0.0, dsx = 0.0, dsy = 0.0;
-    memcpy(out + W_G * k, g, (size_t)(W_ROWS - W_G) * (size_t)k * sizeof(double));
+    for (int r = W_G; r < W_ROWS && k; r++)
+        memcpy(out + r * m, wake + r * k, (size_t)k * sizeof(double));
     for (long j = 0; j < k; j++) {
         int ab2 = isfinite(up[j]);
         double dx = dt * (ab2 ? 1.5 * u[j] - 0.5 * up[j] : u[j]);
         double dy = dt * (ab2 ? 1.5 * v[j] - 0.5 * vp[j] : v[j]);
         out[j] = x[j] + dx;
-        out[k + j] = y[j] + dy;
+        out[m + j] = y[j] + dy;
         db += g[j] * (dx * (x[j] - ax) + dy * (y[j] - ay) + 0.5 * (dx * dx + dy * dy));
         dsx += g[j] * dx;
         dsy += g[j] * dy;
+    }
+    if (vortex) {
+        for (int r = W_X; r <= W_V; r++)
+            out[r * m + k] = vortex[r];
+        out[W_UP * m + k] = out[W_VP * m + k] = NAN;
     }
     change[0] = db;
     change[1] = dsx;
@@ -518,12 +527,13 @@ static void change_about(const double *w, cplx o, double c[6])
     c[0] = o.re, c[1] = o.im, c[2] = db, c[3] = ds_o.re, c[4] = ds_o.im, c[5] = w[5];
 }
 
-/* The flow at t + dt. in: N_IN scalars. blk: phi_1[n], phi_0[n], then wake x, y, g [n_wake each,
- * inertial], then (flap) the last step's midpoints x[n], y[n], then (gust_panels) the gust on
+/* The flow at t + dt. in: N_IN scalars. blk: phi_1[n], phi_0[n], then the wake's x, y, g, u, v
+ * [n_wake each, inertial: the first five rows of its block], then (flap) the last step's midpoints x[n], y[n], then (gust_panels) the gust on
  * the panels gu[n], gv[n] (chord-frame components), then the gust's records xs[n_gust],
  * ws[n_gust] (increasing abscissa). beta, log_r2: atan2(cross, dot) and log(r2) of
  * afc_panel_arguments (free wake with vortices; else NULL). out: N_OUT scalars, then sigma[n], qt[n],
- * phi[n], cp[n], g_b[n], zy[n], wake_u[n_wake], wake_v[n_wake] (inertial, free wake only). */
+ * phi[n], cp[n], g_b[n], zy[n], and (free wake) the wake's block at t + dt: the rows x, y, g, the
+ * velocities at t + dt (inertial), and the last ones as u_prev, v_prev. */
 int afc_flow(const afc_body *b, const double *in, const double *blk, const double *beta,
              const double *log_r2, double *out)
 {
@@ -545,11 +555,11 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
     const double core = in[I_CORE], neg_inv_core2 = -1.0 / (core * core), core4 = pow(core, 4.0);
     const int vatistas = in[I_VATISTAS] != 0.0, free_wake = in[I_FREE] != 0.0;
     const double *phi_1 = blk, *phi_0 = blk + n, *wx = blk + 2 * n, *wy = wx + k, *wg = wy + k;
-    const double *old_mid = wg + k;
+    const double *old_mid = wg + 3 * k;  /* after the wake's u, v */
     const double *gust_p = old_mid + (in[I_FLAP] != 0.0 ? 2 * n : 0);
     const double *gust_x = gust_p + (in[I_GUSTP] != 0.0 ? 2 * n : 0), *gust_w = gust_x + n_gust;
     double *sigma = out + N_OUT + 18, *qt = sigma + n, *phi = qt + n, *cp = phi + n, *g_b = cp + n;
-    double *zy = g_b + n, *wake_u = zy + n, *wake_v = wake_u + k;
+    double *zy = g_b + n, *wake_new = zy + n, *wake_u = wake_new + W_U * k, *wake_v = wake_new + W_V * k;
     const double rest = c_1 * (phi_1[n - 1] - phi_1[0]) + c_0 * (phi_0[n - 1] - phi_0[0]);
     memset(out, 0, N_OUT * sizeof(double));
     out[O_SMOOTH] = smooth, out[O_HAS_RATE] = has_rate, out[O_HAS_ACCEL] = has_accel;
@@ -799,6 +809,8 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
      *    (_field, _store_wake_velocities), inertial; the shed panel's own induction at its
      *    midpoint left out. */
     if (free_wake) {
+        memcpy(wake_new, wx, 3 * (size_t)k * sizeof(double));              /* x, y, g */
+        memcpy(wake_new + W_UP * k, wg + k, 2 * (size_t)k * sizeof(double));  /* u, v become the last */
         cplx mp[MP_TERMS];
         int have_mp = 0;
         long near = 0;  /* the vortices near the body so far: their rows of beta and log_r2 */

@@ -114,7 +114,7 @@ def _load():
         lib.afc_panel_arguments.argtypes = [ctypes.c_void_p] * 6
         lib.afc_advance.restype = None
         lib.afc_advance.argtypes = [ctypes.c_long, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_double,
-                                    ctypes.c_void_p, ctypes.c_void_p]
+                                    ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
         lib.afc_multipole_terms.restype = ctypes.c_long
         lib.afc_body_moments.restype = None
         lib.afc_body_moments.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
@@ -207,19 +207,27 @@ class Workspace:
         self.block = self.out = self.terms = np.zeros(0)
         self._block_at = self._out_at = self._terms_at = 0
         self._body = self._view = None  # the last body seen and its view
-        self._change = np.zeros(3)  # afc_advance's change of the impulses
+        self._change = np.zeros(3)  # afc_advance's change of the impulses ...
         self._change_at = self._change.ctypes.data
+        self._vortex = np.zeros(5)  # ... and the vortex it appends
+        self._vortex_at = self._vortex.ctypes.data
         self._merge_settings = np.zeros(7)  # afc_merge's settings
         self._merge_at = self._merge_settings.ctypes.data
 
-    def advance(self, wake, dt: float, a: complex):
-        """Move the free vortices of ``wake`` (a :class:`~airfoil_model.wake.Wake`, given the moved
-        block) over dt [s]: ``Wake.advance``, compiled. Returns the change of the angular impulse
-        [m^4/s] and of the first moment [m^3/s] (complex) about a [m] (``unsteady_loads.moved``)."""
+    def advance(self, wake, dt: float, a: complex, vortex: tuple | None):
+        """Move the free vortices of ``wake`` (a :class:`~airfoil_model.wake.Wake`, given the new
+        block) over dt [s] (``Wake.advance``), then append ``vortex`` (x, y [m], g [m^2/s], u, v
+        [m/s]) unless None (``Wake.add``), compiled. Returns the move's change of the angular
+        impulse [m^4/s] and of the first moment [m^3/s] (complex) about a [m]
+        (``unsteady_loads.moved``)."""
         k = wake.size
-        moved = np.empty_like(wake.data)
-        self._lib.afc_advance(k, wake.data.ctypes.data, dt, a.real, a.imag, moved.ctypes.data, self._change_at)
-        wake.data = moved
+        m = k + (vortex is not None)
+        self._reserve(0, 7 * m)
+        if vortex is not None:
+            self._vortex[:] = vortex
+        self._lib.afc_advance(k, wake.data.ctypes.data if k else None, dt, a.real, a.imag,
+                              self._vortex_at if vortex is not None else None, self._out_at, self._change_at)
+        wake.data = self.out[:7 * m].reshape(7, m).copy()
         db, dsx, dsy = self._change.tolist()
         return db, complex(dsx, dsy)
 
@@ -256,8 +264,9 @@ class Workspace:
             The scalars named by ``IN_NAMES`` (SI units, radians; flags as 0/1), then the history
             (``HISTORY``).
         parts : list of ndarray
-            The array inputs (``size`` values in all), in this order: the potentials of the last two instants [m^2/s]
-            (n each); the wake's inertial x, y [m] and circulations [m^2/s] (n_wake each); as
+            The array inputs (``size`` values in all), in this order: the potentials of the last two
+            instants [m^2/s] (n each); the first five rows of the wake's block (``Wake.data``: x, y
+            [m], circulations [m^2/s], the last velocities u, v [m/s], n_wake each); as
             flagged, the last step's midpoints x, y [m] (a moving flap, (2, n)), the gust on the
             panels (chord-frame components, n each) [m/s], and the gust's records: abscissae
             (increasing) [m] and values [m/s].
@@ -276,13 +285,14 @@ class Workspace:
             a gust, the impulse rates, the free vorticity's change), the inputs' rates, the change
             of those per second and the rate scale (6 each), then sigma [m/s], qt [m/s], phi [m^2/s], cp [1], the
             body's sheet circulations g_b [m^2/s] and the inertial heights of its midpoints
-            above the reference point zy [m] (n each), and the free vortices' inertial
-            velocities u, v [m/s] (n_wake each).
+            above the reference point zy [m] (n each), and (free wake) the wake's block at t + dt
+            (``Wake.data``, 7 n_wake: its velocities at t + dt, inertial, and the last ones as the
+            previous).
         """
         if body is not self._body:
             self._body, self._view = body, body_view(body)
         view = self._view
-        self._reserve(size, N_OUT + N_MOTION + 6 * body.xm.size + 2 * n_wake)
+        self._reserve(size, N_OUT + N_MOTION + 6 * body.xm.size + 7 * n_wake)
         np.concatenate(parts, axis=None, out=self.block[:size])
         struct.pack_into(_IN_FORMAT, self.inputs, 0, *inputs)
         beta_at = log_r2_at = None

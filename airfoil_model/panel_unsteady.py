@@ -287,6 +287,7 @@ class _Flow(NamedTuple):
     zy: np.ndarray | None  # inertial heights of the midpoints above the reference point [m] (as sigma)
     wake_u: np.ndarray | None  # [m/s]
     wake_v: np.ndarray | None
+    wake: np.ndarray | None  # the compiled route: the wake's block with them (Wake.data), else None
     shed_vel: tuple  # [m/s]
     smooth: bool  # the inputs continued the last steps smoothly (_motion_step) ...
     motion_rate: tuple | None  # ... their rates, the change of those per second, the rate scale
@@ -638,7 +639,7 @@ class UnsteadyPanelSolver:
         d_pi, d_b = self._impulse_rates(imp, change, rate)
         u, w = kinematics[0], kinematics[1]
         far = self._far_field(imp, d_pi, d_b, _NO_GUST, math.atan2(w, u), math.sqrt(u * u + w * w))
-        return _Flow(sh, qt, phi, cp, (cl, cd, cm), imp, g_b, zy, wake_u, wake_v, shed_vel, smooth, motion_rate,
+        return _Flow(sh, qt, phi, cp, (cl, cd, cm), imp, g_b, zy, wake_u, wake_v, None, shed_vel, smooth, motion_rate,
                      motion_accel, rate_scale, change, d_pi, d_b, far)
 
     def _flow_compiled(self, body, dt, kinematics, motion, frame, change) -> _Flow:
@@ -651,8 +652,8 @@ class UnsteadyPanelSolver:
         flap = s.mid is not body.mid
         parts = [s.phi, s.phi_prev if s.phi_prev is not None else s.phi]
         if k:
-            parts.append(wake.data[:3])  # x, y, g
-        size = 2 * n + 3 * k
+            parts.append(wake.data[:5])  # x, y, g, u, v
+        size = 2 * n + 5 * k
         if flap:
             parts.append(s.mid)
             size += 2 * n
@@ -678,7 +679,7 @@ class UnsteadyPanelSolver:
             raise MemoryError("the flow kernels could not allocate their scratch arrays")
         first = flow_kernels.N_OUT + flow_kernels.N_MOTION
         history = out[flow_kernels.N_OUT:first].tolist()
-        arrays = out[first:first + 6 * n + 2 * k].copy()  # the buffer is reused
+        arrays = out[first:first + 6 * n + (7 * k if free else 0)].copy()  # the buffer is reused
         phi, cp = arrays[2 * n:3 * n], arrays[3 * n:4 * n]
         # sigma, qt, g_b and zy serve the gust's loads only
         sigma, qt, g_b, zy = (arrays[:n], arrays[n:2 * n], arrays[4 * n:5 * n], arrays[5 * n:6 * n]) if gust.active \
@@ -687,11 +688,11 @@ class UnsteadyPanelSolver:
                    int(o.iterations))
         imp = Impulses(complex(o.a_re, o.a_im), complex(o.pi_re, o.pi_im), complex(o.q_body, o.gamma_body), o.b_body,
                        complex(o.p_body_re, o.p_body_im), complex(o.p_wake_re, o.p_wake_im), o.g_wake)
-        wake_u, wake_v = arrays[6 * n:6 * n + k], arrays[6 * n + k:]
+        wake = arrays[6 * n:].reshape(7, k) if free else None
         change = WakeChange(complex(o.change_a_re, o.change_a_im), o.change_db,
                             complex(o.change_ds_re, o.change_ds_im), o.change_dg)
-        return _Flow(sh, qt, phi, cp, (o.cl, o.cd, o.cm), imp, g_b, zy, wake_u if free else None,
-                     wake_v if free else None, (o.shed_u, o.shed_v), bool(o.smooth),
+        return _Flow(sh, qt, phi, cp, (o.cl, o.cd, o.cm), imp, g_b, zy, None if wake is None else wake[3],
+                     None if wake is None else wake[4], wake, (o.shed_u, o.shed_v), bool(o.smooth),
                      tuple(history[:6]) if o.has_rate else None, tuple(history[6:12]) if o.has_accel else None,
                      tuple(history[12:]), change, complex(o.d_pi_re, o.d_pi_im), o.d_b, (o.cl_far, o.cd_far, o.cm_far))
 
@@ -830,14 +831,17 @@ class UnsteadyPanelSolver:
         """Keep the inertial velocities of the vortices and the shed panel's midpoint, with the
         gust's, which carries the wake with it."""
         wake_v, (shed_u, shed_v) = flow.wake_v, flow.shed_vel
-        gust = self._s.gust
+        gust, wake = self._s.gust, self._s.wake
         if gust.active:
-            wake = self._s.wake
             wg = gust.at(np.concatenate([wake.x, [frame.to_inertial(sh.mx, sh.my)[0]]]))
             wake_v, shed_v = wake_v + wg[:-1], shed_v + wg[-1]
             te_x = frame.to_inertial(*body.te)[0]
             gust.forget_beyond(max(float(wake.x.max()) if wake.size else te_x, te_x) + self.chord)
-        self._s.wake.set_velocities(flow.wake_u, wake_v)
+        if flow.wake is not None:  # the compiled route's new block, this step's own
+            flow.wake[4] = wake_v
+            wake.data = flow.wake
+        else:
+            wake.set_velocities(flow.wake_u, wake_v)
         self._s.shed_vel = (shed_u, shed_v)
 
     def _loads(self, body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, nw):
@@ -924,29 +928,35 @@ class UnsteadyPanelSolver:
         s = self._s
         a = complex(*s.x_ref)
         free = self.wake_model == "free"
-        change = WakeChange(a, 0.0, 0j, 0.0)
-        if free and s.wake.size:
-            if self._workspace is not None:
-                change = WakeChange(a, *self._workspace.advance(s.wake, dt, a), 0.0)
+        vortex, released = None, None  # the vortex the shed panel becomes, and its change
+        if s.has_shed:
+            s.has_shed = False
+            g = s.shed_gamma
+            scale = max(abs(s.gamma_total), abs(s.gamma_bound), 1e-300)
+            mx, my = s.shed_mid
+            if abs(g) <= 1e-13 * scale:
+                s.pending += g  # not worth a vortex: kept in the books, shed with the next one
+                released = (-g, complex(mx, my))
             else:
+                u, v = s.shed_vel
+                dx, dy = (dt * u, dt * v) if free else (0.0, 0.0)
+                vortex = (mx + dx, my + dy, g, u, v)
+                # The shed panel's midpoint moves to where the vortex is released.
+                db = g * (dx * (mx - a.real) + dy * (my - a.imag) + 0.5 * (dx * dx + dy * dy))
+                released = (db, g * complex(dx, dy))
+        change = WakeChange(a, 0.0, 0j, 0.0)
+        if free and self._workspace is not None and (s.wake.size or vortex):
+            change = WakeChange(a, *self._workspace.advance(s.wake, dt, a, vortex), 0.0)
+        else:
+            if free and s.wake.size:
                 x, y = s.wake.x, s.wake.y
                 change = moved(a, x, y, *s.wake.advance(dt), s.wake.g)
-        if not s.has_shed:
-            return change
-        s.has_shed = False
-        g = s.shed_gamma
-        scale = max(abs(s.gamma_total), abs(s.gamma_bound), 1e-300)
-        mx, my = s.shed_mid
-        if abs(g) <= 1e-13 * scale:
-            s.pending += g  # not worth a vortex: kept in the books, shed with the next one
-            change = change.with_vortex(-g, complex(mx, my))
-        else:
-            u, v = s.shed_vel
-            dx, dy = (dt * u, dt * v) if free else (0.0, 0.0)
-            s.wake.add(mx + dx, my + dy, g, u, v)
-            # The shed panel's midpoint moves to where the vortex is released.
-            db = g * (dx * (mx - a.real) + dy * (my - a.imag) + 0.5 * (dx * dx + dy * dy))
-            change = WakeChange(a, change.db + db, change.ds + g * complex(dx, dy), 0.0)
+            if vortex:
+                s.wake.add(*vortex)
+        if vortex:
+            change = WakeChange(a, change.db + released[0], change.ds + released[1], 0.0)
+        elif released:
+            change = change.with_vortex(*released)
         if self.merge.enabled and s.steps % self.merge.every == 0 and s.wake.size > 1:
             self._merge()
         return change

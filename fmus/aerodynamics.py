@@ -72,8 +72,11 @@ class Aerodynamics(ModelSlave):
     description = "Unsteady Hess-Smith panel aerodynamics with a shed wake and a moving flap"
 
     _solver_key = None
+    _refs = None  # the value references of the Real outputs, in _publish's order
 
     def build(self):
+        self._refs = self.output_refs(("CL", "CD", "CM", "CL_pressure", "CD_pressure", "CM_pressure", "alpha", "V",
+                                       "L", "D", "M", "Gamma"))
         v = self.values
         key = (v["airfoil"], v["n_panels"], v["hinge_x"], v["x_cg"], v["chord"], v["rho"], v["start_mode"],
                v["wake_model"], v["core_radius"], v["wake_merge"], v["shed_tol"], v["shed_max_iter"], v["kernels"])
@@ -147,13 +150,11 @@ class Aerodynamics(ModelSlave):
 
     def _publish(self, r, u, w):
         if r is None:  # at rest, or the impulsive start at t = 0: no flow yet
-            self.publish(CL=0.0, CD=0.0, CM=0.0, CL_pressure=0.0, CD_pressure=0.0, CM_pressure=0.0,
-                         alpha=math.atan2(w, u), V=math.hypot(u, w), L=0.0, D=0.0, M=0.0, Gamma=0.0)
+            self.publish_at(self._refs, (0.0,) * 6 + (math.atan2(w, u), math.hypot(u, w)) + (0.0,) * 4)
             self.values["n_wake"] = 0
             return
         area_q, chord = self._scale
         qs = area_q * (u * u + w * w)
-        self.publish(CL=r.cl, CD=r.cd, CM=r.cm, CL_pressure=r.cl_pressure, CD_pressure=r.cd_pressure,
-                     CM_pressure=r.cm_pressure, alpha=r.alpha, V=r.speed, L=qs * r.cl, D=qs * r.cd,
-                     M=qs * chord * r.cm, Gamma=r.gamma_bound)
+        self.publish_at(self._refs, (r.cl, r.cd, r.cm, r.cl_pressure, r.cd_pressure, r.cm_pressure, r.alpha, r.speed,
+                                     qs * r.cl, qs * r.cd, qs * chord * r.cm, r.gamma_bound))
         self.values["n_wake"] = r.n_wake

@@ -46,19 +46,23 @@ class BodyDynamics(ModelSlave):
     VARIABLES = VARIABLES
     description = "2-D rigid-body flight dynamics in body axes, classical RK4"
 
+    _refs = None  # the value references of OUTPUT_NAMES and n_z
+
     def build(self):
+        self._refs = self.output_refs((*lib.dynamics.OUTPUT_NAMES, "n_z"))
         v = self.values
         params = lib.dynamics.BodyParameters(
             mass=v["m"], inertia=v["I"], rho=v["rho"], chord=v["chord"], span=v["span"], g=v["g"])
         self.model = lib.dynamics.RigidBody2D(params, v["u0"], v["w0"], v["q0"], v["theta0"], v["x0"],
                                                v["h0"], max_substep=v["max_substep"])
-        self.values.update(self.model.outputs())  # the initial state, known in Initialization Mode
-        self.values["n_z"] = self._load_factor()
+        self._publish(self.inputs())  # the initial state, known in Initialization Mode
 
     def advance(self, t, h):
-        self.model.step(h, *self.inputs())  # CL, CD, CM
-        self.publish(**self.model.outputs(), n_z=self._load_factor())
+        loads = self.inputs()  # CL, CD, CM
+        self.model.step(h, *loads)
+        self._publish(loads)
 
-    def _load_factor(self):
-        cl, cd, _ = self.inputs()
-        return lib.dynamics.load_factor(self.model.state, cl, cd, self.model.params)
+    def _publish(self, loads):
+        """The state's outputs and the load factor under ``loads`` (CL, CD, CM)."""
+        out = self.model.output_values()
+        self.publish_at(self._refs, (*out, lib.dynamics.load_factor(out, loads[0], loads[1], self.model.params)))

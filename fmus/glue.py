@@ -215,6 +215,16 @@ class ModelSlave(Fmi2Slave):
         for name, value in values.items():
             real[out[name]] = value
 
+    def output_refs(self, names) -> tuple[int, ...]:
+        """The value references of the Real outputs ``names``, for :meth:`publish_at`."""
+        return tuple(self._out[name] for name in names)
+
+    def publish_at(self, refs: tuple[int, ...], values) -> None:
+        """Set the Real outputs of ``refs`` (:meth:`output_refs`) to ``values`` (SI units), in order."""
+        real = self._real
+        for vr, value in zip(refs, values):
+            real[vr] = value
+
     def _make(self, v: Var):
         """The pythonfmu variable of a declaration, with its accessors."""
         name = v.name

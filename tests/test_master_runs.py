@@ -103,16 +103,17 @@ def test_ctrl_c_writes_the_results_so_far(built_fmus, tmp_path):
     import time
     from pathlib import Path
     fmu_dir = Path(built_fmus["Aerodynamics"]).parent
-    proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", "E1", "--fmu-dir", str(fmu_dir),
-                             "--out", str(tmp_path / "out")], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, cwd=Path(__file__).resolve().parents[1])
-    time.sleep(8.0)  # well into the 47 s run, past start-up on a slow machine
+    # E1 in 300,000 steps of 2 ms: some 30 s here, so 8 s are well into it, past start-up on a slow machine.
+    proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", "E1", "--step", "0.002", "--fmu-dir",
+                             str(fmu_dir), "--out", str(tmp_path / "out")], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, cwd=Path(__file__).resolve().parents[1])
+    time.sleep(8.0)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 1, err
     assert "interrupted" in err and err.strip().count("\n") == 0
     rows = (tmp_path / "out" / "E1.csv").read_text().splitlines()
-    assert 10 < len(rows) < 60001
+    assert 10 < len(rows) < 300001
 
 
 def test_a_failure_reports_the_failing_fmus_own_message(built_fmus):
