@@ -6,8 +6,9 @@
  * of the boundary conditions, the shed panel's iterations (flow tangency, Kelvin, the unsteady
  * Kutta condition in closed form), the surface velocity and potential, the pressure loads, the
  * flow's impulses and their rates with the far-field loads in still air, and the velocities of
- * the free vortices and of the shed panel's midpoint at t + dt. afc_advance moves the free
- * vortices and afc_merge merges far ones; afc_panel_arguments prepares the arguments numpy takes atan2 and log of in bulk.
+ * the free vortices and of the shed panel's midpoint at t + dt. Before it, afc_prepare moves the
+ * free vortices, appends the last shed panel's, merges far ones, and prepares the arguments
+ * numpy takes atan2 and log of in bulk.
  * No allocation survives a call, no global state: pure functions of their arguments.
  *
  * Chord frame: x aft, y up, metres. Vortices are clockwise positive.
@@ -21,26 +22,36 @@
 /* The layout of the scalar inputs and outputs: checked against flow_kernels.py at load. */
 #define AFC_IN_NAMES "dt u w q x0 y0 theta delta w_gust g_c length0 ang0 n_wake flap gust_panels " \
     "n_gust gust_before v_ref_x v_ref_y has_motion has_rate has_accel has_phi_prev smooth_last last_dt " \
-    "pivot core tol max_iter vatistas free chord kink rate_memory significant"
+    "a_x a_y release vortex_x vortex_y vortex_g vortex_u vortex_v release_db release_ds_x release_ds_y " \
+    "merge merge_first merge_te_x merge_te_y " \
+    "pivot core tol max_iter vatistas free chord kink rate_memory significant merge_near merge_spacing " \
+    "merge_power merge_far"
 /* After the scalars, the step's history (flow_kernels.HISTORY): the last inputs, their rates,
  * the change of those and the rate scale (6 each), the impulses of the last two instants (12
- * each, Impulses.to_list, the last first), the free vorticity's change over the last step and
- * its change over this step so far (6 each, WakeChange.to_list). */
+ * each, Impulses.to_list, the last first) and the free vorticity's change over the last step (6,
+ * WakeChange.to_list). */
 #define AFC_HISTORY "motion:6 motion_rate:6 motion_accel:6 rate_scale:6 impulses_last:12 impulses_before:12 " \
-    "wake_change_last:6 wake_change:6"
+    "wake_change_last:6"
 #define AFC_OUT_NAMES "status iterations length ang ex ey mx my gamma g_shed gamma_w cl cd cm " \
     "a_re a_im pi_re pi_im q_body gamma_body b_body p_body_re p_body_im p_wake_re " \
     "p_wake_im g_wake shed_u shed_v disc smooth has_rate has_accel cl_far cd_far cm_far d_pi_re d_pi_im " \
     "d_b change_a_re change_a_im change_db change_ds_re change_ds_im change_dg"
 
-/* The step's own values first, the solver's settings last; (x0, y0) is the reference point. */
+/* The step's own values first, the solver's settings last; (x0, y0) is the reference point at
+ * t + dt, (a_x, a_y) at t; release: 0 nothing, 1 the vortex (vortex_*, with its change of the
+ * impulses release_*), 2 a circulation vortex_g at (vortex_x, vortex_y) kept pending; merge: the
+ * merging passes are due (first offset merge_first, trailing edge merge_te_* at t). */
 enum { I_DT, I_U, I_W, I_Q, I_X0, I_Y0, I_THETA, I_DELTA, I_WGUST, I_GC, I_LEN0, I_ANG0, I_NWAKE,
        I_FLAP, I_GUSTP, I_NGUST, I_GUSTB, I_VRX, I_VRY, I_HAS_MOTION, I_HAS_RATE, I_HAS_ACCEL,
-       I_HAS_PHI_PREV, I_SMOOTH_LAST, I_LAST_DT, I_PIVOT, I_CORE, I_TOL, I_MAXIT, I_VATISTAS, I_FREE,
-       I_CHORD, I_KINK, I_RATE_MEMORY, I_SIGNIFICANT, N_IN };
+       I_HAS_PHI_PREV, I_SMOOTH_LAST, I_LAST_DT, I_AX, I_AY, I_RELEASE, I_VORTEX, I_REL_DB = I_VORTEX + 5,
+       I_REL_DSX, I_REL_DSY, I_MERGE, I_MERGE_FIRST, I_MERGE_TE, I_PIVOT = I_MERGE_TE + 2, I_CORE, I_TOL,
+       I_MAXIT, I_VATISTAS, I_FREE, I_CHORD, I_KINK, I_RATE_MEMORY, I_SIGNIFICANT, I_MERGE_SET, N_IN = I_MERGE_SET + 4 };
 enum { H_MOTION = N_IN, H_RATE = H_MOTION + 6, H_ACCEL = H_RATE + 6, H_SCALE = H_ACCEL + 6,
        H_IMP_LAST = H_SCALE + 6, H_IMP_BEFORE = H_IMP_LAST + 12, H_CHANGE_LAST = H_IMP_BEFORE + 12,
-       H_CHANGE = H_CHANGE_LAST + 6, N_IN_ALL = H_CHANGE + 6 };
+       N_IN_ALL = H_CHANGE_LAST + 6 };
+/* What afc_prepare hands afc_flow: the vortex count, the free vorticity's change so far
+ * (WakeChange.to_list), then the wake's block. */
+enum { P_COUNT, P_CHANGE, P_BLOCK = P_CHANGE + 6 };
 enum { O_STATUS, O_ITER, O_LEN, O_ANG, O_EX, O_EY, O_MX, O_MY, O_GAMMA, O_GSHED, O_GAMMAW, O_CL,
        O_CD, O_CM, O_A_RE, O_A_IM, O_PI_RE, O_PI_IM, O_QBODY, O_GAMMA_BODY, O_BBODY, O_PB_RE, O_PB_IM,
        O_PW_RE, O_PW_IM, O_GWAKE, O_SHED_U, O_SHED_V, O_DISC, O_SMOOTH, O_HAS_RATE, O_HAS_ACCEL,
@@ -442,23 +453,66 @@ static void wake_in_chord_frame(const double *in, const double *wx, const double
     }
 }
 
-/* The arguments of influence.panel_terms for the body's panels seen from the free vortices near
- * it (not is_far), for numpy to take their atan2 and log in bulk (its SIMD versions are several
- * times faster than the C library's): cross and dot products of the vectors to each panel's end
- * nodes (n each per vortex) and the squared distances to the nodes (n + 1 each), in the order
- * of the vortices. Returns the number of near vortices. in, blk: as afc_flow. */
-long afc_panel_arguments(const afc_body *b, const double *in, const double *blk, double *cross, double *dotp,
-                         double *r2)
+/* Stage 1 of a step (UnsteadyPanelSolver._advance_wake) and the arguments of the body's influence
+ * on the free vortices near it. The free vortices move over dt (free wake: afc_advance, about
+ * (a_x, a_y)); the last shed panel's vortex is appended (release 1) or its circulation changes
+ * the books only (release 2: WakeChange.with_vortex); the far wake merges if due (afc_merge).
+ * Then, for the vortices near the body (not is_far; a free wake), the cross and dot products
+ * of the vectors to each panel's end nodes (n each per vortex) and the squared distances to the
+ * nodes (n + 1 each), in the order of the vortices, for numpy to take their atan2 and log in
+ * bulk (its SIMD versions are several times faster than the C library's). in, blk: as afc_flow
+ * (blk holds the wake's block at t); prep (3 + 7 (n_wake + 1) values): see P_*, for afc_flow.
+ * Returns the number of near vortices, or -1 if no memory. */
+long afc_prepare(const afc_body *b, const double *in, const double *blk, double *prep, double *cross, double *dotp,
+                 double *r2)
 {
-    const long n = b->n, k = (long)in[I_NWAKE];
-    const double *wx = blk + 2 * n, *wy = wx + k;
-    long m = 0;
-    for (long j = 0; j < k; j++) {
+    const long n = b->n, k = (long)in[I_NWAKE], release = (long)in[I_RELEASE];
+    const double *old = blk + 2 * n, *vortex = release == 1 ? in + I_VORTEX : NULL;
+    long m = k + (release == 1);
+    double *moved = malloc((size_t)(14 * m + 1) * sizeof(double)), *change = prep + P_CHANGE, dmove[3] = {0};
+    if (!moved)
+        return -1;
+    if (in[I_FREE] != 0.0) {
+        afc_advance(k, old, in[I_DT], in[I_AX], in[I_AY], vortex, moved, dmove);
+    } else {  /* a prescribed wake stays where it was shed (Wake.add only) */
+        for (int r = 0; r < W_ROWS && k; r++)
+            memcpy(moved + r * m, old + r * k, (size_t)k * sizeof(double));
+        if (vortex) {
+            for (int r = W_X; r <= W_V; r++)
+                moved[r * m + k] = vortex[r];
+            moved[W_UP * m + k] = moved[W_VP * m + k] = NAN;
+        }
+    }
+    change[0] = in[I_AX], change[1] = in[I_AY];
+    change[2] = dmove[0], change[3] = dmove[1], change[4] = dmove[2], change[5] = 0.0;
+    if (release == 1) {
+        change[2] = change[2] + in[I_REL_DB];
+        change[3] = change[3] + in[I_REL_DSX], change[4] = change[4] + in[I_REL_DSY];
+    } else if (release == 2) {
+        const double g = in[I_VORTEX + W_G], zx = in[I_VORTEX + W_X] - in[I_AX], zy = in[I_VORTEX + W_Y] - in[I_AY];
+        change[2] = change[2] + 0.5 * g * (zx * zx + zy * zy);
+        change[3] = change[3] + g * zx, change[4] = change[4] + g * zy, change[5] = change[5] + g;
+    }
+    double *block = prep + P_BLOCK;
+    if (in[I_MERGE] != 0.0 && m > 1) {
+        const double set[7] = {in[I_MERGE_TE], in[I_MERGE_TE + 1], in[I_CHORD], in[I_MERGE_SET], in[I_MERGE_SET + 1],
+                               in[I_MERGE_SET + 2], in[I_MERGE_SET + 3]};
+        m = afc_merge(m, moved, set, (long)in[I_MERGE_FIRST], moved + 7 * m, block);
+    } else if (m) {
+        memcpy(block, moved, 7 * (size_t)m * sizeof(double));
+    }
+    free(moved);
+    prep[P_COUNT] = (double)m;
+    if (in[I_FREE] == 0.0)
+        return 0;
+    const double *wx = block, *wy = wx + m;
+    long near = 0;
+    for (long j = 0; j < m; j++) {
         double px, py;
         wake_in_chord_frame(in, wx + j, wy + j, 1, &px, &py);
         if (is_far(b, px, py))
             continue;
-        double *c = cross + m * n, *d = dotp + m * n, *r = r2 + m * (n + 1);
+        double *c = cross + near * n, *d = dotp + near * n, *r = r2 + near * (n + 1);
         double dx0 = b->x[0] - px, dy0 = b->y[0] - py;
         r[0] = dx0 * dx0 + dy0 * dy0;
         for (long i = 0; i < n; i++) {
@@ -468,9 +522,9 @@ long afc_panel_arguments(const afc_body *b, const double *in, const double *blk,
             r[i + 1] = dx1 * dx1 + dy1 * dy1;
             dx0 = dx1, dy0 = dy1;
         }
-        m++;
+        near++;
     }
-    return m;
+    return near;
 }
 
 /* The kink test of the inputs (panel_unsteady._motion_step): their rates, the change of those per
@@ -527,14 +581,15 @@ static void change_about(const double *w, cplx o, double c[6])
     c[0] = o.re, c[1] = o.im, c[2] = db, c[3] = ds_o.re, c[4] = ds_o.im, c[5] = w[5];
 }
 
-/* The flow at t + dt. in: N_IN scalars. blk: phi_1[n], phi_0[n], then the wake's x, y, g, u, v
- * [n_wake each, inertial: the first five rows of its block], then (flap) the last step's midpoints x[n], y[n], then (gust_panels) the gust on
+/* The flow at t + dt. in: N_IN scalars. blk: phi_1[n], phi_0[n], then the wake's block at t
+ * (7 n_wake), then (flap) the last step's midpoints x[n], y[n], then (gust_panels) the gust on
  * the panels gu[n], gv[n] (chord-frame components), then the gust's records xs[n_gust],
- * ws[n_gust] (increasing abscissa). beta, log_r2: atan2(cross, dot) and log(r2) of
- * afc_panel_arguments (free wake with vortices; else NULL). out: N_OUT scalars, then sigma[n], qt[n],
- * phi[n], cp[n], g_b[n], zy[n], and (free wake) the wake's block at t + dt: the rows x, y, g, the
- * velocities at t + dt (inertial), and the last ones as u_prev, v_prev. */
-int afc_flow(const afc_body *b, const double *in, const double *blk, const double *beta,
+ * ws[n_gust] (increasing abscissa). prep: afc_prepare's (the wake at t + dt). beta, log_r2:
+ * atan2(cross, dot) and log(r2) of afc_prepare's arguments (free wake with vortices near the
+ * body; else NULL). out: N_OUT scalars, then sigma[n], qt[n], phi[n], cp[n], g_b[n], zy[n], and
+ * (free wake) the wake's block at t + dt: the rows x, y, g, the velocities at t + dt
+ * (inertial), and the last ones as u_prev, v_prev. */
+int afc_flow(const afc_body *b, const double *in, const double *blk, const double *prep, const double *beta,
              const double *log_r2, double *out)
 {
     /* 0. Whether the inputs continue smoothly, and the weights of d/dt (_PotentialRate.of):
@@ -549,13 +604,13 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
         c_1 = -(h1 + h2) / (h1 * h2);
         c_0 = h2 / (h1 * (h1 + h2));
     }
-    const long n = b->n, nr = b->nr, k = (long)in[I_NWAKE], n_gust = (long)in[I_NGUST];
+    const long n = b->n, nr = b->nr, k = (long)prep[P_COUNT], n_gust = (long)in[I_NGUST];
     const double dt = in[I_DT], u = in[I_U], w = in[I_W], q = in[I_Q], pivot = in[I_PIVOT];
     const double cth = cos(in[I_THETA]), sth = sin(in[I_THETA]), x0 = in[I_X0];
     const double core = in[I_CORE], neg_inv_core2 = -1.0 / (core * core), core4 = pow(core, 4.0);
     const int vatistas = in[I_VATISTAS] != 0.0, free_wake = in[I_FREE] != 0.0;
-    const double *phi_1 = blk, *phi_0 = blk + n, *wx = blk + 2 * n, *wy = wx + k, *wg = wy + k;
-    const double *old_mid = wg + 3 * k;  /* after the wake's u, v */
+    const double *phi_1 = blk, *phi_0 = blk + n, *old_mid = blk + 2 * n + 7 * (long)in[I_NWAKE];
+    const double *wx = prep + P_BLOCK, *wy = wx + k, *wg = wy + k;  /* the wake at t + dt */
     const double *gust_p = old_mid + (in[I_FLAP] != 0.0 ? 2 * n : 0);
     const double *gust_x = gust_p + (in[I_GUSTP] != 0.0 ? 2 * n : 0), *gust_w = gust_x + n_gust;
     double *sigma = out + N_OUT + 18, *qt = sigma + n, *phi = qt + n, *cp = phi + n, *g_b = cp + n;
@@ -783,7 +838,7 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
     double b_1, b_0, change[6], last[6];
     body_about(in + H_IMP_LAST, o, &pi_1, &b_1);
     body_about(in + H_IMP_BEFORE, o, &pi_0, &b_0);
-    change_about(in + H_CHANGE, o, change);
+    change_about(prep + P_CHANGE, o, change);
     const cplx zr = {x0 + cth * (mx - pivot) + sth * my - o.re, in[I_Y0] - sth * (mx - pivot) + cth * my - o.im};
     change[2] = change[2] + 0.5 * g_shed * (zr.re * zr.re + zr.im * zr.im);
     change[3] = change[3] + g_shed * zr.re, change[4] = change[4] + g_shed * zr.im, change[5] = change[5] + g_shed;

@@ -10,16 +10,17 @@ The library's functions are pure functions of arrays (no state, nothing kept bet
   d/dt, the shed panel, the surface velocity and potential, the pressure and its loads, the
   flow's impulses and their rates with the far-field loads in still air, and the velocities of
   the free vortices — with the same formulas, to rounding (the tests hold the two routes to 1e-12);
-- ``afc_panel_arguments``: the arguments of the atan2 and log of the body's influence on the free
-  vortices near it, which numpy then takes in bulk (its SIMD versions are 5-10x faster than the C
-  library's scalar ones) for ``afc_flow`` to use; beyond four radii of the body ``afc_flow``
-  takes its influence from a multipole expansion (``afc_body_moments``, once per body) whose
-  terms left out are below the rounding of the direct sum;
-- ``afc_advance``: the free vortices' move over a step (``Wake.advance``) and how it changed
-  their impulses (``unsteady_loads.moved``);
-- ``afc_merge``: the far wake's two merging passes of a step that merges (``Wake.merge``).
+- ``afc_prepare``: the wake's part of the step before the flow (``UnsteadyPanelSolver._advance_wake``:
+  the free vortices' move, the last shed panel's vortex, the far wake's merging), and the
+  arguments of the atan2 and log of the body's influence on the free vortices near it, which
+  numpy then takes in bulk (its SIMD versions are 5-10x faster than the C library's scalar ones)
+  for ``afc_flow`` to use; beyond four radii of the body ``afc_flow`` takes its influence from a
+  multipole expansion (``afc_body_moments``, once per body) whose terms left out are below the
+  rounding of the direct sum;
+- ``afc_merge``: the far wake's two merging passes of a step that merges (``Wake.merge``; also
+  :func:`merge`).
 
-:class:`Workspace` calls them with a solver's buffers (see its methods for the layouts).
+:class:`Workspace` calls the first two with a solver's buffers (see its methods for the layouts).
 
 Where it comes from: the library is compiled when the project is installed (``setup.py``) and
 when the FMUs are built (it travels inside them), by :mod:`airfoil_model.kernel_build`; it is
@@ -45,10 +46,14 @@ from .kernel_build import LIBRARY, SOURCE, source_digest
 # (SETTINGS), then the step's history (HISTORY: name and length, the solver's state).
 IN_NAMES = ("dt u w q x0 y0 theta delta w_gust g_c length0 ang0 n_wake flap gust_panels n_gust gust_before "
             "v_ref_x v_ref_y has_motion has_rate has_accel has_phi_prev smooth_last last_dt "
-            "pivot core tol max_iter vatistas free chord kink rate_memory significant").split()
+            "a_x a_y release vortex_x vortex_y vortex_g vortex_u vortex_v release_db release_ds_x release_ds_y "
+            "merge merge_first merge_te_x merge_te_y "
+            "pivot core tol max_iter vatistas free chord kink rate_memory significant merge_near merge_spacing "
+            "merge_power merge_far").split()
 SETTINGS = IN_NAMES[IN_NAMES.index("pivot"):]
 HISTORY = (("motion", 6), ("motion_rate", 6), ("motion_accel", 6), ("rate_scale", 6), ("impulses_last", 12),
-           ("impulses_before", 12), ("wake_change_last", 6), ("wake_change", 6))
+           ("impulses_before", 12), ("wake_change_last", 6))
+RELEASE_NONE, RELEASE_VORTEX, RELEASE_PENDING = 0, 1, 2  # the input release: what the last shed panel becomes
 OUT_NAMES = ("status iterations length ang ex ey mx my gamma g_shed gamma_w cl cd cm a_re a_im pi_re pi_im "
              "q_body gamma_body b_body p_body_re p_body_im p_wake_re p_wake_im g_wake shed_u shed_v disc "
              "smooth has_rate has_accel cl_far cd_far cm_far d_pi_re d_pi_im d_b change_a_re change_a_im change_db "
@@ -109,12 +114,9 @@ def _load():
             reason = f"{path}: its layout differs from {Path(__file__).name}'s"
             continue
         lib.afc_flow.restype = ctypes.c_int
-        lib.afc_flow.argtypes = [ctypes.c_void_p] * 6
-        lib.afc_panel_arguments.restype = ctypes.c_long
-        lib.afc_panel_arguments.argtypes = [ctypes.c_void_p] * 6
-        lib.afc_advance.restype = None
-        lib.afc_advance.argtypes = [ctypes.c_long, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_double,
-                                    ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+        lib.afc_flow.argtypes = [ctypes.c_void_p] * 7
+        lib.afc_prepare.restype = ctypes.c_long
+        lib.afc_prepare.argtypes = [ctypes.c_void_p] * 7
         lib.afc_multipole_terms.restype = ctypes.c_long
         lib.afc_body_moments.restype = None
         lib.afc_body_moments.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
@@ -196,65 +198,43 @@ def body_velocity(body, sigma, gamma: float, px, py) -> tuple[np.ndarray, np.nda
     return u, v
 
 
+def merge(wake, te, chord: float, settings, first: int) -> None:
+    """Two merging passes over ``wake`` (a :class:`~airfoil_model.wake.Wake`, given the merged
+    block), compiled, as a step's ``afc_prepare`` runs them: ``Wake.merge`` with offsets ``first``
+    and 1 - ``first``; trailing edge ``te`` [m] (inertial), ``chord`` [m], ``settings`` a
+    MergeSettings."""
+    k = wake.size
+    data = np.ascontiguousarray(wake.data, dtype=float)
+    out, scratch = np.empty((7, k)), np.empty(7 * k)
+    settings_ = np.array([*te, chord, settings.near, settings.spacing, settings.power, settings.far])
+    m = _library()[0].afc_merge(k, data.ctypes.data, settings_.ctypes.data, first, scratch.ctypes.data,
+                                out.ctypes.data)
+    wake.data = out.ravel()[:7 * m].reshape(7, m).copy()
+
+
 class Workspace:
-    """The buffers afc_flow reads and writes for one solver, kept between steps (their addresses
-    taken once: a step allocates nothing and asks numpy for no pointer but the wake's terms)."""
+    """The buffers afc_prepare and afc_flow read and write for one solver, kept between steps
+    (their addresses taken once: a step allocates nothing and asks numpy for no pointer)."""
 
     def __init__(self):
         self._lib = _library()[0]
         self.inputs = np.zeros(N_IN)
         self._inputs_at = self.inputs.ctypes.data
-        self.block = self.out = self.terms = np.zeros(0)
-        self._block_at = self._out_at = self._terms_at = 0
+        self.block = self.out = self.terms = self.prep = np.zeros(0)
+        self._block_at = self._out_at = self._terms_at = self._prep_at = 0
         self._body = self._view = None  # the last body seen and its view
-        self._change = np.zeros(3)  # afc_advance's change of the impulses ...
-        self._change_at = self._change.ctypes.data
-        self._vortex = np.zeros(5)  # ... and the vortex it appends
-        self._vortex_at = self._vortex.ctypes.data
-        self._merge_settings = np.zeros(7)  # afc_merge's settings
-        self._merge_at = self._merge_settings.ctypes.data
 
-    def advance(self, wake, dt: float, a: complex, vortex: tuple | None):
-        """Move the free vortices of ``wake`` (a :class:`~airfoil_model.wake.Wake`, given the new
-        block) over dt [s] (``Wake.advance``), then append ``vortex`` (x, y [m], g [m^2/s], u, v
-        [m/s]) unless None (``Wake.add``), compiled. Returns the move's change of the angular
-        impulse [m^4/s] and of the first moment [m^3/s] (complex) about a [m]
-        (``unsteady_loads.moved``)."""
-        k = wake.size
-        m = k + (vortex is not None)
-        self._reserve(0, 7 * m)
-        if vortex is not None:
-            self._vortex[:] = vortex
-        self._lib.afc_advance(k, wake.data.ctypes.data if k else None, dt, a.real, a.imag,
-                              self._vortex_at if vortex is not None else None, self._out_at, self._change_at)
-        wake.data = self.out[:7 * m].reshape(7, m).copy()
-        db, dsx, dsy = self._change.tolist()
-        return db, complex(dsx, dsy)
+    def _reserve(self, **sizes: int) -> None:
+        """Room in each named buffer (block, out, terms, prep) for the given number of values."""
+        for name, size in sizes.items():
+            if size > getattr(self, name).size:
+                buffer = np.empty(2 * size)
+                setattr(self, name, buffer)
+                setattr(self, f"_{name}_at", buffer.ctypes.data)
 
-    def merge(self, wake, te, chord: float, settings, first: int) -> None:
-        """Two merging passes over ``wake`` (``Wake.merge`` with offsets ``first``, 1 - ``first``;
-        trailing edge ``te`` [m], inertial; ``settings`` a MergeSettings), compiled."""
-        k = wake.size
-        self._reserve(7 * k, 0)
-        self._merge_settings[:] = (*te, chord, settings.near, settings.spacing, settings.power, settings.far)
-        out = np.empty((7, k))
-        m = self._lib.afc_merge(k, wake.data.ctypes.data, self._merge_at, first, self._block_at, out.ctypes.data)
-        if m < k:
-            wake.data = out.ravel()[:7 * m].reshape(7, m)
-
-    def _reserve(self, block: int, out: int) -> None:
-        """Room for ``block`` inputs and ``out`` outputs."""
-        if block <= self.block.size and out <= self.out.size:
-            return
-        if block > self.block.size:
-            self.block = np.empty(2 * block)
-            self._block_at = self.block.ctypes.data
-        if out > self.out.size:
-            self.out = np.empty(2 * out)
-            self._out_at = self.out.ctypes.data
-
-    def flow(self, body, inputs: tuple, parts: list, size: int, n_wake: int, free: bool) -> np.ndarray:
-        """Run afc_flow.
+    def flow(self, body, inputs: tuple, parts: list, size: int, n_wake: int,
+             free: bool) -> tuple[np.ndarray, np.ndarray]:
+        """Run afc_prepare and afc_flow.
 
         Parameters
         ----------
@@ -264,52 +244,54 @@ class Workspace:
             The scalars named by ``IN_NAMES`` (SI units, radians; flags as 0/1), then the history
             (``HISTORY``).
         parts : list of ndarray
-            The array inputs (``size`` values in all), in this order: the potentials of the last two
-            instants [m^2/s] (n each); the first five rows of the wake's block (``Wake.data``: x, y
-            [m], circulations [m^2/s], the last velocities u, v [m/s], n_wake each); as
+            The array inputs (``size`` values in all), in this order: the potentials of the last
+            two instants [m^2/s] (n each); the wake's block at t (``Wake.data``, 7 n_wake); as
             flagged, the last step's midpoints x, y [m] (a moving flap, (2, n)), the gust on the
             panels (chord-frame components, n each) [m/s], and the gust's records: abscissae
             (increasing) [m] and values [m/s].
         n_wake : int
-            Number of free vortices.
+            Number of free vortices at t.
         free : bool
             Whether the vortices are free (the body's influence on them is then needed: its
-            atan2 and log are taken by numpy, in bulk).
+            atan2 and log are taken by numpy, in bulk, for those near the body).
 
         Returns
         -------
-        ndarray
+        out : ndarray
             This workspace's output buffer (valid until the next call): ``N_OUT`` scalars named
             by ``OUT_NAMES`` (status, shed panel, body strength, pressure loads, impulses, the
             shed midpoint's velocity, whether the inputs were smooth, the far-field loads without
             a gust, the impulse rates, the free vorticity's change), the inputs' rates, the change
-            of those per second and the rate scale (6 each), then sigma [m/s], qt [m/s], phi [m^2/s], cp [1], the
-            body's sheet circulations g_b [m^2/s] and the inertial heights of its midpoints
-            above the reference point zy [m] (n each), and (free wake) the wake's block at t + dt
-            (``Wake.data``, 7 n_wake: its velocities at t + dt, inertial, and the last ones as the
-            previous).
+            of those per second and the rate scale (6 each), then sigma [m/s], qt [m/s], phi
+            [m^2/s], cp [1], the body's sheet circulations g_b [m^2/s] and the inertial heights of
+            its midpoints above the reference point zy [m] (n each), and (free wake) the wake's
+            block at t + dt (``Wake.data``, 7 m: its velocities at t + dt, inertial, and the last
+            ones as the previous).
+        wake : ndarray
+            A view of this workspace's buffer (valid until the next call): the wake's block at
+            t + dt before its new velocities (7 m: the last shed panel's vortex added, merged
+            ones taken out).
         """
         if body is not self._body:
             self._body, self._view = body, body_view(body)
-        view = self._view
-        self._reserve(size, N_OUT + N_MOTION + 6 * body.xm.size + 7 * n_wake)
+        view, n, most = self._view, body.xm.size, n_wake + 1
+        self._reserve(block=size, out=N_OUT + N_MOTION + 6 * n + 7 * most, terms=most * (3 * n + 1),
+                      prep=7 + 7 * most)
         np.concatenate(parts, axis=None, out=self.block[:size])
         struct.pack_into(_IN_FORMAT, self.inputs, 0, *inputs)
-        beta_at = log_r2_at = None
-        if free and n_wake:
-            n = body.xm.size
-            size = n_wake * (3 * n + 1)
-            if size > self.terms.size:
-                self.terms = np.empty(2 * size)
-                self._terms_at = self.terms.ctypes.data
-            beta_at, log_r2_at = self._terms_at, self._terms_at + 8 * 2 * n_wake * n
-            near = self._lib.afc_panel_arguments(view.address, self._inputs_at, self._block_at, beta_at,
-                                                 beta_at + 8 * n_wake * n, log_r2_at)
-            if near:  # the vortices near the body: rows of cross, dot and r2 (the far ones: its multipole)
-                terms = self.terms
-                cross, dot = terms[:near * n], terms[n_wake * n:(n_wake + near) * n]
-                r2 = terms[2 * n_wake * n:2 * n_wake * n + near * (n + 1)]
-                np.arctan2(cross, dot, out=cross)
-                np.log(r2, out=r2)
-        self._lib.afc_flow(view.address, self._inputs_at, self._block_at, beta_at, log_r2_at, self._out_at)
-        return self.out
+        # The arguments' rows: cross, dot (n each per vortex) and r2 (n + 1), for up to `most` vortices.
+        beta_at, log_r2_at = self._terms_at, self._terms_at + 16 * most * n
+        near = self._lib.afc_prepare(view.address, self._inputs_at, self._block_at, self._prep_at, beta_at,
+                                     beta_at + 8 * most * n, log_r2_at)
+        if near < 0:
+            raise MemoryError("the flow kernels could not allocate their scratch arrays")
+        if near:  # the vortices near the body (the far ones: its multipole)
+            terms = self.terms
+            cross, dot = terms[:near * n], terms[most * n:(most + near) * n]
+            r2 = terms[2 * most * n:2 * most * n + near * (n + 1)]
+            np.arctan2(cross, dot, out=cross)
+            np.log(r2, out=r2)
+        self._lib.afc_flow(view.address, self._inputs_at, self._block_at, self._prep_at, beta_at if free else None,
+                           log_r2_at if free else None, self._out_at)
+        m = int(self.prep[0])
+        return self.out, self.prep[7:7 + 7 * m].reshape(7, m)

@@ -253,6 +253,32 @@ class _GustLoads(NamedTuple):
 _NO_GUST = _GustLoads(0j, 0.0, 0j)
 
 
+class _Release(NamedTuple):
+    """What the last shed panel becomes in a step (UnsteadyPanelSolver._release)."""
+
+    a: complex  # the reference point at the step's start [m], about which the change is taken
+    vortex: tuple | None  # the vortex to add: x, y [m], g [m^2/s], u, v [m/s]
+    released: tuple | None  # with it, its change of the angular impulse and of the first moment
+    # [m^4/s, m^3/s]; without, a circulation kept pending and where: (g, z) for WakeChange.with_vortex
+    merge_te: tuple | None  # the merging passes are due: the trailing edge at the step's start [m]
+    merge_first: int  # their first pass's offset
+    count: int  # vortices after the addition
+
+    def inputs(self) -> tuple:
+        """flow_kernels' inputs a_x to merge_te_y."""
+        v = self.vortex
+        if v is not None:
+            release, ds = flow_kernels.RELEASE_VORTEX, self.released[1]
+            values = (*v, self.released[0], ds.real, ds.imag)
+        elif self.released is not None:
+            release, (g, z) = flow_kernels.RELEASE_PENDING, self.released
+            values = (z.real, z.imag, g, 0.0, 0.0, 0.0, 0.0, 0.0)
+        else:
+            release, values = flow_kernels.RELEASE_NONE, (0.0,) * 8
+        te = self.merge_te if self.merge_te is not None else (0.0, 0.0)
+        return (self.a.real, self.a.imag, release, *values, self.merge_te is not None, self.merge_first, *te)
+
+
 class _Shed(NamedTuple):
     """The converged shed panel and the body's strengths that go with it (chord frame)."""
 
@@ -302,7 +328,7 @@ class _Flow(NamedTuple):
 _Out = namedtuple("_Out", flow_kernels.OUT_NAMES)  # the compiled flow's scalar results
 # The order _flow_compiled passes the settings in.
 _KERNEL_SETTINGS = ["pivot", "core", "tol", "max_iter", "vatistas", "free", "chord", "kink", "rate_memory",
-                    "significant"]
+                    "significant", "merge_near", "merge_spacing", "merge_power", "merge_far"]
 if flow_kernels.SETTINGS != _KERNEL_SETTINGS:
     raise ImportError(f"flow_kernels.SETTINGS {flow_kernels.SETTINGS} != the solver's {_KERNEL_SETTINGS}")
 
@@ -395,6 +421,8 @@ class UnsteadyPanelSolver:
         self.merge = merge if merge is not None else MergeSettings()
         self._bodies = FlapCache(self.airfoil, self.hinge_x, lambda shape: UnsteadyBody(shape, self.chord), cache_size)
         self._pivot = self.x_ref * self.chord  # chord-frame abscissa of the reference point [m]
+        m = self.merge
+        self._merge_settings = (m.near, m.spacing, m.power, m.far)
         self._s = _State()
         self.last: UnsteadyStep | None = None
 
@@ -558,8 +586,8 @@ class UnsteadyPanelSolver:
     def _step(self, dt, kinematics, theta, delta, w_gust):
         s = self._s
         body = self.body(delta)
-        # 1. Release the last shed panel as a point vortex and convect the wake to t + dt.
-        change = self._advance_wake(dt)
+        # 1. What the last shed panel becomes (the flow's stage then moves the wake to t + dt).
+        release = self._release(dt)
         # 2. Move the body to its pose at t + dt; the gust the leading edge meets there.
         gusty = w_gust != 0.0 or s.gust.active  # still air costs nothing
         le_before = self._frame().to_inertial(body.x[body.le], body.y[body.le])[0] if gusty else 0.0
@@ -567,10 +595,10 @@ class UnsteadyPanelSolver:
         if gusty:
             s.gust.record(frame.to_inertial(body.x[body.le], body.y[body.le])[0], w_gust, le_before)
         motion = (*kinematics, theta, delta, w_gust)
-        # 3.-5. The flow at t + dt: the kink test of the inputs, boundary conditions, shed panel,
-        #    surface velocity, potential and pressure, impulses, the velocities of the free
-        #    vortices, the rates of the impulses.
-        flow = self._flow(body, dt, kinematics, motion, frame, change)
+        # 3.-5. The flow at t + dt: the wake's move with the vortex released, the kink test of the
+        #    inputs, boundary conditions, shed panel, surface velocity, potential and pressure,
+        #    impulses, the velocities of the free vortices, the rates of the impulses.
+        flow = self._flow(body, dt, kinematics, motion, frame, release)
         sh = flow.sh
         # 6. Bookkeeping and loads at t + dt.
         self._commit(body, frame, dt, delta, body.mid, flow.phi, sh)
@@ -603,10 +631,11 @@ class UnsteadyPanelSolver:
         return (rate.of_values(pi, pi_1, pi_0) + 1j * (w_now * change.ds + w_last * last.ds),
                 rate.of_values(b, b_1, b_0) + w_now * change.db + w_last * last.db)
 
-    def _flow_numpy(self, body, dt, kinematics, motion, frame, change) -> _Flow:
+    def _flow_numpy(self, body, dt, kinematics, motion, frame, release) -> _Flow:
         """The flow at t + dt and its loads by the numpy stages (the reference of the compiled
-        kernels), given the inputs ``motion`` and the free vorticity's ``change`` so far."""
+        kernels), given the inputs ``motion`` and what the last shed panel becomes (``release``)."""
         s = self._s
+        change = self._advance_wake(dt, release)
         smooth, motion_rate, motion_accel, rate_scale = _motion_step(s, motion, dt, self.chord)
         # BDF2 reaches two steps back: both this step and the last must be smooth.
         rate = _PotentialRate.of(s, dt, smooth and s.smooth)
@@ -642,7 +671,7 @@ class UnsteadyPanelSolver:
         return _Flow(sh, qt, phi, cp, (cl, cd, cm), imp, g_b, zy, wake_u, wake_v, None, shed_vel, smooth, motion_rate,
                      motion_accel, rate_scale, change, d_pi, d_b, far)
 
-    def _flow_compiled(self, body, dt, kinematics, motion, frame, change) -> _Flow:
+    def _flow_compiled(self, body, dt, kinematics, motion, frame, release) -> _Flow:
         """The flow at t + dt and its loads by the compiled kernels (``flow_kernels``: the same
         stages and formulas)."""
         s = self._s
@@ -652,8 +681,8 @@ class UnsteadyPanelSolver:
         flap = s.mid is not body.mid
         parts = [s.phi, s.phi_prev if s.phi_prev is not None else s.phi]
         if k:
-            parts.append(wake.data[:5])  # x, y, g, u, v
-        size = 2 * n + 5 * k
+            parts.append(wake.data)
+        size = 2 * n + 7 * k
         if flap:
             parts.append(s.mid)
             size += 2 * n
@@ -664,12 +693,15 @@ class UnsteadyPanelSolver:
         inputs = (dt, *kinematics, frame.x0, frame.y0, frame.theta, motion[4], motion[5], s.gamma_bound + s.pending,
                   length0, ang0, k, flap, gust.active, gust.x.size, gust.before, *s.v_ref,
                   s.motion is not None, s.motion_rate is not None, s.motion_accel is not None, s.phi_prev is not None,
-                  s.smooth, s.last_dt,
+                  s.smooth, s.last_dt, *release.inputs(),
                   self._pivot, self.core, self.tol, self.max_iter, self.core_model == "vatistas", free, self.chord,
-                  KINK, RATE_MEMORY, SIGNIFICANT,  # flow_kernels.SETTINGS, as _KERNEL_SETTINGS checks
+                  KINK, RATE_MEMORY, SIGNIFICANT, *self._merge_settings,  # flow_kernels.SETTINGS (_KERNEL_SETTINGS)
                   *_six(s.motion), *_six(s.motion_rate), *_six(s.motion_accel), *s.rate_scale,
-                  *s.impulses[-1].to_list(), *s.impulses[0].to_list(), *s.wake_change.to_list(), *change.to_list())
-        out = self._workspace.flow(body, inputs, parts, size, k, free)
+                  *s.impulses[-1].to_list(), *s.impulses[0].to_list(), *s.wake_change.to_list())
+        out, prepared = self._workspace.flow(body, inputs, parts, size, k, free)
+        if release.merge_te is not None and release.count > 1:
+            s.merges += 1
+        k = prepared.shape[1]
         o = _Out._make(out[:flow_kernels.N_OUT].tolist())
         if o.status == flow_kernels.NOT_CONVERGED:
             raise _not_converged(self.max_iter, s.time + dt, o.length, o.ang)
@@ -688,11 +720,12 @@ class UnsteadyPanelSolver:
                    int(o.iterations))
         imp = Impulses(complex(o.a_re, o.a_im), complex(o.pi_re, o.pi_im), complex(o.q_body, o.gamma_body), o.b_body,
                        complex(o.p_body_re, o.p_body_im), complex(o.p_wake_re, o.p_wake_im), o.g_wake)
-        wake = arrays[6 * n:].reshape(7, k) if free else None
+        # The wake at t + dt: with its new velocities (free), as prepared (prescribed).
+        wake.data = arrays[6 * n:].reshape(7, k) if free else prepared.copy()
         change = WakeChange(complex(o.change_a_re, o.change_a_im), o.change_db,
                             complex(o.change_ds_re, o.change_ds_im), o.change_dg)
-        return _Flow(sh, qt, phi, cp, (o.cl, o.cd, o.cm), imp, g_b, zy, None if wake is None else wake[3],
-                     None if wake is None else wake[4], wake, (o.shed_u, o.shed_v), bool(o.smooth),
+        return _Flow(sh, qt, phi, cp, (o.cl, o.cd, o.cm), imp, g_b, zy, wake.u if free else None,
+                     wake.v if free else None, wake.data if free else None, (o.shed_u, o.shed_v), bool(o.smooth),
                      tuple(history[:6]) if o.has_rate else None, tuple(history[6:12]) if o.has_accel else None,
                      tuple(history[12:]), change, complex(o.d_pi_re, o.d_pi_im), o.d_b, (o.cl_far, o.cd_far, o.cm_far))
 
@@ -922,13 +955,14 @@ class UnsteadyPanelSolver:
         moment = -d_b + imp.moment_correction(complex(*self._s.v_ref) - gust.air) + gust.moment
         return far_field_coefficients(force, moment, self._s.theta, alpha, speed, self.chord)
 
-    def _advance_wake(self, dt) -> WakeChange:
-        """Move every free vortex over dt, then turn the last shed panel into a vortex; how that
-        changed the free vorticity, about the reference point of the step's start."""
+    def _release(self, dt) -> _Release:
+        """What the last shed panel becomes: a point vortex at its midpoint moved over dt with
+        its velocity (free wake), or, too weak to be worth one, circulation kept pending (shed
+        with the next); and whether the far wake merges in this step."""
         s = self._s
         a = complex(*s.x_ref)
-        free = self.wake_model == "free"
-        vortex, released = None, None  # the vortex the shed panel becomes, and its change
+        count = s.wake.size
+        vortex = released = None
         if s.has_shed:
             s.has_shed = False
             g = s.shed_gamma
@@ -939,40 +973,36 @@ class UnsteadyPanelSolver:
                 released = (-g, complex(mx, my))
             else:
                 u, v = s.shed_vel
-                dx, dy = (dt * u, dt * v) if free else (0.0, 0.0)
+                dx, dy = (dt * u, dt * v) if self.wake_model == "free" else (0.0, 0.0)
                 vortex = (mx + dx, my + dy, g, u, v)
                 # The shed panel's midpoint moves to where the vortex is released.
                 db = g * (dx * (mx - a.real) + dy * (my - a.imag) + 0.5 * (dx * dx + dy * dy))
                 released = (db, g * complex(dx, dy))
-        change = WakeChange(a, 0.0, 0j, 0.0)
-        if free and self._workspace is not None and (s.wake.size or vortex):
-            change = WakeChange(a, *self._workspace.advance(s.wake, dt, a, vortex), 0.0)
-        else:
-            if free and s.wake.size:
-                x, y = s.wake.x, s.wake.y
-                change = moved(a, x, y, *s.wake.advance(dt), s.wake.g)
-            if vortex:
-                s.wake.add(*vortex)
-        if vortex:
-            change = WakeChange(a, change.db + released[0], change.ds + released[1], 0.0)
-        elif released:
-            change = change.with_vortex(*released)
-        if self.merge.enabled and s.steps % self.merge.every == 0 and s.wake.size > 1:
-            self._merge()
-        return change
+                count += 1
+        merge_te = None
+        if self.merge.enabled and s.steps % self.merge.every == 0:
+            merge_te = self._frame().to_inertial(*self.body(s.delta).te)
+        return _Release(a, vortex, released, merge_te, s.merges % 2, count)
 
-    def _merge(self):
-        """Merging passes (a modelling step, not a motion of the air: no change of the wake's
-        impulses that a load would see, see WakeChange)."""
-        s = self._s
-        te = self._frame().to_inertial(*self.body(s.delta).te)
-        first = s.merges % 2
-        if self._workspace is not None:
-            self._workspace.merge(s.wake, te, self.chord, self.merge, first)
-        else:
-            for offset in (first, 1 - first):
-                s.wake.merge(te, self.chord, self.merge, offset)
-        s.merges += 1
+    def _advance_wake(self, dt, release: _Release) -> WakeChange:
+        """Move every free vortex over dt, then add the vortex the last shed panel becomes and
+        merge the far wake (``release``); how that changed the free vorticity, about the
+        reference point of the step's start."""
+        s, a = self._s, release.a
+        change = WakeChange(a, 0.0, 0j, 0.0)
+        if self.wake_model == "free" and s.wake.size:
+            x, y = s.wake.x, s.wake.y
+            change = moved(a, x, y, *s.wake.advance(dt), s.wake.g)
+        if release.vortex is not None:
+            s.wake.add(*release.vortex)
+            change = WakeChange(a, change.db + release.released[0], change.ds + release.released[1], 0.0)
+        elif release.released is not None:
+            change = change.with_vortex(*release.released)
+        if release.merge_te is not None and s.wake.size > 1:
+            for offset in (release.merge_first, 1 - release.merge_first):
+                s.wake.merge(release.merge_te, self.chord, self.merge, offset)
+            s.merges += 1
+        return change
 
     # ----------------------------------------------------------------- state
     def get_state(self) -> dict:

@@ -141,7 +141,7 @@ def test_compiled_merge_equals_the_numpy_passes(seed):
         reference, compiled = Wake(data.copy()), Wake(data.copy())
         for offset in (first, 1 - first):
             reference.merge(te, 1.0, settings, offset)
-        flow_kernels.Workspace().merge(compiled, te, 1.0, settings, first)
+        flow_kernels.merge(compiled, te, 1.0, settings, first)
         assert 0 < reference.size < k
         np.testing.assert_array_equal(compiled.data, reference.data)
 
