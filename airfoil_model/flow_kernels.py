@@ -224,13 +224,14 @@ class Workspace:
         self._block_at = self._out_at = self._terms_at = self._prep_at = 0
         self._body = self._view = None  # the last body seen and its view
 
-    def _reserve(self, **sizes: int) -> None:
-        """Room in each named buffer (block, out, terms, prep) for the given number of values."""
-        for name, size in sizes.items():
-            if size > getattr(self, name).size:
-                buffer = np.empty(2 * size)
-                setattr(self, name, buffer)
-                setattr(self, f"_{name}_at", buffer.ctypes.data)
+    def _reserve(self, block: int, out: int, terms: int, prep: int) -> None:
+        """Room in each buffer for the given number of values."""
+        if block > self.block.size or out > self.out.size or terms > self.terms.size or prep > self.prep.size:
+            for name, size in (("block", block), ("out", out), ("terms", terms), ("prep", prep)):
+                if size > getattr(self, name).size:
+                    buffer = np.empty(2 * size)
+                    setattr(self, name, buffer)
+                    setattr(self, f"_{name}_at", buffer.ctypes.data)
 
     def flow(self, body, inputs: tuple, parts: list, size: int, n_wake: int,
              free: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -275,8 +276,7 @@ class Workspace:
         if body is not self._body:
             self._body, self._view = body, body_view(body)
         view, n, most = self._view, body.xm.size, n_wake + 1
-        self._reserve(block=size, out=N_OUT + N_MOTION + 6 * n + 7 * most, terms=most * (3 * n + 1),
-                      prep=7 + 7 * most)
+        self._reserve(size, N_OUT + N_MOTION + 6 * n + 7 * most, most * (3 * n + 1), 7 + 7 * most)
         np.concatenate(parts, axis=None, out=self.block[:size])
         struct.pack_into(_IN_FORMAT, self.inputs, 0, *inputs)
         # The arguments' rows: cross, dot (n each per vortex) and r2 (n + 1), for up to `most` vortices.

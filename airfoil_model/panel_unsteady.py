@@ -155,11 +155,11 @@ class _State:
     has_shed: bool = False
     wake: Wake = field(default_factory=Wake)  # the free vortices (inertial)
     gust: Gust = field(default_factory=Gust)  # the vertical gust field met so far (inertial)
-    # The impulses of the last two instants (unsteady_loads.Impulses; in saved states as
-    # Impulses.to_list), the older first.
+    # The impulses of the last two instants, the older first, and how the last step changed the
+    # free vorticity, as plain floats (unsteady_loads.Impulses.to_list, WakeChange.to_list: the
+    # compiled kernels' form).
     impulses: list = field(default_factory=list)
-    # How the last step changed the free vorticity (unsteady_loads.WakeChange; saved as its to_list).
-    wake_change: WakeChange = WakeChange(0j, 0.0, 0j, 0.0)
+    wake_change: list = field(default_factory=lambda: [0.0] * 6)
     steps: int = 0
     merges: int = 0
 
@@ -308,7 +308,7 @@ class _Flow(NamedTuple):
     phi: np.ndarray  # surface potential [m^2/s]
     cp: np.ndarray  # pressure coefficient [1]
     pressure: tuple  # cl, cd, cm of the pressure [1]
-    imp: Impulses
+    imp: list  # the impulses (Impulses.to_list)
     g_b: np.ndarray | None  # the body's equivalent sheet, circulation per panel [m^2/s] (as sigma)
     zy: np.ndarray | None  # inertial heights of the midpoints above the reference point [m] (as sigma)
     wake_u: np.ndarray | None  # [m/s]
@@ -319,13 +319,15 @@ class _Flow(NamedTuple):
     motion_rate: tuple | None  # ... their rates, the change of those per second, the rate scale
     motion_accel: tuple | None
     rate_scale: tuple
-    change: WakeChange  # how this step changed the free vorticity, the shed panel included
+    change: list  # how this step changed the free vorticity, the shed panel included (WakeChange.to_list)
     d_pi: complex  # the rates of the impulses (_impulse_rates) [m^3/s^2, m^4/s^2]
     d_b: float
     far: tuple  # cl, cd, cm from them, without a gust [1]
 
 
-_Out = namedtuple("_Out", flow_kernels.OUT_NAMES)  # the compiled flow's scalar results
+_Out = namedtuple("_Out", flow_kernels.OUT_NAMES)  # the compiled flow's scalar results ...
+_IMPULSES = slice(flow_kernels.OUT_NAMES.index("a_re"), flow_kernels.OUT_NAMES.index("g_wake") + 1)  # ... in them
+_CHANGE = slice(flow_kernels.OUT_NAMES.index("change_a_re"), flow_kernels.OUT_NAMES.index("change_dg") + 1)
 # The order _flow_compiled passes the settings in.
 _KERNEL_SETTINGS = ["pivot", "core", "tol", "max_iter", "vatistas", "free", "chord", "kink", "rate_memory",
                     "significant", "merge_near", "merge_spacing", "merge_power", "merge_far"]
@@ -488,7 +490,7 @@ class UnsteadyPanelSolver:
             s.phi = np.zeros(body.xm.size)
             s.gamma_bound = 0.0
             s.gamma_total = 0.0
-            s.impulses = [at_rest(complex(*s.x_ref))]  # the fluid and the body at rest before t = 0
+            s.impulses = [at_rest(complex(*s.x_ref)).to_list()]  # the fluid and the body at rest before t = 0
             self.last = None
             return None
         # Converged steady solution at the initial kinematics (linear Kutta
@@ -520,7 +522,7 @@ class UnsteadyPanelSolver:
         imp, g_b, zy = self._impulses(body, frame, qt, sigma, gamma, None, q)
         gust = self._gust_loads(body, frame, g_b, zy, sigma, self._free_vorticity(frame, None)) \
             if s.gust.active else _NO_GUST
-        s.impulses = [imp]
+        s.impulses = [imp.to_list()]
         # The steady flow turns rigidly with the body (q) about the reference point moving at V_a,
         # and keeps its angular impulse about that point.
         v_a = complex(*s.v_ref)
@@ -610,8 +612,8 @@ class UnsteadyPanelSolver:
                               float(sh.gamma * body.perimeter), float(sh.g_shed), int(sh.iterations), int(s.wake.size))
         if s.gust.active:  # the far-field loads with what the gust adds
             gust = self._gust_loads(body, frame, flow.g_b, flow.zy, sh.sigma, self._free_vorticity(frame, sh))
-            result.cl, result.cd, result.cm = self._far_field(flow.imp, flow.d_pi, flow.d_b, gust, result.alpha,
-                                                              result.speed)
+            result.cl, result.cd, result.cm = self._far_field(Impulses.from_list(flow.imp), flow.d_pi, flow.d_b, gust,
+                                                              result.alpha, result.speed)
         s.impulses, s.wake_change = [s.impulses[-1], flow.imp], flow.change
         # 7. Wake velocities at t + dt, for the next convection step.
         if self.wake_model == "free":
@@ -625,8 +627,9 @@ class UnsteadyPanelSolver:
         last instants, the free vorticity's from the exact changes ``change`` of this step and
         the last (the weights sum to zero)."""
         s, o = self._s, imp.a
-        (pi, b), (pi_1, b_1), (pi_0, b_0) = imp.body_about(o), s.impulses[-1].body_about(o), s.impulses[0].body_about(o)
-        last = s.wake_change.about(o)
+        last_imp, before_imp = Impulses.from_list(s.impulses[-1]), Impulses.from_list(s.impulses[0])
+        (pi, b), (pi_1, b_1), (pi_0, b_0) = imp.body_about(o), last_imp.body_about(o), before_imp.body_about(o)
+        last = WakeChange.from_list(s.wake_change).about(o)
         w_now, w_last = rate.c_now, rate.c_now + rate.c_1
         return (rate.of_values(pi, pi_1, pi_0) + 1j * (w_now * change.ds + w_last * last.ds),
                 rate.of_values(b, b_1, b_0) + w_now * change.db + w_last * last.db)
@@ -668,8 +671,8 @@ class UnsteadyPanelSolver:
         d_pi, d_b = self._impulse_rates(imp, change, rate)
         u, w = kinematics[0], kinematics[1]
         far = self._far_field(imp, d_pi, d_b, _NO_GUST, math.atan2(w, u), math.sqrt(u * u + w * w))
-        return _Flow(sh, qt, phi, cp, (cl, cd, cm), imp, g_b, zy, wake_u, wake_v, None, shed_vel, smooth, motion_rate,
-                     motion_accel, rate_scale, change, d_pi, d_b, far)
+        return _Flow(sh, qt, phi, cp, (cl, cd, cm), imp.to_list(), g_b, zy, wake_u, wake_v, None, shed_vel, smooth,
+                     motion_rate, motion_accel, rate_scale, change.to_list(), d_pi, d_b, far)
 
     def _flow_compiled(self, body, dt, kinematics, motion, frame, release) -> _Flow:
         """The flow at t + dt and its loads by the compiled kernels (``flow_kernels``: the same
@@ -697,12 +700,13 @@ class UnsteadyPanelSolver:
                   self._pivot, self.core, self.tol, self.max_iter, self.core_model == "vatistas", free, self.chord,
                   KINK, RATE_MEMORY, SIGNIFICANT, *self._merge_settings,  # flow_kernels.SETTINGS (_KERNEL_SETTINGS)
                   *_six(s.motion), *_six(s.motion_rate), *_six(s.motion_accel), *s.rate_scale,
-                  *s.impulses[-1].to_list(), *s.impulses[0].to_list(), *s.wake_change.to_list())
+                  *s.impulses[-1], *s.impulses[0], *s.wake_change)
         out, prepared = self._workspace.flow(body, inputs, parts, size, k, free)
         if release.merge_te is not None and release.count > 1:
             s.merges += 1
         k = prepared.shape[1]
-        o = _Out._make(out[:flow_kernels.N_OUT].tolist())
+        values = out[:flow_kernels.N_OUT + flow_kernels.N_MOTION].tolist()
+        o = _Out._make(values[:flow_kernels.N_OUT])
         if o.status == flow_kernels.NOT_CONVERGED:
             raise _not_converged(self.max_iter, s.time + dt, o.length, o.ang)
         if o.status == flow_kernels.NO_KUTTA_ROOT:
@@ -710,7 +714,7 @@ class UnsteadyPanelSolver:
         if o.status != flow_kernels.OK:
             raise MemoryError("the flow kernels could not allocate their scratch arrays")
         first = flow_kernels.N_OUT + flow_kernels.N_MOTION
-        history = out[flow_kernels.N_OUT:first].tolist()
+        history = values[flow_kernels.N_OUT:]
         arrays = out[first:first + 6 * n + (7 * k if free else 0)].copy()  # the buffer is reused
         phi, cp = arrays[2 * n:3 * n], arrays[3 * n:4 * n]
         # sigma, qt, g_b and zy serve the gust's loads only
@@ -718,16 +722,13 @@ class UnsteadyPanelSolver:
             else (None, None, None, None)
         sh = _Shed(o.length, o.ang, o.ex, o.ey, o.mx, o.my, sigma, o.gamma, o.g_shed, o.gamma_w, None,
                    int(o.iterations))
-        imp = Impulses(complex(o.a_re, o.a_im), complex(o.pi_re, o.pi_im), complex(o.q_body, o.gamma_body), o.b_body,
-                       complex(o.p_body_re, o.p_body_im), complex(o.p_wake_re, o.p_wake_im), o.g_wake)
         # The wake at t + dt: with its new velocities (free), as prepared (prescribed).
         wake.data = arrays[6 * n:].reshape(7, k) if free else prepared.copy()
-        change = WakeChange(complex(o.change_a_re, o.change_a_im), o.change_db,
-                            complex(o.change_ds_re, o.change_ds_im), o.change_dg)
-        return _Flow(sh, qt, phi, cp, (o.cl, o.cd, o.cm), imp, g_b, zy, wake.u if free else None,
+        return _Flow(sh, qt, phi, cp, (o.cl, o.cd, o.cm), values[_IMPULSES], g_b, zy, wake.u if free else None,
                      wake.v if free else None, wake.data if free else None, (o.shed_u, o.shed_v), bool(o.smooth),
                      tuple(history[:6]) if o.has_rate else None, tuple(history[6:12]) if o.has_accel else None,
-                     tuple(history[12:]), change, complex(o.d_pi_re, o.d_pi_im), o.d_b, (o.cl_far, o.cd_far, o.cm_far))
+                     tuple(history[12:]), values[_CHANGE], complex(o.d_pi_re, o.d_pi_im), o.d_b,
+                     (o.cl_far, o.cd_far, o.cm_far))
 
     def _move(self, dt, kinematics, theta) -> Frame:
         """Move the reference point to t + dt (trapezoidal rule on its inertial velocity)."""
@@ -1009,8 +1010,8 @@ class UnsteadyPanelSolver:
         """A deep copy of the whole evolving state (wake, potential, pose, time)."""
         out = {}
         for k, v in vars(self._s).items():
-            out[k] = v.copy() if isinstance(v, np.ndarray) else [i.to_list() for i in v] if k == "impulses" else \
-                v.to_list() if k == "wake_change" else v.to_dict() if isinstance(v, (Wake, Gust)) else v
+            out[k] = v.copy() if isinstance(v, np.ndarray) else [list(i) for i in v] if k == "impulses" else \
+                list(v) if k == "wake_change" else v.to_dict() if isinstance(v, (Wake, Gust)) else v
         return out
 
     def set_state(self, state: dict) -> None:
@@ -1021,10 +1022,8 @@ class UnsteadyPanelSolver:
             unknown = sorted(set(state) - fields) if isinstance(state, dict) else type(state).__name__
             raise AirfoilError(f"not a state of this solver: unknown fields {unknown}")
         for k, v in state.items():
-            restored = [Impulses.from_list(i) for i in v] if k == "impulses" else WakeChange.from_list(v) \
-                if k == "wake_change" else Wake.from_dict(v) if k == "wake" else Gust.from_dict(v) if k == "gust" \
-                else v.copy() if isinstance(v, np.ndarray) else v
-            setattr(s, k, restored)
+            restore = _RESTORE.get(k)
+            setattr(s, k, restore(v) if restore else v.copy() if isinstance(v, np.ndarray) else v)
         self._s = s
 
     @property
@@ -1048,6 +1047,11 @@ class UnsteadyPanelSolver:
             x, y = self._frame().to_chord(s.wake.x, s.wake.y)
             return x, y, s.wake.g.copy()
         return s.wake.x.copy(), s.wake.y.copy(), s.wake.g.copy()
+
+
+# The saved form of the state's fields that are not plain values or arrays, read back as data.
+_RESTORE = {"impulses": lambda v: [Impulses.from_list(i).to_list() for i in v],
+            "wake_change": lambda v: WakeChange.from_list(v).to_list(), "wake": Wake.from_dict, "gust": Gust.from_dict}
 
 
 def _kutta_root(a, b, phi_a, phi_b, c_now, rest, dvp2):
@@ -1100,7 +1104,16 @@ def _gust_in_chord_frame(frame, wg):
     return -math.sin(frame.theta) * wg, math.cos(frame.theta) * wg
 
 
+_PLAIN_NUMBERS = frozenset((float, int))
+
+
 def _check_inputs(u, w, q, theta, delta, w_gust=0.0):
+    try:  # the common case at once: plain numbers whose sum is finite
+        if {type(u), type(w), type(q), type(theta), type(delta), type(w_gust)} <= _PLAIN_NUMBERS and \
+                math.isfinite(u + w + q + theta + delta + w_gust):
+            return
+    except OverflowError:
+        pass
     for name, value in (("u", u), ("w", w), ("q", q), ("theta", theta), ("delta", delta), ("w_gust", w_gust)):
         if not isinstance(value, (int, float, np.floating)) or not math.isfinite(value):
             raise AirfoilError(f"input {name} = {value!r} is not finite")

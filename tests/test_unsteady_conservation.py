@@ -101,6 +101,10 @@ def test_flap_matrices_are_cached_per_deflection():
     ((0.01, 0.0, 0.0, 0.0, 0.0, 0.0), "airspeed is zero"),
     ((0.01, V, 0.0, 0.0, 0.0, math.radians(40.0)), "delta"),
     ((0.0, V, 0.0, 0.0, 0.0, 0.0), "dt"),
+    ((0.01, V, 0.0, "0.1", 0.0, 0.0), "input q"),
+    ((0.01, V, 0.0, 0.0, np.array([0.1, 0.2]), 0.0), "input theta"),
+    ((0.01, V, 0.0, 0.0, 0.0, 0.0, -math.inf), "input w_gust"),
+    ((0.01, V, 0.0, 0.0, 0.0, 0.0, 1.0 + 1.0j), "input w_gust"),
 ])
 def test_bad_input_is_refused_and_loses_nothing(args, match):
     """Bad input raises AirfoilError naming it, and the solver's state is unchanged."""
@@ -111,6 +115,15 @@ def test_bad_input_is_refused_and_loses_nothing(args, match):
         s.step(*args)
     after = s.get_state()
     assert after["time"] == before["time"] and np.array_equal(after["phi"], before["phi"])
+
+
+def test_large_finite_inputs_are_not_taken_for_infinite_ones():
+    """Inputs each finite whose sum overflows (and numpy floats, plain ints) are accepted."""
+    s = solver()
+    s.step(0.01, V, 0.0, 0.0, 0.0)
+    s.step(0.01, np.float64(V), 0, 0.0, 0.0, 0.0, 0)
+    with pytest.raises(AirfoilError, match="delta"):  # the range check, not the finite one
+        s.step(0.01, V, 0.0, 0.0, 1e308, 1e308)
 
 
 def test_shed_panel_non_convergence_is_a_specific_error():
