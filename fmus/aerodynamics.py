@@ -114,7 +114,8 @@ class Aerodynamics(ModelSlave):
             else:
                 self._publish(None, u, w)
             return
-        self._airspeed(u, w, running=True)
+        if not u > 0.0:  # else the flow comes from ahead and has a speed
+            self._airspeed(u, w, running=True)
         try:
             result = self.model.step(h, *inputs)
         except lib.ShedPanelConvergenceError as exc:

@@ -160,6 +160,13 @@ class Values:
             self[name] = value
 
 
+def _span(refs: list[int]) -> slice | tuple[int, ...]:
+    """Value references as a slice of the Real buffer where they follow each other, else as they are."""
+    if refs and refs == list(range(refs[0], refs[0] + len(refs))):
+        return slice(refs[0], refs[0] + len(refs))
+    return tuple(refs)
+
+
 class ModelSlave(Fmi2Slave):
     """Base of the adapters (see the module docstring).
 
@@ -200,14 +207,15 @@ class ModelSlave(Fmi2Slave):
                                        getter=lambda: self.fmu_status, setter=None))
         for v in self.VARIABLES:
             self.register_variable(self._make(v))
-        # The hot path: positions of the Real inputs (declaration order) and outputs (by name).
-        self._in = [vr for vr, v in enumerate(self.VARIABLES, 1) if v.type == "Real" and v.kind == "input"]
+        # The hot path: positions of the Real inputs (declaration order; a slice where they follow
+        # each other) and outputs (by name).
+        self._in = _span([vr for vr, v in enumerate(self.VARIABLES, 1) if v.type == "Real" and v.kind == "input"])
         self._out = {v.name: vr for vr, v in enumerate(self.VARIABLES, 1) if v.type == "Real" and v.kind == "output"}
 
     def inputs(self) -> list[float]:
         """The Real inputs in declaration order (SI units)."""
-        real = self._real
-        return [real[vr] for vr in self._in]
+        real, refs = self._real, self._in
+        return real[refs].tolist() if type(refs) is slice else [real[vr] for vr in refs]
 
     def publish(self, **values: float) -> None:
         """Set Real outputs by name (SI units)."""
@@ -215,15 +223,19 @@ class ModelSlave(Fmi2Slave):
         for name, value in values.items():
             real[out[name]] = value
 
-    def output_refs(self, names) -> tuple[int, ...]:
-        """The value references of the Real outputs ``names``, for :meth:`publish_at`."""
-        return tuple(self._out[name] for name in names)
+    def output_refs(self, names) -> slice | tuple[int, ...]:
+        """The value references of the Real outputs ``names``, for :meth:`publish_at` (a slice
+        where they follow each other)."""
+        return _span([self._out[name] for name in names])
 
-    def publish_at(self, refs: tuple[int, ...], values) -> None:
+    def publish_at(self, refs: slice | tuple[int, ...], values) -> None:
         """Set the Real outputs of ``refs`` (:meth:`output_refs`) to ``values`` (SI units), in order."""
         real = self._real
-        for vr, value in zip(refs, values):
-            real[vr] = value
+        if type(refs) is slice:
+            real[refs] = array("d", values)
+        else:
+            for vr, value in zip(refs, values):
+                real[vr] = value
 
     def _make(self, v: Var):
         """The pythonfmu variable of a declaration, with its accessors."""
