@@ -77,6 +77,28 @@ def test_theodorsen_pitch_is_the_same_on_both_routes(wake):
 
 
 @needs_kernels
+@pytest.mark.parametrize("wake", ["free", "prescribed"])
+def test_pending_circulation_and_merging_are_the_same_on_both_routes(wake):
+    """A steady start held (shed circulation at rounding level: kept pending, no vortex), then
+    pitching at the paper's step (V dt = 0.56 c: the far wake merges every 5 steps): the same
+    steps on both routes, with either wake."""
+    def drive(s):
+        rows = []
+        for i in range(260):
+            th = math.radians(2.0) * math.sin(0.2 * max(0, i - 20))
+            rows.append(s.step(0.01, 55.7 * math.cos(th), 55.7 * math.sin(th), 0.0, th))
+        return rows
+
+    make = lambda k: UnsteadyPanelSolver(Airfoil.naca("4415", 100), wake=wake, merge=MergeSettings(every=5),
+                                         kernels=k)
+    runs = on_both_routes(make, drive)
+    assert_same_runs(runs)
+    counts = [r.n_wake for r in runs["compiled"]]
+    assert counts[:20] == [0] * 20  # pending, not shed
+    assert any(b < a for a, b in zip(counts, counts[1:]))  # merged
+
+
+@needs_kernels
 def test_flap_gust_and_uneven_steps_are_the_same_on_both_routes():
     """A flap ramp, a sharp-edged gust, pitching and plunging in uneven steps about x_ref = 0.3
     (every optional input of the kernels): the same steps on both routes."""
