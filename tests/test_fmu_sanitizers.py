@@ -44,15 +44,16 @@ def test_c_host_runs_are_clean(sanitized, tmp_path):
     loop and a missing runtime, under ASan and UBSan: the results are right and the sanitizers
     report nothing."""
     fmus, host, _ = sanitized
-    # The Aerodynamics FMU on its compiled kernels, shedding a wake from an impulsive start.
-    aero = {"n_panels": 40, "kernels": "compiled", "start_mode": "impulsive", "u": 20.0, "w": 1.0}
-    for model, start, rec in [("Aerodynamics", aero, "CL"),
-                              ("BodyDynamics", {"CL": 0.3}, "h"),
-                              ("Controller", {"mode": "pid", "theta": -0.01}, "delta")]:
+    # The Aerodynamics FMU on its compiled kernels, shedding a wake from an impulsive start that
+    # travels 24 chords in 60 steps: vortices near the body and far (its multipole), merged.
+    aero = {"n_panels": 40, "kernels": "compiled", "start_mode": "impulsive", "u": 40.0, "w": 2.0}
+    for model, start, rec, steps in [("Aerodynamics", aero, "CL", 60),
+                                     ("BodyDynamics", {"CL": 0.3}, "h", 20),
+                                     ("Controller", {"mode": "pid", "theta": -0.01}, "delta", 20)]:
         plan = Plan(tmp_path / model)
         plan.folder.mkdir()
-        runs, status, log = run_host(host, plan.fmu("m", fmus[model], **start).record("m", rec).run(0.0, 0.01, 20, 2),
-                                     sanitizer_env())
+        plan = plan.fmu("m", fmus[model], **start).record("m", rec).run(0.0, 0.01, steps, 2)
+        runs, status, log = run_host(host, plan, sanitizer_env())
         assert status == 0, log
         clean(log)
         np.testing.assert_array_equal(runs[0], runs[1])
