@@ -37,10 +37,12 @@ Far-wake vortices are merged (see :class:`airfoil_model.wake.MergeSettings`)
 so that the cost per step stays bounded on long runs.
 
 Two routes compute the flow of a step and its loads (stages 3 to 6 of
-:meth:`UnsteadyPanelSolver._step`: the kink test of the inputs, the flow, the impulse rates) and
-the wake's move: the numpy stages below, the reference, and the same formulas compiled
-(``flow_kernels``), the default where they are installed; the state, merging, the gust's records
-and loads, and rollback are this module's, shared by both.
+:meth:`UnsteadyPanelSolver._step`: the wake's move with the vortex released and the far wake's
+merging, the kink test of the inputs, the flow, the impulse rates): the numpy stages below, the
+reference, and the same formulas compiled (``flow_kernels``), the default where they are
+installed, which take the body's influence on far vortices from its multipole expansion (exact to
+rounding). What the shed panel becomes, the state, the gust's records and loads, and rollback are
+this module's, shared by both.
 """
 from __future__ import annotations
 
