@@ -118,7 +118,7 @@ def deflect(airfoil, hinge_x: float, delta: float) -> tuple[np.ndarray, np.ndarr
         raise AirfoilError(f"flap hinge_x = {hinge_x!r} is outside the supported range "
                            f"{HINGE_RANGE[0]} to {HINGE_RANGE[1]} chord")
     if not np.isfinite(delta) or abs(delta) > DELTA_MAX + 1e-12:
-        raise AirfoilError(f"flap delta = {delta!r} rad ({math.degrees(delta):.6g} deg) is outside the supported "
+        raise AirfoilError(f"flap delta = {math.degrees(delta):.6g} deg is outside the supported "
                            f"range of +/-{math.degrees(DELTA_MAX):g} deg")
     if delta == 0.0:
         return airfoil.x.copy(), airfoil.y.copy()
