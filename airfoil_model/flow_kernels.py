@@ -214,7 +214,7 @@ def merge(wake, te, chord: float, settings, first: int) -> None:
 
 class Workspace:
     """The buffers afc_prepare and afc_flow read and write for one solver, kept between steps
-    (their addresses taken once: a step allocates nothing and asks numpy for no pointer)."""
+    (their addresses taken once: a step asks numpy for no array's address)."""
 
     def __init__(self):
         self._lib = _library()[0]

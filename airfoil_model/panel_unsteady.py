@@ -260,8 +260,10 @@ class _Release(NamedTuple):
 
     a: complex  # the reference point at the step's start [m], about which the change is taken
     vortex: tuple | None  # the vortex to add: x, y [m], g [m^2/s], u, v [m/s]
-    released: tuple | None  # with it, its change of the angular impulse and of the first moment
-    # [m^4/s, m^3/s]; without, a circulation kept pending and where: (g, z) for WakeChange.with_vortex
+    # With a vortex, its change of the angular impulse and of the first moment (db [m^4/s], ds
+    # [m^3/s] complex); without one, the circulation that stays pending and where, (g [m^2/s],
+    # z [m] complex), for WakeChange.with_vortex; None when nothing was shed.
+    released: tuple | None
     merge_te: tuple | None  # the merging passes are due: the trailing edge at the step's start [m]
     merge_first: int  # their first pass's offset
     count: int  # vortices after the addition
@@ -678,7 +680,7 @@ class UnsteadyPanelSolver:
 
     def _flow_compiled(self, body, dt, kinematics, motion, frame, release) -> _Flow:
         """The flow at t + dt and its loads by the compiled kernels (``flow_kernels``: the same
-        stages and formulas)."""
+        stages and formulas, the wake's move, release and merging with them)."""
         s = self._s
         wake, gust = s.wake, s.gust
         n, k = body.xm.size, wake.size
@@ -1001,6 +1003,8 @@ class UnsteadyPanelSolver:
             change = WakeChange(a, change.db + release.released[0], change.ds + release.released[1], 0.0)
         elif release.released is not None:
             change = change.with_vortex(*release.released)
+        # Merging is a modelling step, not a motion of the air: no change of the impulses that a
+        # load would see (see WakeChange).
         if release.merge_te is not None and s.wake.size > 1:
             for offset in (release.merge_first, 1 - release.merge_first):
                 s.wake.merge(release.merge_te, self.chord, self.merge, offset)
