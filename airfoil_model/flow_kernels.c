@@ -45,7 +45,8 @@ enum { I_DT, I_U, I_W, I_Q, I_X0, I_Y0, I_THETA, I_DELTA, I_WGUST, I_GC, I_LEN0,
        I_FLAP, I_GUSTP, I_NGUST, I_GUSTB, I_VRX, I_VRY, I_HAS_MOTION, I_HAS_RATE, I_HAS_ACCEL,
        I_HAS_PHI_PREV, I_SMOOTH_LAST, I_LAST_DT, I_AX, I_AY, I_RELEASE, I_VORTEX, I_REL_DB = I_VORTEX + 5,
        I_REL_DSX, I_REL_DSY, I_MERGE, I_MERGE_FIRST, I_MERGE_TE, I_PIVOT = I_MERGE_TE + 2, I_CORE, I_TOL,
-       I_MAXIT, I_VATISTAS, I_FREE, I_CHORD, I_KINK, I_RATE_MEMORY, I_SIGNIFICANT, I_MERGE_SET, N_IN = I_MERGE_SET + 4 };
+       I_MAXIT, I_VATISTAS, I_FREE, I_CHORD, I_KINK, I_RATE_MEMORY, I_SIGNIFICANT, I_MERGE_SET,
+       N_IN = I_MERGE_SET + 4 };
 enum { H_MOTION = N_IN, H_RATE = H_MOTION + 6, H_ACCEL = H_RATE + 6, H_SCALE = H_ACCEL + 6,
        H_IMP_LAST = H_SCALE + 6, H_IMP_BEFORE = H_IMP_LAST + 12, H_CHANGE_LAST = H_IMP_BEFORE + 12,
        N_IN_ALL = H_CHANGE_LAST + 6 };
@@ -654,7 +655,8 @@ int afc_flow(const afc_body *b, const double *in, const double *blk, const doubl
         rhs[i] = -(ku * b->nx[i] + kv * b->ny[i]) - (wu * b->nx[i] + wv * b->ny[i]);
     }
     matvec(b->minv, rhs, s.b0, n);
-    const double dvp2 = (s.ku[n - 1] * s.ku[n - 1] + s.kv[n - 1] * s.kv[n - 1]) - (s.ku[0] * s.ku[0] + s.kv[0] * s.kv[0]);
+    const double dvp2 = (s.ku[n - 1] * s.ku[n - 1] + s.kv[n - 1] * s.kv[n - 1])
+                        - (s.ku[0] * s.ku[0] + s.kv[0] * s.kv[0]);
 
     /* 3. The shed panel's iterations (_shed_panel). */
     const double te_x = b->te_x, te_y = b->te_y, g_c = in[I_GC], perim = b->perimeter, tol = in[I_TOL];
