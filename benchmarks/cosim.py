@@ -10,7 +10,7 @@ Run: ``python benchmarks/cosim.py [--steps N]`` (default 60,000: the paper's
 3. a bare hand-written fmpy FMU2Slave loop on the same FMUs (no checks, no recording);
 4. libcosim (libcosimpy, if installed) on the same FMUs.
 
-Goals: E1 through the FMUs <= 60 s; FMU route <= 1.10x the direct loop;
+Goals: E1 through the FMUs <= 6 s; FMU route <= 1.10x the direct loop;
 our master <= 1.05x the bare loop and no slower than libcosim.
 """
 from __future__ import annotations
@@ -147,7 +147,7 @@ def main() -> None:
         print(f"E1, {args.steps} steps of 0.01 s, NACA 4415, 100 panels; medians of {args.repeat} "
               "interleaved repeats (ratios: median of the per-repeat ratios; libcosim: one run)")
         print(f"our master through the FMUs: {t_master:7.2f} s   stepping ({t_total:.2f} s with loading and "
-              "initialization; goal <= 60 s for 60,000 steps)")
+              "initialization; goal <= 6 s for 60,000 steps)")
         print(f"direct in-process loop:      {t_direct:7.2f} s   FMU route / direct = {r_direct:.3f} "
               f"(goal <= 1.10; repeats {ratios[0]:.3f}-{ratios[-1]:.3f})")
         print(f"bare fmpy loop:              {t_bare:7.2f} s   master / bare = {r_bare:.3f} (goal <= 1.05)")
@@ -155,7 +155,8 @@ def main() -> None:
             print(f"libcosim:                    {lc[0]:7.2f} s   master / libcosim = {t_master / lc[0]:.3f} "
                   "(goal <= 1)")
         per = [1e6 * x / args.steps for x in (t_master, t_direct, t_bare)]
-        print(f"per step: master {per[0]:.1f} us, direct {per[1]:.1f} us, bare {per[2]:.1f} us")
+        print(f"per step: master {per[0]:.1f} us, direct {per[1]:.1f} us, bare {per[2]:.1f} us; the FMU route's "
+              f"fixed cost {per[0] - per[1]:.1f} us per step (master - direct)")
         h_m = result.column("body.h")[-1]
         print(f"final altitude: master {h_m:.9f}, direct {h_direct:.9f}, bare {h_bare:.9f}"
               + (f", libcosim {lc[1]:.9f}" if lc else ""))
