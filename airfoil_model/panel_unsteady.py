@@ -1056,8 +1056,27 @@ class UnsteadyPanelSolver:
 
 
 # The saved form of the state's fields that are not plain values or arrays, read back as data.
-_RESTORE = {"impulses": lambda v: [Impulses.from_list(i).to_list() for i in v],
-            "wake_change": lambda v: WakeChange.from_list(v).to_list(), "wake": Wake.from_dict, "gust": Gust.from_dict}
+def _numbers(value, count: int, name: str) -> list[float]:
+    """A saved state's field of ``count`` plain floats, or AirfoilError naming it."""
+    try:
+        numbers = [float(x) for x in value]
+    except (TypeError, ValueError):
+        numbers = None
+    if numbers is None or len(numbers) != count:
+        raise AirfoilError(f"saved state: {name} must hold {count} numbers, got {value!r:.100}")
+    return numbers
+
+
+def _saved_impulses(value) -> list[list[float]]:
+    if not isinstance(value, (list, tuple)) or not 1 <= len(value) <= 2:
+        raise AirfoilError(f"saved state: impulses must hold the records of one or two instants, got {value!r:.100}")
+    return [_numbers(v, _SIZES["impulses_last"], "impulses") for v in value]
+
+
+_SIZES = dict(flow_kernels.HISTORY)  # the floats of Impulses.to_list and WakeChange.to_list
+_RESTORE = {"impulses": _saved_impulses,
+            "wake_change": lambda v: _numbers(v, _SIZES["wake_change_last"], "wake_change"),
+            "wake": Wake.from_dict, "gust": Gust.from_dict}
 
 
 def _kutta_root(a, b, phi_a, phi_b, c_now, rest, dvp2):

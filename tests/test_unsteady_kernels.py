@@ -271,3 +271,17 @@ def test_a_saved_wake_of_uneven_arrays_is_refused():
     state["wake"]["g"] = state["wake"]["g"][:-1]
     with pytest.raises(AirfoilError, match="differ in shape"):
         s.set_state(state)
+
+
+@pytest.mark.parametrize("field, value", [("impulses", [[1.0, 2.0]]), ("impulses", []), ("impulses", "abc"),
+                                          ("wake_change", [0.0] * 5), ("wake_change", ["x"] * 6)])
+def test_a_saved_state_of_malformed_records_is_refused(field, value):
+    """set_state refuses impulse or wake-change records of the wrong shape, naming the field, and
+    the solver goes on from the state it had."""
+    s = UnsteadyPanelSolver(Airfoil.naca("0012", 40), start="impulsive")
+    for _ in range(5):
+        s.step(0.01, 10.0, 0.5, 0.0, 0.0)
+    state = s.get_state()
+    with pytest.raises(AirfoilError, match=f"saved state: {field}"):
+        s.set_state(dict(state, **{field: value}))
+    assert s.step(0.01, 10.0, 0.5, 0.0, 0.0).n_wake == 5
