@@ -250,8 +250,8 @@ enum { W_X, W_Y, W_G, W_U, W_V, W_UP, W_VP, W_ROWS };
  * (unsteady_loads.moved); then, unless vortex is NULL, the vortex (x, y, g, u, v) appended as
  * Wake.add does. wake: a block of k vortices; out: the new block (k or k + 1); change: the move's
  * change of the angular impulse and of the first moment (x, y). */
-void afc_advance(long k, const double *wake, double dt, double ax, double ay, const double *vortex, double *out,
-                 double *change)
+static void advance(long k, const double *wake, double dt, double ax, double ay, const double *vortex, double *out,
+                    double *change)
 {
     const double *x = wake, *y = x + k, *g = y + k, *u = g + k, *v = u + k, *up = v + k, *vp = up + k;
     const long m = k + (vortex != NULL);
@@ -455,7 +455,7 @@ static void wake_in_chord_frame(const double *in, const double *wx, const double
 }
 
 /* Stage 1 of a step (UnsteadyPanelSolver._advance_wake) and the arguments of the body's influence
- * on the free vortices near it. The free vortices move over dt (free wake: afc_advance, about
+ * on the free vortices near it. The free vortices move over dt (free wake: advance, about
  * (a_x, a_y)); the last shed panel's vortex is appended (release 1) or its circulation changes
  * the books only (release 2: WakeChange.with_vortex); the far wake merges if due (afc_merge).
  * Then, for the vortices near the body (not is_far; a free wake), the cross and dot products
@@ -474,7 +474,7 @@ long afc_prepare(const afc_body *b, const double *in, const double *blk, double 
     if (!moved)
         return -1;
     if (in[I_FREE] != 0.0) {
-        afc_advance(k, old, in[I_DT], in[I_AX], in[I_AY], vortex, moved, dmove);
+        advance(k, old, in[I_DT], in[I_AX], in[I_AY], vortex, moved, dmove);
     } else {  /* a prescribed wake stays where it was shed (Wake.add only) */
         for (int r = 0; r < W_ROWS && k; r++)
             memcpy(moved + r * m, old + r * k, (size_t)k * sizeof(double));
