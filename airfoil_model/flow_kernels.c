@@ -90,6 +90,7 @@ const char *afc_history(void) { return AFC_HISTORY; }
 long afc_n_inputs(void) { return N_IN_ALL; }
 const char *afc_out_names(void) { return AFC_OUT_NAMES; }
 long afc_body_size(void) { return (long)sizeof(afc_body); }
+long afc_prep_block(void) { return P_BLOCK; }
 
 /* Sums in four interleaved partial sums: independent additions, four times the throughput of
  * one running sum (the order differs from numpy's pairwise sums by rounding only). */
@@ -247,14 +248,12 @@ enum { W_X, W_Y, W_G, W_U, W_V, W_UP, W_VP, W_ROWS };
 
 /* The free vortices' move over dt (Wake.advance: Adams-Bashforth 2 where the velocity before
  * is known, Euler where it is NaN) and how it changed the free vorticity about (ax, ay)
- * (unsteady_loads.moved); then, unless vortex is NULL, the vortex (x, y, g, u, v) appended as
- * Wake.add does. wake: a block of k vortices; out: the new block (k or k + 1); change: the move's
- * change of the angular impulse and of the first moment (x, y). */
-static void advance(long k, const double *wake, double dt, double ax, double ay, const double *vortex, double *out,
+ * (unsteady_loads.moved). wake: a block of k vortices; out: the moved ones, rows of stride m >= k;
+ * change: the change of the angular impulse and of the first moment (x, y). */
+static void advance(long k, const double *wake, double dt, double ax, double ay, double *out, long m,
                     double *change)
 {
     const double *x = wake, *y = x + k, *g = y + k, *u = g + k, *v = u + k, *up = v + k, *vp = up + k;
-    const long m = k + (vortex != NULL);
     double db = 0.0, dsx = 0.0, dsy = 0.0;
     for (int r = W_G; r < W_ROWS && k; r++)
         memcpy(out + r * m, wake + r * k, (size_t)k * sizeof(double));
@@ -268,14 +267,18 @@ static void advance(long k, const double *wake, double dt, double ax, double ay,
         dsx += g[j] * dx;
         dsy += g[j] * dy;
     }
-    if (vortex) {
-        for (int r = W_X; r <= W_V; r++)
-            out[r * m + k] = vortex[r];
-        out[W_UP * m + k] = out[W_VP * m + k] = NAN;
-    }
     change[0] = db;
     change[1] = dsx;
     change[2] = dsy;
+}
+
+/* The vortex (x, y, g, u, v) as the last column of a block of k + 1 (Wake.add: no velocity before). */
+static void append(double *blk, long k, const double *vortex)
+{
+    const long m = k + 1;
+    for (int r = W_X; r <= W_V; r++)
+        blk[r * m + k] = vortex[r];
+    blk[W_UP * m + k] = blk[W_VP * m + k] = NAN;
 }
 
 /* One merging pass over the pairs (i, i + 1), i = offset, offset + 2, ... (wake.merge_pass):
@@ -474,16 +477,13 @@ long afc_prepare(const afc_body *b, const double *in, const double *blk, double 
     if (!moved)
         return -1;
     if (in[I_FREE] != 0.0) {
-        advance(k, old, in[I_DT], in[I_AX], in[I_AY], vortex, moved, dmove);
-    } else {  /* a prescribed wake stays where it was shed (Wake.add only) */
+        advance(k, old, in[I_DT], in[I_AX], in[I_AY], moved, m, dmove);
+    } else {  /* a prescribed wake stays where it was shed */
         for (int r = 0; r < W_ROWS && k; r++)
             memcpy(moved + r * m, old + r * k, (size_t)k * sizeof(double));
-        if (vortex) {
-            for (int r = W_X; r <= W_V; r++)
-                moved[r * m + k] = vortex[r];
-            moved[W_UP * m + k] = moved[W_VP * m + k] = NAN;
-        }
     }
+    if (vortex)
+        append(moved, k, vortex);
     change[0] = in[I_AX], change[1] = in[I_AY];
     change[2] = dmove[0], change[3] = dmove[1], change[4] = dmove[2], change[5] = 0.0;
     if (release == 1) {

@@ -63,6 +63,7 @@ _IN_FORMAT = f"{N_IN}d"
 N_OUT = len(OUT_NAMES)
 N_MOTION = 18  # after the scalar outputs: the inputs' rates, the change of those, the rate scale
 OK, NOT_CONVERGED, NO_KUTTA_ROOT, NO_MEMORY = 0, 1, 2, 3  # afc_flow's status
+PREP_BLOCK = 7  # where the wake's block starts in afc_prepare's output: after the count and the change (6)
 # The body's arrays in afc_body's order (UnsteadyBody attributes; src_c, src_s: see BodyView).
 _ARRAYS = ("x y xm ym nx ny cos_t sin_t length src_c src_s minv a_t vt minv_vn w_path w_at ell ray_us "
            "ray_vs_sum ray_x ray_y gl_w gl_t").split()
@@ -106,11 +107,11 @@ def _load():
             continue
         for fn in (lib.afc_in_names, lib.afc_out_names, lib.afc_history):
             fn.restype = ctypes.c_char_p
-        lib.afc_body_size.restype = lib.afc_n_inputs.restype = ctypes.c_long
+        lib.afc_body_size.restype = lib.afc_n_inputs.restype = lib.afc_prep_block.restype = ctypes.c_long
         history = [f"{name}:{size}" for name, size in HISTORY]
         if (lib.afc_in_names().decode().split() != IN_NAMES or lib.afc_out_names().decode().split() != OUT_NAMES
                 or lib.afc_history().decode().split() != history or lib.afc_n_inputs() != N_IN
-                or lib.afc_body_size() != ctypes.sizeof(_Body)):
+                or lib.afc_body_size() != ctypes.sizeof(_Body) or lib.afc_prep_block() != PREP_BLOCK):
             reason = f"{path}: its layout differs from {Path(__file__).name}'s"
             continue
         lib.afc_flow.restype = ctypes.c_int
@@ -276,7 +277,7 @@ class Workspace:
         if body is not self._body:
             self._body, self._view = body, body_view(body)
         view, n, most = self._view, body.xm.size, n_wake + 1
-        self._reserve(size, N_OUT + N_MOTION + 6 * n + 7 * most, most * (3 * n + 1), 7 + 7 * most)
+        self._reserve(size, N_OUT + N_MOTION + 6 * n + 7 * most, most * (3 * n + 1), PREP_BLOCK + 7 * most)
         np.concatenate(parts, axis=None, out=self.block[:size])
         struct.pack_into(_IN_FORMAT, self.inputs, 0, *inputs)
         # The arguments' rows: cross, dot (n each per vortex) and r2 (n + 1), for up to `most` vortices.
@@ -294,4 +295,4 @@ class Workspace:
         self._lib.afc_flow(view.address, self._inputs_at, self._block_at, self._prep_at, beta_at if free else None,
                            log_r2_at if free else None, self._out_at)
         m = int(self.prep[0])
-        return self.out, self.prep[7:7 + 7 * m].reshape(7, m)
+        return self.out, self.prep[PREP_BLOCK:PREP_BLOCK + 7 * m].reshape(7, m)

@@ -264,9 +264,10 @@ class _Release(NamedTuple):
     # [m^3/s] complex); without one, the circulation that stays pending and where, (g [m^2/s],
     # z [m] complex), for WakeChange.with_vortex; None when nothing was shed.
     released: tuple | None
-    merge_te: tuple | None  # the merging passes are due: the trailing edge at the step's start [m]
-    merge_first: int  # their first pass's offset
-    count: int  # vortices after the addition
+    # The far wake merges (due, and two vortices or more): the trailing edge at the step's start
+    # [m], and the first pass's offset.
+    merge_te: tuple | None
+    merge_first: int
 
     def inputs(self) -> tuple:
         """flow_kernels' inputs a_x to merge_te_y."""
@@ -706,8 +707,6 @@ class UnsteadyPanelSolver:
                   *_six(s.motion), *_six(s.motion_rate), *_six(s.motion_accel), *s.rate_scale,
                   *s.impulses[-1], *s.impulses[0], *s.wake_change)
         out, prepared = self._workspace.flow(body, inputs, parts, size, k, free)
-        if release.merge_te is not None and release.count > 1:
-            s.merges += 1
         k = prepared.shape[1]
         values = out[:flow_kernels.N_OUT + flow_kernels.N_MOTION].tolist()
         o = _Out._make(values[:flow_kernels.N_OUT])
@@ -875,11 +874,10 @@ class UnsteadyPanelSolver:
             wake_v, shed_v = wake_v + wg[:-1], shed_v + wg[-1]
             te_x = frame.to_inertial(*body.te)[0]
             gust.forget_beyond(max(float(wake.x.max()) if wake.size else te_x, te_x) + self.chord)
-        if flow.wake is not None:  # the compiled route's new block, this step's own
-            flow.wake[4] = wake_v
-            wake.data = flow.wake
-        else:
+        if flow.wake is None:
             wake.set_velocities(flow.wake_u, wake_v)
+        elif gust.active:  # the compiled route's new block, already the wake's: the gust's part added
+            wake.data[4] = wake_v
         self._s.shed_vel = (shed_u, shed_v)
 
     def _loads(self, body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, nw):
@@ -984,10 +982,11 @@ class UnsteadyPanelSolver:
                 db = g * (dx * (mx - a.real) + dy * (my - a.imag) + 0.5 * (dx * dx + dy * dy))
                 released = (db, g * complex(dx, dy))
                 count += 1
-        merge_te = None
-        if self.merge.enabled and s.steps % self.merge.every == 0:
+        merge_te, first = None, s.merges % 2
+        if self.merge.enabled and s.steps % self.merge.every == 0 and count > 1:
             merge_te = self._frame().to_inertial(*self.body(s.delta).te)
-        return _Release(a, vortex, released, merge_te, s.merges % 2, count)
+            s.merges += 1
+        return _Release(a, vortex, released, merge_te, first)
 
     def _advance_wake(self, dt, release: _Release) -> WakeChange:
         """Move every free vortex over dt, then add the vortex the last shed panel becomes and
@@ -1005,10 +1004,9 @@ class UnsteadyPanelSolver:
             change = change.with_vortex(*release.released)
         # Merging is a modelling step, not a motion of the air: no change of the impulses that a
         # load would see (see WakeChange).
-        if release.merge_te is not None and s.wake.size > 1:
+        if release.merge_te is not None:
             for offset in (release.merge_first, 1 - release.merge_first):
                 s.wake.merge(release.merge_te, self.chord, self.merge, offset)
-            s.merges += 1
         return change
 
     # ----------------------------------------------------------------- state
