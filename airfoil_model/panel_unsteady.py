@@ -708,7 +708,8 @@ class UnsteadyPanelSolver:
                   *s.impulses[-1], *s.impulses[0], *s.wake_change)
         out, prepared = self._workspace.flow(body, inputs, parts, size, k, free)
         k = prepared.shape[1]
-        values = out[:flow_kernels.N_OUT + flow_kernels.N_MOTION].tolist()
+        first = flow_kernels.N_OUT + flow_kernels.N_MOTION  # the scalars, then the arrays
+        values = out[:first].tolist()
         o = _Out._make(values[:flow_kernels.N_OUT])
         if o.status == flow_kernels.NOT_CONVERGED:
             raise _not_converged(self.max_iter, s.time + dt, o.length, o.ang)
@@ -716,7 +717,6 @@ class UnsteadyPanelSolver:
             raise _no_kutta_root(o.disc)
         if o.status != flow_kernels.OK:
             raise MemoryError("the flow kernels could not allocate their scratch arrays")
-        first = flow_kernels.N_OUT + flow_kernels.N_MOTION
         history = values[flow_kernels.N_OUT:]
         arrays = out[first:first + 6 * n + (7 * k if free else 0)].copy()  # the buffer is reused
         phi, cp = arrays[2 * n:3 * n], arrays[3 * n:4 * n]
