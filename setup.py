@@ -1,9 +1,11 @@
-"""Install-time build of the compiled flow kernels; everything else is declared in pyproject.toml.
+"""Install-time build of the compiled libraries; everything else is declared in pyproject.toml.
 
-The kernels (``airfoil_model/flow_kernels.c``) are a plain shared library without the Python
-API, loaded with ctypes, so one build serves any Python on the platform. They are compiled by
+The flow kernels (``airfoil_model/flow_kernels.c``) and the master's fixed-step loop
+(``orchestrator/fixed_steps.c``) are plain shared libraries without the Python API, loaded
+with ctypes, so one build serves any Python on the platform. They are compiled by
 ``airfoil_model/kernel_build.py`` (the flags the FMU build uses too); where no C compiler is
-found the package installs without them and the solvers run their numpy stages.
+found the package installs without them: the solvers run their numpy stages and the master
+its Python loop, with the same results.
 """
 import importlib.util
 import sys
@@ -27,17 +29,19 @@ class BuildKernels(build_ext):
     def build_extension(self, ext):
         target = Path(self.get_ext_fullpath(ext.name))
         target.unlink(missing_ok=True)  # no stale library from an earlier build
+        source = Path(__file__).resolve().parent / ext.sources[0]
         try:
-            kernel_build.compile_kernels(target)
+            kernel_build.compile_kernels(target, source)
             if self.editable_mode:  # the checkout's package is the installed one
-                kernel_build.compile_kernels(kernel_build.SOURCE.with_name(kernel_build.LIBRARY))
+                kernel_build.compile_kernels(source.with_name(target.name), source)
         except RuntimeError as exc:
-            print(f"warning: flow kernels not compiled ({exc}); the solvers use their numpy stages",
+            print(f"warning: {source.name} not compiled ({exc}); its Python counterpart runs instead",
                   file=sys.stderr)
 
     def copy_extensions_to_source(self):  # only what was built (build_extension did the copy)
         pass
 
 
-setup(ext_modules=[Extension("airfoil_model._flow_kernels", sources=["airfoil_model/flow_kernels.c"])],
+setup(ext_modules=[Extension("airfoil_model._flow_kernels", sources=["airfoil_model/flow_kernels.c"]),
+                   Extension("orchestrator._fixed_steps", sources=["orchestrator/fixed_steps.c"])],
       cmdclass={"build_ext": BuildKernels})

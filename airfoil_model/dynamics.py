@@ -92,11 +92,13 @@ def aero_to_body(lift: float, drag: float, alpha: float) -> tuple[float, float]:
 def load_factor(state, cl: float, cd: float, p: BodyParameters) -> float:
     """Normal load factor n_z [1]: the aerodynamic force along the body's -z axis (up, normal to
     the chord) over the weight m g (standard gravity G0 where g = 0), at state [u, w, ...] under
-    coefficients CL, CD: 1 in level flight, 1 + Delta n in a gust or a pull-up."""
+    coefficients CL, CD: 1 in level flight, 1 + Delta n in a gust or a pull-up.
+
+    With cos(alpha) = u / V and sin(alpha) = w / V the force (L cos(alpha) + D sin(alpha)) is
+    1/2 rho S V (CL u + CD w): no angle is needed.
+    """
     u, w = state[0], state[1]
-    qbar_s = 0.5 * p.rho * (u * u + w * w) * p.area
-    _, z_force = aero_to_body(qbar_s * cl, qbar_s * cd, math.atan2(w, u))
-    return -z_force / (p.mass * (p.g if p.g > 0 else G0))
+    return 0.5 * p.rho * p.area * math.hypot(u, w) * (cl * u + cd * w) / (p.mass * (p.g if p.g > 0 else G0))
 
 
 def derivatives(state, cl: float, cd: float, cm: float, p: BodyParameters) -> np.ndarray:

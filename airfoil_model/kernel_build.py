@@ -1,5 +1,7 @@
 """Compiling the flow kernels (``flow_kernels.c``) into the shared library ``flow_kernels``
-loads: at install time (``setup.py``) and when the FMUs are built, never at run time.
+loads: at install time (``setup.py``) and when the FMUs are built, never at run time. The
+master's fixed-step loop (``orchestrator/fixed_steps.c``) is compiled with the same call at
+install time.
 
 Standard library only: ``setup.py`` loads this file by path, without numpy.
 """
@@ -41,7 +43,8 @@ def compile_library(source: Path, out: Path, flags, purpose: str, includes=(), l
 
 
 def compile_kernels(out: Path, source: Path = SOURCE) -> Path:
-    """Compile the flow kernels ``source`` into the shared library ``out``, carrying the
-    source's digest (warnings are errors). Raises RuntimeError naming the cause."""
+    """Compile ``source`` (default: the flow kernels) into the shared library ``out``, carrying
+    the source's digest as AFC_SOURCE_DIGEST (warnings are errors). Raises RuntimeError naming
+    the cause."""
     flags = (*CFLAGS, f'-DAFC_SOURCE_DIGEST="{source_digest(source)}"')
     return compile_library(source, out, flags, "for the flow kernels", libs=("-lm",))

@@ -158,4 +158,4 @@ class Aerodynamics(ModelSlave):
         qs = area_q * (u * u + w * w)
         self.publish_at(self._refs, (r.cl, r.cd, r.cm, r.cl_pressure, r.cd_pressure, r.cm_pressure, r.alpha, r.speed,
                                      qs * r.cl, qs * r.cd, qs * chord * r.cm, r.gamma_bound))
-        self.values["n_wake"] = r.n_wake
+        self.values.other["n_wake"] = r.n_wake  # an Integer: not in the Real buffer

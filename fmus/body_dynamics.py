@@ -5,6 +5,7 @@ from ._lib import lib
 from .glue import ModelSlave, Var
 
 R, DEG = "rad", "deg"
+_load_factor = lib.dynamics.load_factor
 # Outputs: the state, integrated over a step with the loads held (no direct feedthrough); in
 # Initialization Mode the initial state, from the initial-state parameters alone.
 VARIABLES = (
@@ -64,5 +65,6 @@ class BodyDynamics(ModelSlave):
 
     def _publish(self, loads):
         """The state's outputs and the load factor under ``loads`` (CL, CD, CM)."""
-        out = self.model.output_values()
-        self.publish_at(self._refs, (*out, lib.dynamics.load_factor(out, loads[0], loads[1], self.model.params)))
+        model = self.model
+        out = model.output_values()
+        self.publish_at(self._refs, (*out, _load_factor(out, loads[0], loads[1], model.params)))

@@ -23,8 +23,10 @@ exception that escapes anyway becomes fmi2Error with its traceback logged.
 from __future__ import annotations
 
 import math
+import struct
 from array import array
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
@@ -160,10 +162,17 @@ class Values:
             self[name] = value
 
 
-def _span(refs: list[int]) -> slice | tuple[int, ...]:
-    """Value references as a slice of the Real buffer where they follow each other, else as they are."""
+class _Span(NamedTuple):
+    """Value references that follow each other: read and written as one block of doubles."""
+
+    offset: int  # bytes
+    block: struct.Struct
+
+
+def _span(refs: list[int]) -> _Span | tuple[int, ...]:
+    """Value references as one block of the Real buffer where they follow each other, else as they are."""
     if refs and refs == list(range(refs[0], refs[0] + len(refs))):
-        return slice(refs[0], refs[0] + len(refs))
+        return _Span(8 * refs[0], struct.Struct(f"={len(refs)}d"))
     return tuple(refs)
 
 
@@ -207,15 +216,15 @@ class ModelSlave(Fmi2Slave):
                                        getter=lambda: self.fmu_status, setter=None))
         for v in self.VARIABLES:
             self.register_variable(self._make(v))
-        # The hot path: positions of the Real inputs (declaration order; a slice where they follow
+        # The hot path: positions of the Real inputs (declaration order; one block where they follow
         # each other) and outputs (by name).
         self._in = _span([vr for vr, v in enumerate(self.VARIABLES, 1) if v.type == "Real" and v.kind == "input"])
         self._out = {v.name: vr for vr, v in enumerate(self.VARIABLES, 1) if v.type == "Real" and v.kind == "output"}
 
-    def inputs(self) -> list[float]:
+    def inputs(self) -> tuple[float, ...]:
         """The Real inputs in declaration order (SI units)."""
         real, refs = self._real, self._in
-        return real[refs].tolist() if type(refs) is slice else [real[vr] for vr in refs]
+        return refs.block.unpack_from(real, refs.offset) if type(refs) is _Span else tuple(real[vr] for vr in refs)
 
     def publish(self, **values: float) -> None:
         """Set Real outputs by name (SI units)."""
@@ -223,16 +232,16 @@ class ModelSlave(Fmi2Slave):
         for name, value in values.items():
             real[out[name]] = value
 
-    def output_refs(self, names) -> slice | tuple[int, ...]:
-        """The value references of the Real outputs ``names``, for :meth:`publish_at` (a slice
+    def output_refs(self, names) -> _Span | tuple[int, ...]:
+        """The value references of the Real outputs ``names``, for :meth:`publish_at` (one block
         where they follow each other)."""
         return _span([self._out[name] for name in names])
 
-    def publish_at(self, refs: slice | tuple[int, ...], values) -> None:
+    def publish_at(self, refs: _Span | tuple[int, ...], values) -> None:
         """Set the Real outputs of ``refs`` (:meth:`output_refs`) to ``values`` (SI units), in order."""
         real = self._real
-        if type(refs) is slice:
-            real[refs] = array("d", values)
+        if type(refs) is _Span:
+            refs.block.pack_into(real, refs.offset, *values)
         else:
             for vr, value in zip(refs, values):
                 real[vr] = value

@@ -5,7 +5,9 @@ primitives it uses (``step_all``: set inputs, step every FMU, read outputs, retu
 name of the first FMU that discarded; ``save``/``restore``/``free`` of all FMU states;
 ``coupling_outputs``). ``advance(t, h)`` returns (step taken, next step) in seconds, or
 raises :class:`~orchestrator.fmu.FMUCallError` naming the FMU that failed. A new algorithm
-is one new class, listed in ``ALGORITHMS``.
+is one new class, listed in ``ALGORITHMS``. One whose ``fixed_step`` is true takes each
+macro step as exactly ``step_all(t, h, jacobi)`` and raises :func:`discarded` for a discard,
+nothing else: the master may then take many of its steps at once in its compiled loop.
 
 - Gauss–Seidel: components step in the wiring's order; each one's inputs are set from the
   latest outputs, so a feedthrough component sees its sources' values at t + h.
@@ -29,7 +31,8 @@ class CouplingError(RuntimeError):
     """The coupling variables of a macro step did not converge (message names them)."""
 
 
-def _discarded(master, name: str, t: float, note: str | None = None):
+def discarded(master, name: str, t: float, note: str | None = None):
+    """The error of a step from t [s] that the instance ``name`` discarded, with its last messages."""
     from . import fmu as fmulib  # here: the scenario checks and the CLI import this module, not fmpy
 
     messages = [m for _, m in master.instances[name].messages[-3:]]
@@ -41,14 +44,16 @@ class GaussSeidel:
 
     name = "gauss-seidel"
     rolls_back = False
+    fixed_step = True
+    jacobi = False
 
     def __init__(self, master):
         self.master = master
 
     def advance(self, t: float, h: float) -> tuple[float, float]:
-        failed = self.master.step_all(t, h, False)
+        failed = self.master.step_all(t, h, self.jacobi)
         if failed:
-            raise _discarded(self.master, failed, t)
+            raise discarded(self.master, failed, t)
         return h, h
 
 
@@ -56,12 +61,7 @@ class Jacobi(GaussSeidel):
     """Parallel steps from the outputs at t."""
 
     name = "jacobi"
-
-    def advance(self, t: float, h: float) -> tuple[float, float]:
-        failed = self.master.step_all(t, h, True)
-        if failed:
-            raise _discarded(self.master, failed, t)
-        return h, h
+    jacobi = True
 
 
 class Adaptive:
@@ -100,7 +100,7 @@ class Adaptive:
             self.rejected += 1
             if h <= self.h_min * (1 + 1e-12):
                 name = failed or m.order[-1]
-                raise _discarded(m, name, t, "step rejected at the smallest step size")
+                raise discarded(m, name, t, "step rejected at the smallest step size")
             h = max(self.h_min, 0.5 * h)
 
 
@@ -150,7 +150,7 @@ class Iterative:
                 m.set_coupling_outputs([0.5 * (a + b) if mean else b for a, b, mean in zip(x0, x, self._mean)])
                 failed = m.step_all(t, h, False)
                 if failed:
-                    raise _discarded(m, failed, t, f"in coupling iteration {it}")
+                    raise discarded(m, failed, t, f"in coupling iteration {it}")
                 y = m.coupling_outputs()
                 for k, v in enumerate(y):
                     if abs(v) > self._scale[k]:

@@ -17,8 +17,9 @@ from ctypes import CFUNCTYPE, c_double, c_int, c_size_t, c_void_p, cast
 
 from fmpy.fmi2 import fmi2Real, fmi2ValueReference
 
+from . import fixed_steps
 from . import fmu as fmulib
-from .algorithms import ALGORITHMS, CouplingError
+from .algorithms import ALGORITHMS, CouplingError, discarded
 from .results import Result
 from .system import ScenarioError, System, check
 from .wiring import plan
@@ -51,9 +52,9 @@ class _Port:
         # The functions fmpy loaded, called through plain prototypes with prebuilt
         # arguments (about half of the per-call cost of fmpy's checked ones).
         self.c = c_void_p(inst.slave.component)
-        self.get = _ARRAY_CALL(cast(dll.fmi2GetReal, c_void_p).value)
-        self.set = _ARRAY_CALL(cast(dll.fmi2SetReal, c_void_p).value)
-        self.step = _STEP_CALL(cast(dll.fmi2DoStep, c_void_p).value)
+        self.functions = tuple(cast(f, c_void_p).value for f in (dll.fmi2SetReal, dll.fmi2DoStep, dll.fmi2GetReal))
+        self.set, self.get = _ARRAY_CALL(self.functions[0]), _ARRAY_CALL(self.functions[2])
+        self.step = _STEP_CALL(self.functions[1])
         self.n_out, self.n_in = len(out_vrs), len(in_vrs)
         self.out_vr = (fmi2ValueReference * self.n_out)(*out_vrs)
         self.out = (fmi2Real * self.n_out)()
@@ -64,12 +65,38 @@ class _Port:
 
 
 class Master:
-    """Run a :class:`System` (FMU paths in ``Component.fmu``)."""
+    """Run a :class:`System` (FMU paths in ``Component.fmu``).
 
-    def __init__(self, system: System):
+    Parameters
+    ----------
+    system : System
+        What to run.
+    loop : {"auto", "compiled", "python"}, optional
+        Who takes fixed macro steps (Gauss–Seidel, Jacobi): the compiled loop
+        (:mod:`orchestrator.fixed_steps`; "auto": where it loads) or the Python loop; the
+        results are the same. The adaptive
+        and iterative algorithms always step from Python. Default: ``AFC_MASTER_LOOP``, else
+        "auto".
+    """
+
+    LOOPS = ("auto", "compiled", "python")
+
+    def __init__(self, system: System, loop: str | None = None):
         self.system = system
+        self.loop = loop or fixed_steps.default_loop()
+        if self.loop not in self.LOOPS:
+            raise ScenarioError(f"master loop {self.loop!r}: must be one of {', '.join(self.LOOPS)}")
         self.instances: dict[str, fmulib.Instance] = {}
-        self.interrupted = False  # set (e.g. by a SIGINT handler) to stop after the current step
+        self._stop = c_int(0)  # read by the compiled loop after every step
+
+    @property
+    def interrupted(self) -> bool:
+        """Set (e.g. by a SIGINT handler) to stop after the current step."""
+        return bool(self._stop.value)
+
+    @interrupted.setter
+    def interrupted(self, value: bool) -> None:
+        self._stop.value = int(bool(value))
 
     # ------------------------------------------------------------------ setup
     def _load(self):
@@ -215,26 +242,15 @@ class Master:
             self._record(result.values)
             result.times.append(sysm.start)
             t, h = sysm.start, sysm.step
+            loop = self._compiled_loop()
+            stats["loop"] = "python" if loop is None else "compiled"
             loop0 = time.perf_counter()
             stats["step_time"] = 0.0
-            t_end = sysm.stop - 1e-12 * max(1.0, abs(sysm.stop))
-            advance = self.algorithm.advance
-            times, values, record = result.times, result.values, self._record
             try:
-                while t < t_end:
-                    h_taken, h = advance(t, min(h, sysm.stop - t))
-                    t += h_taken
-                    stats["accepted"] += 1
-                    if h_taken < stats["min_step"]:
-                        stats["min_step"] = h_taken
-                    if h_taken > stats["max_step"]:
-                        stats["max_step"] = h_taken
-                    record(values)
-                    times.append(t)
-                    if progress:
-                        progress(t, sysm.start, sysm.stop)
-                    if self.interrupted:
-                        raise KeyboardInterrupt
+                if loop is None:
+                    self._steps_python(t, h, result, stats, progress)
+                else:
+                    self._steps_compiled(loop, t, h, result, stats, progress)
             finally:
                 stats["step_time"] = time.perf_counter() - loop0
                 stats["rejected"] = getattr(self.algorithm, "rejected", 0)
@@ -249,6 +265,80 @@ class Master:
             raise RunError(result.failure, result) from None
         self._finish(result, stats, wall0)
         return result
+
+    def _t_end(self) -> float:
+        """Steps are taken while t is below this (the stop less its rounding) [s]."""
+        stop = self.system.stop
+        return stop - 1e-12 * max(1.0, abs(stop))
+
+    def _steps_python(self, t, h, result, stats, progress) -> None:
+        """Step to the stop with the algorithm, recording every point."""
+        stop, t_end = self.system.stop, self._t_end()
+        advance, start = self.algorithm.advance, self.system.start
+        times, values, record = result.times, result.values, self._record
+        while t < t_end:
+            h_taken, h = advance(t, min(h, stop - t))
+            t += h_taken
+            stats["accepted"] += 1
+            if h_taken < stats["min_step"]:
+                stats["min_step"] = h_taken
+            if h_taken > stats["max_step"]:
+                stats["max_step"] = h_taken
+            record(values)
+            times.append(t)
+            if progress:
+                progress(t, start, stop)
+            if self.interrupted:
+                raise KeyboardInterrupt
+
+    def _compiled_loop(self) -> fixed_steps.FixedSteps | None:
+        """The compiled loop for this run, or None where the Python loop steps (see ``loop``)."""
+        if self.loop == "python":
+            return None
+        if not getattr(self.algorithm, "fixed_step", False):
+            why = f"the {self.algorithm.name} algorithm does not take fixed steps"
+        else:
+            why = fixed_steps.why_not()
+        if why:
+            if self.loop == "compiled":
+                raise ScenarioError(f"the compiled master loop cannot run this system: {why}")
+            return None
+        recorded = [self._ports[n].out if kind == "out" else self._ports[n].inp for kind, n in self.wiring.layout]
+        reads = [(self.order.index(c), self.instances[c].slave, v.vr, v.type == "Integer") for c, v in self._reads]
+        return fixed_steps.FixedSteps(self._seq, recorded, reads, self.algorithm.jacobi, self._no_prior, self._stop)
+
+    def _steps_compiled(self, loop: fixed_steps.FixedSteps, t, h, result, stats, progress) -> None:
+        """:meth:`_steps_python` for a fixed-step algorithm, up to ``fixed_steps.CHUNK`` steps per
+        call of the compiled loop: the same steps, FMI calls, records and errors."""
+        stop, t_end, start = self.system.stop, self._t_end(), self.system.start
+        times, values = result.times, result.values
+        while t < t_end:
+            starts, sizes, ends = [], [], []
+            while t < t_end and len(starts) < fixed_steps.CHUNK:  # the steps _steps_python takes
+                h = min(h, stop - t)
+                starts.append(t)
+                sizes.append(h)
+                t += h
+                ends.append(t)
+            signal_values, signal_error = loop.signal_values(starts, sizes)
+            done, failure, rows = loop.run(starts, sizes, signal_values)
+            values.frombytes(rows)
+            times.extend(ends[:done])
+            if done:
+                stats["accepted"] += done
+                stats["min_step"] = min(stats["min_step"], *sizes[:done])
+                stats["max_step"] = max(stats["max_step"], *sizes[:done])
+            if failure:
+                port, call, status = failure
+                if call == "doStep" and status == 2:
+                    raise discarded(self, port.name, starts[done])
+                self._call_failed(port, call, status, starts[done] if call == "doStep" else None)
+            if signal_error:
+                raise signal_error
+            if progress and done:
+                progress(times[-1], start, stop)
+            if self.interrupted:
+                raise KeyboardInterrupt
 
     def _finish(self, result, stats, wall0):
         stats["wall_time"] = time.perf_counter() - wall0
