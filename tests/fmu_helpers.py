@@ -49,3 +49,46 @@ class OpenFMU:
 
     def errors(self):
         return [m for s, m in self.messages if s >= 2]
+
+
+_LAG_DESCRIPTION = """<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Lag" guid="{8c4e810f-3df3-4a00-8276-176fa3c9f000}"
+  generationTool="airfoil-cosim tests" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="lag" canHandleVariableCommunicationStepSize="true"/>
+  <ModelVariables>
+    <ScalarVariable name="tau" valueReference="0" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.1"/></ScalarVariable>
+    <ScalarVariable name="u" valueReference="1" causality="input" variability="continuous"><Real start="0"/>
+      </ScalarVariable>
+    <ScalarVariable name="y" valueReference="2" causality="output" variability="continuous" initial="exact">
+      <Real start="0"/></ScalarVariable>
+    <ScalarVariable name="steps" valueReference="3" causality="output" variability="discrete" initial="exact">
+      <Integer start="0"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs><Unknown index="3" dependencies=""/><Unknown index="4" dependencies=""/></Outputs>
+  </ModelStructure>
+</fmiModelDescription>
+"""
+
+
+def native_lag_fmu(folder):
+    """A third-party FMU without Python (``tests/native_fmu/lag.c``: a first-order lag y' =
+    (u - y) / tau stepped exactly, logging from a worker thread at each step), built into
+    ``folder``; its path."""
+    import zipfile
+    from pathlib import Path
+
+    import fmpy
+
+    from airfoil_model.kernel_build import compile_library
+    folder = Path(folder)
+    source = Path(__file__).with_name("native_fmu") / "lag.c"
+    binary = compile_library(source, folder / "lag.so", ["-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror",
+                                                         "-Wno-unused-parameter"],
+                             "for the test FMU", [str(Path(fmpy.__file__).parent / "c-code")], ["-lm", "-lpthread"])
+    path = folder / "Lag.fmu"
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("modelDescription.xml", _LAG_DESCRIPTION)
+        z.write(binary, f"binaries/{fmpy.platform}/lag.so")
+    return path
