@@ -1,9 +1,10 @@
 """Co-simulation benchmark on scenario E1 (trimmed flight, dt = 0.01 s).
 
 Run: ``python benchmarks/cosim.py [--steps N]`` (default 60,000: the paper's
-600 s). Times the same run four ways and prints the ratios:
+600 s). Times the same run five ways and prints the ratios:
 
-1. our master (Gauss–Seidel) through the three FMUs;
+1. our master (Gauss–Seidel) through the three FMUs, in its compiled loop, and again in its
+   Python loop (``Master(system, loop="python")``);
 2. the direct in-process loop over the airfoil_model objects (same order, step),
    recording the same quantities at every step as the master does (u, w, q,
    theta, CL, CM and E1's requested h, x, V, alpha, h_dot): the same run;
@@ -122,32 +123,35 @@ _KEEP = []
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--steps", type=int, default=60000)
-    parser.add_argument("--repeat", type=int, default=3, help="interleaved repeats; medians are printed")
+    parser.add_argument("--repeat", type=int, default=5, help="interleaved repeats; medians are printed")
     args = parser.parse_args()
     import statistics
     with tempfile.TemporaryDirectory() as tmp:
         paths = {p.stem: p for p in build_fmus(tmp)}
         system, _ = scenario_system("E1", paths, stop=args.steps * 0.01)
-        samples = {"master": [], "total": [], "direct": [], "bare": []}
+        samples = {"master": [], "total": [], "python": [], "direct": [], "bare": []}
         for _ in range(args.repeat):
             result = Master(system).run()
             samples["master"].append(result.stats["step_time"])  # the stepping loop, like the others
             samples["total"].append(result.stats["wall_time"])
+            samples["python"].append(Master(system, loop="python").run().stats["step_time"])
             t, h_direct = direct(system, args.steps)
             samples["direct"].append(t)
             t, h_bare = bare(system, paths, args.steps)
             samples["bare"].append(t)
-        t_master, t_total, t_direct, t_bare = (statistics.median(samples[k])
-                                               for k in ("master", "total", "direct", "bare"))
+        t_master, t_total, t_python, t_direct, t_bare = (statistics.median(samples[k])
+                                                         for k in ("master", "total", "python", "direct", "bare"))
         # Ratios per interleaved repeat, then their median: drifts of a shared machine cancel.
         ratios = sorted(m / d for m, d in zip(samples["master"], samples["direct"]))
         r_direct = statistics.median(ratios)
         r_bare = statistics.median(m / b for m, b in zip(samples["master"], samples["bare"]))
+        r_python = statistics.median(m / d for m, d in zip(samples["python"], samples["direct"]))
         lc = libcosim(system, paths, args.steps)
         print(f"E1, {args.steps} steps of 0.01 s, NACA 4415, 100 panels; medians of {args.repeat} "
               "interleaved repeats (ratios: median of the per-repeat ratios; libcosim: one run)")
-        print(f"our master through the FMUs: {t_master:7.2f} s   stepping ({t_total:.2f} s with loading and "
-              "initialization; goal <= 6 s for 60,000 steps)")
+        print(f"our master through the FMUs: {t_master:7.2f} s   stepping in its {result.stats['loop']} loop "
+              f"({t_total:.2f} s with loading and initialization; goal <= 6 s for 60,000 steps)")
+        print(f"  the same in its Python loop: {t_python:5.2f} s   (/ direct = {r_python:.3f})")
         print(f"direct in-process loop:      {t_direct:7.2f} s   FMU route / direct = {r_direct:.3f} "
               f"(goal <= 1.10; repeats {ratios[0]:.3f}-{ratios[-1]:.3f})")
         print(f"bare fmpy loop:              {t_bare:7.2f} s   master / bare = {r_bare:.3f} (goal <= 1.05)")

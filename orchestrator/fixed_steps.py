@@ -28,7 +28,8 @@ from pathlib import Path
 SOURCE = Path(__file__).with_name("fixed_steps.c")
 LIBRARY = "_fixed_steps.so"
 CALLS = ("setReal", "doStep", "getReal", "get")  # the outcome's call, by its code in fixed_steps.c
-CHUNK = 256  # steps per call: the results, the progress report and an interruption are seen this often
+CHUNK = 256  # the most steps per call (its rows are preallocated)
+CHUNK_SECONDS = 0.05  # fewer where steps are slow: the progress report (and Ctrl-C) is seen this often
 _P = ctypes.c_void_p
 
 

@@ -2,8 +2,9 @@
 
 The master loads the FMUs, compiles the system's wiring (``wiring.py``: order, feeds,
 recording layout) into the hot FMI calls, initializes, and steps to the end with the
-system's algorithm (``algorithms.py``: Gauss–Seidel, Jacobi, adaptive), recording every
-communication point into a :class:`~orchestrator.results.Result`.
+system's algorithm (``algorithms.py``: Gauss–Seidel, Jacobi, adaptive, iterative), recording
+every communication point into a :class:`~orchestrator.results.Result`. Fixed steps run in
+the compiled loop (``fixed_steps.py``) where it loads, with the Python loop's results.
 
 Signals (prescribed inputs) are evaluated at t + h for components with direct feedthrough
 (their inputs are set for the end of the step) and at t for the others.
@@ -308,20 +309,25 @@ class Master:
         return fixed_steps.FixedSteps(self._seq, recorded, reads, self.algorithm.jacobi, self._no_prior, self._stop)
 
     def _steps_compiled(self, loop: fixed_steps.FixedSteps, t, h, result, stats, progress) -> None:
-        """:meth:`_steps_python` for a fixed-step algorithm, up to ``fixed_steps.CHUNK`` steps per
-        call of the compiled loop: the same steps, FMI calls, records and errors."""
+        """:meth:`_steps_python` for a fixed-step algorithm, many steps per call of the compiled
+        loop (as many as take about ``fixed_steps.CHUNK_SECONDS``, at most ``fixed_steps.CHUNK``):
+        the same steps, FMI calls, records and errors."""
         stop, t_end, start = self.system.stop, self._t_end(), self.system.start
-        times, values = result.times, result.values
+        times, values, clock = result.times, result.values, time.perf_counter
+        chunk = 1  # the first call measures a step
         while t < t_end:
             starts, sizes, ends = [], [], []
-            while t < t_end and len(starts) < fixed_steps.CHUNK:  # the steps _steps_python takes
+            while t < t_end and len(starts) < chunk:  # the steps _steps_python takes
                 h = min(h, stop - t)
                 starts.append(t)
                 sizes.append(h)
                 t += h
                 ends.append(t)
             signal_values, signal_error = loop.signal_values(starts, sizes)
+            t0 = clock()
             done, failure, rows = loop.run(starts, sizes, signal_values)
+            per_step = (clock() - t0) / max(done, 1)
+            chunk = max(1, min(fixed_steps.CHUNK, int(fixed_steps.CHUNK_SECONDS / max(per_step, 1e-9))))
             values.frombytes(rows)
             times.extend(ends[:done])
             if done:

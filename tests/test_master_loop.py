@@ -150,6 +150,11 @@ def test_a_library_of_another_source_is_refused(tmp_path, monkeypatch):
     assert loaded is None and "was compiled from another fixed_steps.c" in why
 
 
+def test_the_install_compiled_the_loop():
+    """The project's install compiled the loop from this source (the tests above run both loops)."""
+    assert fixed_steps.library() is not None, fixed_steps.why_not()
+
+
 @needs_compiled
 def test_the_structures_match_the_library():
     """The ctypes structures have the sizes the library was compiled with (checked at load too)."""
