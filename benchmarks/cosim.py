@@ -42,7 +42,7 @@ def direct(system, steps):
     o = body.outputs()
     r = aero.initialize(o["u"], o["w"], o["q"], o["theta"], delta)
     times, values = [], array("d")  # stored as the master stores its results
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for k in range(steps):
         body.step(0.01, r.cl, 0.0, r.cm)
         o = body.outputs()
@@ -51,7 +51,7 @@ def direct(system, steps):
         times.append((k + 1) * 0.01)
         values.extend([o["u"], o["w"], o["q"], o["theta"], r.cl, r.cm, o["h"], o["x"], o["V"], o["alpha"],
                        o["h_dot"]])
-    return time.perf_counter() - t0, values[-11 + 6]  # h of the last row
+    return time.perf_counter() - t0, time.process_time() - c0, values[-11 + 6]  # h of the last row
 
 
 def bare(system, paths, steps):
@@ -70,17 +70,17 @@ def bare(system, paths, steps):
     loads_out = [a.vr["CL"], a.vr["CM"]]
     loads_in = [b.vr["CL"], b.vr["CM"]]
     kin_in = [a.vr[n] for n in ("u", "w", "q", "theta")]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for k in range(steps):
         b.fmu.setReal(loads_in, a.fmu.getReal(loads_out))
         b.fmu.doStep(k * 0.01, 0.01)
         a.fmu.setReal(kin_in, b.fmu.getReal(kin))
         a.fmu.doStep(k * 0.01, 0.01)
-    elapsed = time.perf_counter() - t0
+    elapsed, cpu = time.perf_counter() - t0, time.process_time() - c0
     h = b.get("h")
     a.close()
     b.close()
-    return elapsed, h
+    return elapsed, cpu, h
 
 
 def libcosim(system, paths, steps):
@@ -129,23 +129,34 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         paths = {p.stem: p for p in build_fmus(tmp)}
         system, _ = scenario_system("E1", paths, stop=args.steps * 0.01)
-        samples = {"master": [], "total": [], "python": [], "direct": [], "bare": []}
-        for _ in range(args.repeat):
+        routes = ("master", "python", "direct", "bare")
+        wall, cpu, total = {k: [] for k in routes}, {k: [] for k in routes}, []
+        for _ in range(args.repeat):  # the master and the direct loop one after the other: the ratio's pair
             result = Master(system).run()
-            samples["master"].append(result.stats["step_time"])  # the stepping loop, like the others
-            samples["total"].append(result.stats["wall_time"])
-            samples["python"].append(Master(system, loop="python").run().stats["step_time"])
-            t, h_direct = direct(system, args.steps)
-            samples["direct"].append(t)
-            t, h_bare = bare(system, paths, args.steps)
-            samples["bare"].append(t)
-        t_master, t_total, t_python, t_direct, t_bare = (statistics.median(samples[k])
-                                                         for k in ("master", "total", "python", "direct", "bare"))
-        # Ratios per interleaved repeat, then their median: drifts of a shared machine cancel.
-        ratios = sorted(m / d for m, d in zip(samples["master"], samples["direct"]))
-        r_direct = statistics.median(ratios)
-        r_bare = statistics.median(m / b for m, b in zip(samples["master"], samples["bare"]))
-        r_python = statistics.median(m / d for m, d in zip(samples["python"], samples["direct"]))
+            wall["master"].append(result.stats["step_time"])  # the stepping loop, like the others
+            cpu["master"].append(result.stats["step_cpu_time"])
+            total.append(result.stats["wall_time"])
+            t, c, h_direct = direct(system, args.steps)
+            wall["direct"].append(t)
+            cpu["direct"].append(c)
+            python = Master(system, loop="python").run().stats
+            wall["python"].append(python["step_time"])
+            cpu["python"].append(python["step_cpu_time"])
+            t, c, h_bare = bare(system, paths, args.steps)
+            wall["bare"].append(t)
+            cpu["bare"].append(c)
+        med = statistics.median
+        t_master, t_python, t_direct, t_bare = (med(wall[k]) for k in routes)
+        t_total = med(total)
+
+        def ratio(a, b, clock=wall):  # per interleaved repeat, then their median: drifts cancel
+            r = sorted(x / y for x, y in zip(clock[a], clock[b]))
+            return med(r), r[0], r[-1]
+
+        r_direct, r_lo, r_hi = ratio("master", "direct")
+        c_direct, c_lo, c_hi = ratio("master", "direct", cpu)
+        r_python = ratio("python", "direct")[0]
+        r_bare = ratio("master", "bare")[0]
         lc = libcosim(system, paths, args.steps)
         print(f"E1, {args.steps} steps of 0.01 s, NACA 4415, 100 panels; medians of {args.repeat} "
               "interleaved repeats (ratios: median of the per-repeat ratios; libcosim: one run)")
@@ -153,14 +164,15 @@ def main() -> None:
               f"({t_total:.2f} s with loading and initialization; goal <= 6 s for 60,000 steps)")
         print(f"  the same in its Python loop: {t_python:5.2f} s   (/ direct = {r_python:.3f})")
         print(f"direct in-process loop:      {t_direct:7.2f} s   FMU route / direct = {r_direct:.3f} "
-              f"(goal <= 1.10; repeats {ratios[0]:.3f}-{ratios[-1]:.3f})")
+              f"(goal <= 1.10; repeats {r_lo:.3f}-{r_hi:.3f}); in CPU time {c_direct:.3f} ({c_lo:.3f}-{c_hi:.3f})")
         print(f"bare fmpy loop:              {t_bare:7.2f} s   master / bare = {r_bare:.3f} (goal <= 1.05)")
         if lc:
             print(f"libcosim:                    {lc[0]:7.2f} s   master / libcosim = {t_master / lc[0]:.3f} "
                   "(goal <= 1)")
         per = [1e6 * x / args.steps for x in (t_master, t_direct, t_bare)]
+        fixed_cpu = 1e6 * med(m - d for m, d in zip(cpu["master"], cpu["direct"])) / args.steps
         print(f"per step: master {per[0]:.1f} us, direct {per[1]:.1f} us, bare {per[2]:.1f} us; the FMU route's "
-              f"fixed cost {per[0] - per[1]:.1f} us per step (master - direct)")
+              f"fixed cost {per[0] - per[1]:.1f} us per step (master - direct; in CPU time {fixed_cpu:.1f} us)")
         h_m = result.column("body.h")[-1]
         print(f"final altitude: master {h_m:.9f}, direct {h_direct:.9f}, bare {h_bare:.9f}"
               + (f", libcosim {lc[1]:.9f}" if lc else ""))

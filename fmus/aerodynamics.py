@@ -72,11 +72,11 @@ class Aerodynamics(ModelSlave):
     description = "Unsteady Hess-Smith panel aerodynamics with a shed wake and a moving flap"
 
     _solver_key = None
-    _refs = None  # the value references of the Real outputs, in _publish's order
+    _write = None  # sets the Real outputs, in _publish's order
 
     def build(self):
-        self._refs = self.output_refs(("CL", "CD", "CM", "CL_pressure", "CD_pressure", "CM_pressure", "alpha", "V",
-                                       "L", "D", "M", "Gamma"))
+        self._write = self.output_writer(("CL", "CD", "CM", "CL_pressure", "CD_pressure", "CM_pressure", "alpha",
+                                          "V", "L", "D", "M", "Gamma"))
         v = self.values
         key = (v["airfoil"], v["n_panels"], v["hinge_x"], v["x_cg"], v["chord"], v["rho"], v["start_mode"],
                v["wake_model"], v["core_radius"], v["wake_merge"], v["shed_tol"], v["shed_max_iter"], v["kernels"])
@@ -151,11 +151,11 @@ class Aerodynamics(ModelSlave):
 
     def _publish(self, r, u, w):
         if r is None:  # at rest, or the impulsive start at t = 0: no flow yet
-            self.publish_at(self._refs, (0.0,) * 6 + (math.atan2(w, u), math.hypot(u, w)) + (0.0,) * 4)
+            self._write(*(0.0,) * 6, math.atan2(w, u), math.hypot(u, w), *(0.0,) * 4)
             self.values["n_wake"] = 0
             return
         area_q, chord = self._scale
         qs = area_q * (u * u + w * w)
-        self.publish_at(self._refs, (r.cl, r.cd, r.cm, r.cl_pressure, r.cd_pressure, r.cm_pressure, r.alpha, r.speed,
-                                     qs * r.cl, qs * r.cd, qs * chord * r.cm, r.gamma_bound))
+        self._write(r.cl, r.cd, r.cm, r.cl_pressure, r.cd_pressure, r.cm_pressure, r.alpha, r.speed,
+                    qs * r.cl, qs * r.cd, qs * chord * r.cm, r.gamma_bound)
         self.values.other["n_wake"] = r.n_wake  # an Integer: not in the Real buffer

@@ -47,10 +47,10 @@ class BodyDynamics(ModelSlave):
     VARIABLES = VARIABLES
     description = "2-D rigid-body flight dynamics in body axes, classical RK4"
 
-    _refs = None  # the value references of OUTPUT_NAMES and n_z
+    _write = None  # sets OUTPUT_NAMES and n_z
 
     def build(self):
-        self._refs = self.output_refs((*lib.dynamics.OUTPUT_NAMES, "n_z"))
+        self._write = self.output_writer((*lib.dynamics.OUTPUT_NAMES, "n_z"))
         v = self.values
         params = lib.dynamics.BodyParameters(
             mass=v["m"], inertia=v["I"], rho=v["rho"], chord=v["chord"], span=v["span"], g=v["g"])
@@ -67,4 +67,4 @@ class BodyDynamics(ModelSlave):
         """The state's outputs and the load factor under ``loads`` (CL, CD, CM)."""
         model = self.model
         out = model.output_values()
-        self.publish_at(self._refs, (*out, _load_factor(out, loads[0], loads[1], model.params)))
+        self._write(*out, _load_factor(out, loads[0], loads[1], model.params))

@@ -22,11 +22,11 @@ exception that escapes anyway becomes fmi2Error with its traceback logged.
 """
 from __future__ import annotations
 
+import functools
 import math
 import struct
 from array import array
 from dataclasses import dataclass
-from typing import NamedTuple
 
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
@@ -162,18 +162,26 @@ class Values:
             self[name] = value
 
 
-class _Span(NamedTuple):
-    """Value references that follow each other: read and written as one block of doubles."""
-
-    offset: int  # bytes
-    block: struct.Struct
-
-
-def _span(refs: list[int]) -> _Span | tuple[int, ...]:
-    """Value references as one block of the Real buffer where they follow each other, else as they are."""
+def _reader(real, refs: list[int]):
+    """A function of no arguments returning the values of ``refs`` in the Real buffer ``real``, as a
+    tuple: one unpack of a block of doubles where they follow each other."""
     if refs and refs == list(range(refs[0], refs[0] + len(refs))):
-        return _Span(8 * refs[0], struct.Struct(f"={len(refs)}d"))
-    return tuple(refs)
+        return functools.partial(struct.Struct(f"={len(refs)}d").unpack_from, real, 8 * refs[0])
+    refs = tuple(refs)
+    return lambda: tuple(real[vr] for vr in refs)
+
+
+def _writer(real, refs: list[int]):
+    """A function setting the values of ``refs`` in the Real buffer ``real`` to its arguments, in
+    order: one pack of a block of doubles where they follow each other."""
+    if refs and refs == list(range(refs[0], refs[0] + len(refs))):
+        return functools.partial(struct.Struct(f"={len(refs)}d").pack_into, real, 8 * refs[0])
+    refs = tuple(refs)
+
+    def write(*values):
+        for vr, value in zip(refs, values, strict=True):
+            real[vr] = value
+    return write
 
 
 class ModelSlave(Fmi2Slave):
@@ -184,6 +192,7 @@ class ModelSlave(Fmi2Slave):
     FMU binary shares (its fmi2GetReal/fmi2SetReal read and write it without
     entering Python); a slave made in Python without one gets its own.
     ``guid`` is the FMU's GUID, written into and checked in serialized states.
+    ``inputs()`` returns the Real inputs in declaration order (SI units, a tuple).
     """
 
     VARIABLES: tuple[Var, ...] = ()
@@ -216,15 +225,11 @@ class ModelSlave(Fmi2Slave):
                                        getter=lambda: self.fmu_status, setter=None))
         for v in self.VARIABLES:
             self.register_variable(self._make(v))
-        # The hot path: positions of the Real inputs (declaration order; one block where they follow
-        # each other) and outputs (by name).
-        self._in = _span([vr for vr, v in enumerate(self.VARIABLES, 1) if v.type == "Real" and v.kind == "input"])
+        # The hot path: inputs() -> the Real inputs in declaration order (SI units, a tuple), one
+        # read of the buffer; the outputs' positions by name (publish, output_writer).
+        self.inputs = _reader(buffer, [vr for vr, v in enumerate(self.VARIABLES, 1)
+                                       if v.type == "Real" and v.kind == "input"])
         self._out = {v.name: vr for vr, v in enumerate(self.VARIABLES, 1) if v.type == "Real" and v.kind == "output"}
-
-    def inputs(self) -> tuple[float, ...]:
-        """The Real inputs in declaration order (SI units)."""
-        real, refs = self._real, self._in
-        return refs.block.unpack_from(real, refs.offset) if type(refs) is _Span else tuple(real[vr] for vr in refs)
 
     def publish(self, **values: float) -> None:
         """Set Real outputs by name (SI units)."""
@@ -232,19 +237,10 @@ class ModelSlave(Fmi2Slave):
         for name, value in values.items():
             real[out[name]] = value
 
-    def output_refs(self, names) -> _Span | tuple[int, ...]:
-        """The value references of the Real outputs ``names``, for :meth:`publish_at` (one block
-        where they follow each other)."""
-        return _span([self._out[name] for name in names])
-
-    def publish_at(self, refs: _Span | tuple[int, ...], values) -> None:
-        """Set the Real outputs of ``refs`` (:meth:`output_refs`) to ``values`` (SI units), in order."""
-        real = self._real
-        if type(refs) is _Span:
-            refs.block.pack_into(real, refs.offset, *values)
-        else:
-            for vr, value in zip(refs, values):
-                real[vr] = value
+    def output_writer(self, names):
+        """A function setting the Real outputs ``names`` to its arguments, in order (SI units):
+        the hot path's :meth:`publish`."""
+        return _writer(self._real, [self._out[name] for name in names])
 
     def _make(self, v: Var):
         """The pythonfmu variable of a declaration, with its accessors."""

@@ -245,15 +245,16 @@ class Master:
             t, h = sysm.start, sysm.step
             loop = self._compiled_loop()
             stats["loop"] = "python" if loop is None else "compiled"
-            loop0 = time.perf_counter()
-            stats["step_time"] = 0.0
+            loop0, cpu0 = time.perf_counter(), time.process_time()
+            stats["step_time"] = stats["step_cpu_time"] = 0.0
             try:
                 if loop is None:
                     self._steps_python(t, h, result, stats, progress)
                 else:
                     self._steps_compiled(loop, t, h, result, stats, progress)
             finally:
-                stats["step_time"] = time.perf_counter() - loop0
+                stats["step_time"] = time.perf_counter() - loop0  # wall clock [s]
+                stats["step_cpu_time"] = time.process_time() - cpu0  # the process's CPU time [s]
                 stats["rejected"] = getattr(self.algorithm, "rejected", 0)
                 stats.update(self.algorithm.statistics() if hasattr(self.algorithm, "statistics") else {})
         except (fmulib.FMUCallError, ScenarioError, CouplingError) as exc:
