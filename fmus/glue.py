@@ -162,20 +162,28 @@ class Values:
             self[name] = value
 
 
-def _reader(real, refs: list[int]):
-    """A function of no arguments returning the values of ``refs`` in the Real buffer ``real``, as a
-    tuple: one unpack of a block of doubles where they follow each other."""
+def _block(refs: list[int]) -> tuple[struct.Struct, int] | None:
+    """Where the value references follow each other: their block of doubles and its byte offset
+    in the Real buffer (one pack or unpack reads or writes them all); else None."""
     if refs and refs == list(range(refs[0], refs[0] + len(refs))):
-        return functools.partial(struct.Struct(f"={len(refs)}d").unpack_from, real, 8 * refs[0])
+        return struct.Struct(f"={len(refs)}d"), 8 * refs[0]
+    return None
+
+
+def _reader(real, refs: list[int]):
+    """A function of no arguments returning the values of ``refs`` in the Real buffer ``real`` (a tuple)."""
+    block = _block(refs)
+    if block:
+        return functools.partial(block[0].unpack_from, real, block[1])
     refs = tuple(refs)
     return lambda: tuple(real[vr] for vr in refs)
 
 
 def _writer(real, refs: list[int]):
-    """A function setting the values of ``refs`` in the Real buffer ``real`` to its arguments, in
-    order: one pack of a block of doubles where they follow each other."""
-    if refs and refs == list(range(refs[0], refs[0] + len(refs))):
-        return functools.partial(struct.Struct(f"={len(refs)}d").pack_into, real, 8 * refs[0])
+    """A function setting the values of ``refs`` in the Real buffer ``real`` to its arguments, in order."""
+    block = _block(refs)
+    if block:
+        return functools.partial(block[0].pack_into, real, block[1])
     refs = tuple(refs)
 
     def write(*values):

@@ -75,9 +75,8 @@ class Master:
     loop : {"auto", "compiled", "python"}, optional
         Who takes fixed macro steps (Gauss–Seidel, Jacobi): the compiled loop
         (:mod:`orchestrator.fixed_steps`; "auto": where it loads) or the Python loop; the
-        results are the same. The adaptive
-        and iterative algorithms always step from Python. Default: ``AFC_MASTER_LOOP``, else
-        "auto".
+        results are the same. The adaptive and iterative algorithms always step from Python.
+        Default: ``AFC_MASTER_LOOP``, else "auto".
     """
 
     LOOPS = ("auto", "compiled", "python")

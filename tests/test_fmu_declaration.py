@@ -116,3 +116,21 @@ def test_values_through_fmpy(gain):
         assert f.get("label") == b"gain" and f.get("enabled") == 1
     finally:
         f.close()
+
+
+def test_inputs_and_outputs_reach_their_value_references_in_any_order():
+    """The hot path's reader and writers hit each variable's own value reference, whether the
+    variables follow each other (one block) or are declared between others."""
+    from fmus.glue import ModelSlave, Var
+
+    class Mixed(ModelSlave):
+        VARIABLES = (Var("a", "input", start=1.0), Var("y", "output"), Var("b", "input", start=2.0),
+                     Var("c", "output"), Var("d", "output"))
+
+    slave = Mixed(instance_name="mixed", resources=".")
+    assert slave.inputs() == (1.0, 2.0)  # a and b are not neighbours
+    slave.values["a"] = -3.5
+    assert slave.inputs() == (-3.5, 2.0)
+    slave.output_writer(("c", "d"))(3.0, 4.0)  # neighbours: one block
+    slave.output_writer(("y", "d"))(5.0, 6.0)  # not neighbours
+    assert [slave.values[n] for n in ("y", "c", "d", "a", "b")] == [5.0, 3.0, 6.0, -3.5, 2.0]
