@@ -170,9 +170,11 @@ def main() -> None:
             print(f"libcosim:                    {lc[0]:7.2f} s   master / libcosim = {t_master / lc[0]:.3f} "
                   "(goal <= 1)")
         per = [1e6 * x / args.steps for x in (t_master, t_direct, t_bare)]
-        fixed_cpu = 1e6 * med(m - d for m, d in zip(cpu["master"], cpu["direct"])) / args.steps
+        fixed, fixed_cpu = (1e6 * med(m - d for m, d in zip(clock["master"], clock["direct"])) / args.steps
+                            for clock in (wall, cpu))  # per repeat, as the ratios
         print(f"per step: master {per[0]:.1f} us, direct {per[1]:.1f} us, bare {per[2]:.1f} us; the FMU route's "
-              f"fixed cost {per[0] - per[1]:.1f} us per step (master - direct; in CPU time {fixed_cpu:.1f} us)")
+              f"fixed cost {fixed:.1f} us per step (master - direct, median of the repeats; in CPU time "
+              f"{fixed_cpu:.1f} us)")
         h_m = result.column("body.h")[-1]
         print(f"final altitude: master {h_m:.9f}, direct {h_direct:.9f}, bare {h_bare:.9f}"
               + (f", libcosim {lc[1]:.9f}" if lc else ""))
