@@ -88,3 +88,52 @@ def test_random_calls_are_clean(sanitized):
     clean(done.stderr)
 
 
+
+
+_COMPILED_LOOP_RUNS = """
+import sys
+from pathlib import Path
+
+from orchestrator import fixed_steps
+from orchestrator.master import Master, RunError
+from orchestrator.system import Signal
+from tests.factories import scenario_system
+
+fixed_steps._candidates = lambda: iter([Path(sys.argv[1])])
+fmus = {p.stem: p for p in map(Path, sys.argv[2:])}
+for name, options in (("E2", {"algorithm": "jacobi"}), ("E2", {}), ("B1", {})):
+    system, _ = scenario_system(name, fmus, stop=0.6, **options)
+    result = Master(system, loop="compiled").run()
+    print(name, result.stats["loop"], len(result.times))
+system, _ = scenario_system("E1", fmus, stop=0.3)  # a discard inside a chunk
+system.connections = [c for c in system.connections if c.dst not in (("aero", "u"), ("aero", "w"))]
+system.signals[("aero", "u")] = Signal("step", {"time": 0.1, "value": 56.0, "after": 0.0})
+system.signals[("aero", "w")] = Signal("step", {"time": 0.1, "value": 5.9, "after": 0.0})
+try:
+    Master(system, loop="compiled").run()
+except RunError as exc:
+    print("stopped", len(exc.result.times), str(exc)[:33])
+print("done")
+"""
+
+
+@pytest.mark.slow
+def test_compiled_master_loop_is_clean(sanitized, monkeypatch):
+    """The master's compiled loop (fixed_steps.c built with the sanitizers) stepping the sanitized
+    FMUs: Jacobi and Gauss-Seidel with three FMUs, signals and an Integer read, and a discard
+    inside a chunk. The runs end as expected and the sanitizers report nothing."""
+    from airfoil_model.kernel_build import compile_kernels
+    from orchestrator import fixed_steps
+    fmus, _, folder = sanitized
+    monkeypatch.setenv("AFC_EXTRA_CFLAGS", " ".join(FLAGS))
+    lib = compile_kernels(folder / "loop" / fixed_steps.LIBRARY, fixed_steps.SOURCE)
+    preload = f"{_runtime('libasan.so')}:{_runtime('libubsan.so')}"
+    run_env = dict(os.environ, LD_PRELOAD=preload, **{k: v for k, v in sanitizer_env().items() if k != "PATH"})
+    done = subprocess.run([sys.executable, "-W", "ignore", "-c", _COMPILED_LOOP_RUNS, str(lib),
+                           *(str(p) for p in fmus.values())], capture_output=True, text=True, timeout=300,
+                          env=run_env, cwd=str(Path(__file__).parent.parent))
+    assert done.returncode == 0 and done.stdout.rstrip().endswith("done"), done.stdout[-2000:] + done.stderr[-4000:]
+    runs = done.stdout.split("\n")[:4]
+    assert runs == ["E2 compiled 61", "E2 compiled 61", "B1 compiled 121",
+                    "stopped 11 FMU aero: doStep returned discard"], done.stdout
+    clean(done.stderr)
