@@ -6,7 +6,16 @@ import pytest
 from numpy.testing import assert_allclose
 
 from airfoil_model import AirfoilError
-from airfoil_model.dynamics import BodyParameters, RigidBody2D, aero_to_body, body_to_earth, derivatives, earth_to_body
+from airfoil_model.dynamics import (
+    G0,
+    BodyParameters,
+    RigidBody2D,
+    aero_to_body,
+    body_to_earth,
+    derivatives,
+    earth_to_body,
+    load_factor,
+)
 
 
 def body(g=9.81, **state):
@@ -83,6 +92,22 @@ def test_level_flight_equilibrium_is_zero_derivative():
     d = derivatives(np.array([v * math.cos(alpha), v * math.sin(alpha), 0.0, alpha, 0, 0]), cl, 0.0, 0.0, p)
     assert_allclose(d[:4], 0.0, atol=1e-12)
     assert_allclose(d[4:], [v, 0.0], atol=1e-12)
+
+
+def test_load_factor_is_the_normal_force_over_the_weight():
+    """n_z = -Z / (m g) with Z the body-axis force of lift and drag at alpha = atan2(w, u): 1 when
+    lift equals weight at zero incidence, any incidence and sign of w, G0 where g = 0."""
+    p = BodyParameters(84.57, 6.38e4, 1.1, 0.8, span=2.5)
+    rng = np.random.default_rng(3)
+    for g in (9.81, 0.0):
+        q = BodyParameters(p.mass, p.inertia, p.rho, p.chord, p.span, g)
+        for u, w, cl, cd in rng.uniform([1.0, -30.0, -1.5, 0.0], [80.0, 30.0, 1.5, 0.2], size=(20, 4)):
+            lift, drag = (0.5 * q.rho * (u * u + w * w) * q.area * c for c in (cl, cd))
+            _, z = aero_to_body(lift, drag, math.atan2(w, u))
+            assert load_factor((u, w), cl, cd, q) == pytest.approx(-z / (q.mass * (g or G0)), rel=1e-13)
+    v = 50.0
+    cl = p.mass * p.g / (0.5 * p.rho * v**2 * p.area)
+    assert load_factor((v, 0.0), cl, 0.0, p) == pytest.approx(1.0, rel=1e-14)
 
 
 def test_outputs_and_state_round_trip():
