@@ -198,3 +198,17 @@ def test_a_native_fmu_logging_from_its_own_thread_runs_in_both_loops(built_fmus,
     master.run()
     logged = [m for _, m in master.instances["lag"].messages if "from a worker thread" in m]
     assert len(logged) == 300
+
+
+@needs_compiled
+def test_a_refused_input_stops_both_loops_alike(built_fmus):
+    """A signal turning NaN at t = 0.05 s: the FMU refuses the value in fmi2SetReal; both loops
+    stop there with the same message (instance, call, the FMU's reason) and results."""
+    system, _ = scenario_system("A", built_fmus, stop=1.0)
+    system.components[0].parameters.pop("delta")
+    system.signals[("aero", "delta")] = lambda t: math.nan if t >= 0.05 else 0.0
+    out = _both(system)
+    _assert_same(out)
+    result, message = out["compiled"]
+    assert message.startswith("FMU aero: setReal returned error"), message
+    assert result.times[-1] == pytest.approx(0.04)
