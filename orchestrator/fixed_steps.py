@@ -184,8 +184,8 @@ class FixedSteps:
 
     def signal_values(self, starts, sizes) -> tuple[array, Exception | None]:
         """Every slot's value at each step (at its start, or its end where the signal feeds a
-        direct feedthrough in Gauss–Seidel), and the error of the first that raised (the values
-        then cover the steps before it)."""
+        direct feedthrough in Gauss–Seidel), and the error of the first that raised, or None
+        (``starts`` and ``sizes`` are then shortened to the steps before it)."""
         values = array("d")
         if not self.signals:
             return values, None
