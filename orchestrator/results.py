@@ -19,6 +19,13 @@ class Result:
     The table is kept flat in ``values``, a raw row of ``width`` values per
     time (8 bytes a value, no Python object each); ``columns`` gives the raw
     column of each name (None: one column per name, in order).
+
+    ``stats`` of a master's run: ``accepted``, ``rejected``, ``min_step``, ``max_step`` [s];
+    ``step_time`` and ``step_cpu_time`` (the stepping's wall-clock and process CPU seconds),
+    ``wall_time`` (the whole run, loading included) and ``wall_time_per_fmu`` (seconds in each
+    instance's calls); ``loop`` ("compiled" or "python": who took the steps); and the
+    algorithm's own (the iterative one's ``iterations_mean``, ``iterations_max``,
+    ``iterations_total``).
     """
 
     names: list[str]
