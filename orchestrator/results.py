@@ -23,7 +23,7 @@ class Result:
     ``stats`` of a master's run: ``accepted``, ``rejected``, ``min_step``, ``max_step`` [s];
     ``step_time`` and ``step_cpu_time`` (the stepping's wall-clock and process CPU seconds),
     ``wall_time`` (the whole run, loading included) and ``wall_time_per_fmu`` (seconds in each
-    instance's calls); ``loop`` ("compiled" or "python": who took the steps); and the
+    instance's fmi2DoStep and its calls through fmpy); ``loop`` ("compiled" or "python": who took the steps); and the
     algorithm's own (the iterative one's ``iterations_mean``, ``iterations_max``,
     ``iterations_total``).
     """
