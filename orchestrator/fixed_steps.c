@@ -58,9 +58,8 @@ typedef struct {
 enum { CALL_SET = 0, CALL_STEP = 1, CALL_GET = 2, CALL_READ = 3 };
 enum { FMI_DISCARD = 2 };
 
-/* What a call did: the steps taken, and for the step that failed its instance, call and status. */
+/* The step that failed, if one did: its instance, call and status. */
 typedef struct {
-    size_t steps;
     long port;     /* -1: no failure */
     int call;
     int status;
@@ -119,7 +118,6 @@ size_t afx_run(afx_port *ports, size_t n_ports, int jacobi, int no_set_prior, si
                size_t n_rec, double *const *rec_from, const size_t *rec_size, const afx_read *reads,
                size_t n_reads, double *rows, size_t width, const volatile int *stop, afx_outcome *outcome)
 {
-    outcome->steps = 0;
     fail(outcome, -1, 0, 0);
     for (size_t k = 0; k < n_steps; ++k) {
         const double *sig = signals + k * n_slots;
@@ -168,8 +166,7 @@ size_t afx_run(afx_port *ports, size_t n_ports, int jacobi, int no_set_prior, si
                 fail(outcome, reads[i].port, CALL_READ, status);
                 return k;
             }
-        outcome->steps = k + 1;
-        if (*stop) break;
+        if (*stop) return k + 1;
     }
-    return outcome->steps;
+    return n_steps;
 }

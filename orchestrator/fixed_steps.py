@@ -45,10 +45,9 @@ class Port(ctypes.Structure):
 
 
 class Outcome(ctypes.Structure):
-    """``afx_outcome``: the steps taken; the failed step's instance (-1: none), call and status."""
+    """``afx_outcome``: the failed step's instance (-1: none), call and status."""
 
-    _fields_ = [("steps", ctypes.c_size_t), ("port", ctypes.c_long), ("call", ctypes.c_int),
-                ("status", ctypes.c_int)]
+    _fields_ = [("port", ctypes.c_long), ("call", ctypes.c_int), ("status", ctypes.c_int)]
 
 
 class Read(ctypes.Structure):
@@ -198,22 +197,19 @@ class FixedSteps:
                 return values, exc
         return values, None
 
-    def run(self, starts, sizes, signal_values) -> tuple[int, tuple | None, memoryview]:
-        """Take the steps (``starts``, ``sizes`` [s]); returns the steps taken, the failure (the
-        port, the call's name, its status) or None, and the raw rows of the steps taken."""
-        n = len(starts)
-        if not n:
+    def run(self, starts: array, sizes: array, signal_values: array) -> tuple[int, tuple | None, memoryview]:
+        """Take the steps (``starts``, ``sizes`` [s], arrays of doubles); returns the steps taken,
+        the failure (the port, the call's name, its status) or None, and the raw rows of the steps taken."""
+        if not starts:
             return 0, None, memoryview(b"")
-        t_start, h = array("d", starts), array("d", sizes)
         o = self._outcome
-        self._lib.afx_run(self._structs, len(self.ports), self._jacobi, self._no_prior, n,
-                          t_start.buffer_info()[0], h.buffer_info()[0],
-                          (signal_values or self._no_signals).buffer_info()[0], len(self.signals),
-                          self._n_rec, self._rec_from, self._rec_size, self._reads, self._n_reads, self._rows,
-                          self.width,
-                          ctypes.byref(self._stop), ctypes.byref(o))
+        done = self._lib.afx_run(self._structs, len(self.ports), self._jacobi, self._no_prior, len(starts),
+                                 starts.buffer_info()[0], sizes.buffer_info()[0],
+                                 (signal_values or self._no_signals).buffer_info()[0], len(self.signals),
+                                 self._n_rec, self._rec_from, self._rec_size, self._reads, self._n_reads, self._rows,
+                                 self.width, ctypes.byref(self._stop), ctypes.byref(o))
         for port, s in zip(self.ports, self._structs):
             port.wall += s.wall
             s.wall = 0.0
         failure = None if o.port < 0 else (self.ports[o.port], CALLS[o.call], o.status)
-        return o.steps, failure, memoryview(self._rows).cast("B")[: o.steps * self.width * 8]
+        return done, failure, memoryview(self._rows).cast("B")[: done * self.width * 8]

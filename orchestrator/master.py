@@ -316,7 +316,7 @@ class Master:
         times, values, clock = result.times, result.values, time.perf_counter
         chunk = 1  # the first call measures a step
         while t < t_end:
-            starts, sizes, ends = [], [], []
+            starts, sizes, ends = array("d"), array("d"), array("d")
             while t < t_end and len(starts) < chunk:  # the steps _steps_python takes
                 h = min(h, stop - t)
                 starts.append(t)
