@@ -1,6 +1,6 @@
 """Install-time build of the compiled libraries; everything else is declared in pyproject.toml.
 
-The flow kernels (``airfoil_model/flow_kernels.c``) and the master's fixed-step loop
+The model core (``airfoil_model/core/*.c``) and the master's fixed-step loop
 (``orchestrator/fixed_steps.c``) are plain shared libraries without the Python API, loaded
 with ctypes, so one build serves any Python on the platform. They are compiled by
 ``airfoil_model/kernel_build.py`` (the flags the FMU build uses too); where no C compiler is
@@ -30,10 +30,12 @@ class BuildKernels(build_ext):
         target = Path(self.get_ext_fullpath(ext.name))
         target.unlink(missing_ok=True)  # no stale library from an earlier build
         source = Path(__file__).resolve().parent / ext.sources[0]
+        build = kernel_build.compile_core if ext.name == "airfoil_model._afc_core" else \
+            (lambda out: kernel_build.compile_kernels(out, source))
         try:
-            kernel_build.compile_kernels(target, source)
+            build(target)
             if self.editable_mode:  # the checkout's package is the installed one
-                kernel_build.compile_kernels(source.with_name(target.name), source)
+                build(Path(__file__).resolve().parent / Path(*ext.name.split(".")).with_suffix(".so"))
         except RuntimeError as exc:
             print(f"warning: {source.name} not compiled ({exc}); its Python counterpart runs instead",
                   file=sys.stderr)
@@ -42,6 +44,6 @@ class BuildKernels(build_ext):
         pass
 
 
-setup(ext_modules=[Extension("airfoil_model._flow_kernels", sources=["airfoil_model/flow_kernels.c"]),
+setup(ext_modules=[Extension("airfoil_model._afc_core", sources=["airfoil_model/core/solver.c"]),
                    Extension("orchestrator._fixed_steps", sources=["orchestrator/fixed_steps.c"])],
       cmdclass={"build_ext": BuildKernels})

@@ -4,7 +4,7 @@ rigid-body dynamics and controllers, in plain numpy/scipy (no FMI here).
 Units: SI and radians inside; chord units for geometry; degrees only where a
 parameter name ends in ``_deg``.
 """
-from . import control, dynamics, flap, typical_section, wake
+from . import compiled, control, dynamics, flap, typical_section, wake
 from .errors import AirfoilError
 from .geometry import Airfoil
 from .panel_steady import SteadyPanelSolver, SteadySolution
@@ -12,4 +12,5 @@ from .panel_unsteady import ShedPanelConvergenceError, UnsteadyPanelSolver, Unst
 
 # The submodules are part of the API: the FMUs use them by attribute.
 __all__ = ["AirfoilError", "Airfoil", "ShedPanelConvergenceError", "SteadyPanelSolver", "SteadySolution",
-           "UnsteadyPanelSolver", "UnsteadyStep", "control", "dynamics", "flap", "typical_section", "wake"]
+           "UnsteadyPanelSolver", "UnsteadyStep", "compiled", "control", "dynamics", "flap", "typical_section",
+           "wake"]

@@ -76,7 +76,7 @@ def read_dat(path: str | os.PathLike) -> tuple[str, np.ndarray, np.ndarray, np.n
 
     # Lednicer: the first numeric line gives the two point counts.
     nu, nl = x[0], y[0]
-    if nu >= 2 and nl >= 2 and nu == int(nu) and nl == int(nl):
+    if nu >= 2 and nl >= 2 and np.isfinite(nu) and np.isfinite(nl) and nu == int(nu) and nl == int(nl):
         nu, nl = int(nu), int(nl)
         if nu + nl != x.size - 1:
             raise AirfoilError(f"{label}:{lines[0]}: Lednicer header announces {nu} + {nl} points, "

@@ -36,24 +36,22 @@ would need two, and it is second-order accurate, where Euler is first.
 Far-wake vortices are merged (see :class:`airfoil_model.wake.MergeSettings`)
 so that the cost per step stays bounded on long runs.
 
-Two routes compute the flow of a step and its loads (stages 3 to 6 of
-:meth:`UnsteadyPanelSolver._step`: the wake's move with the vortex released and the far wake's
-merging, the kink test of the inputs, the flow, the impulse rates): the numpy stages below, the
-reference, and the same formulas compiled (``flow_kernels``), the default where they are
-installed, which take the body's influence on far vortices from its multipole expansion (exact to
-rounding). What the shed panel becomes, the state, the gust's records and loads, and rollback are
-this module's, shared by both.
+Two routes run a step: the numpy stages below, the readable reference, and the model core
+compiled (``airfoil_model/core/solver.c`` through :mod:`airfoil_model.compiled`; the default where
+it is installed), which runs the same stages with the same formulas and keeps the whole state in C
+(the standalone FMUs run the same core). The compiled route takes the body's influence on far
+vortices from its multipole expansion (exact to rounding) and solves with the LU factors of the
+source matrix where the numpy route multiplies by its inverse.
 """
 from __future__ import annotations
 
 import math
-from collections import namedtuple
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
 
-from . import flow_kernels
+from . import compiled
 from .dynamics import RHO_SEA_LEVEL
 from .errors import AirfoilError
 from .flap import FlapCache
@@ -269,20 +267,6 @@ class _Release(NamedTuple):
     merge_te: tuple | None
     merge_first: int
 
-    def inputs(self) -> tuple:
-        """flow_kernels' inputs a_x to merge_te_y."""
-        v = self.vortex
-        if v is not None:
-            release, ds = flow_kernels.RELEASE_VORTEX, self.released[1]
-            values = (*v, self.released[0], ds.real, ds.imag)
-        elif self.released is not None:
-            release, (g, z) = flow_kernels.RELEASE_PENDING, self.released
-            values = (z.real, z.imag, g, 0.0, 0.0, 0.0, 0.0, 0.0)
-        else:
-            release, values = flow_kernels.RELEASE_NONE, (0.0,) * 8
-        te = self.merge_te if self.merge_te is not None else (0.0, 0.0)
-        return (self.a.real, self.a.imag, release, *values, self.merge_te is not None, self.merge_first, *te)
-
 
 class _Shed(NamedTuple):
     """The converged shed panel and the body's strengths that go with it (chord frame)."""
@@ -330,16 +314,6 @@ class _Flow(NamedTuple):
     far: tuple  # cl, cd, cm from them, without a gust [1]
 
 
-_Out = namedtuple("_Out", flow_kernels.OUT_NAMES)  # the compiled flow's scalar results ...
-_IMPULSES = slice(flow_kernels.OUT_NAMES.index("a_re"), flow_kernels.OUT_NAMES.index("g_wake") + 1)  # ... in them
-_CHANGE = slice(flow_kernels.OUT_NAMES.index("change_a_re"), flow_kernels.OUT_NAMES.index("change_dg") + 1)
-# The order _flow_compiled passes the settings in.
-_KERNEL_SETTINGS = ["pivot", "core", "tol", "max_iter", "vatistas", "free", "chord", "kink", "rate_memory",
-                    "significant", "merge_near", "merge_spacing", "merge_power", "merge_far"]
-if flow_kernels.SETTINGS != _KERNEL_SETTINGS:
-    raise ImportError(f"flow_kernels.SETTINGS {flow_kernels.SETTINGS} != the solver's {_KERNEL_SETTINGS}")
-
-
 class UnsteadyPanelSolver:
     """Time-stepping unsteady Hess–Smith solver for arbitrary motion and flap deflection.
 
@@ -378,9 +352,9 @@ class UnsteadyPanelSolver:
         recently used dropped first); a bang-bang controller needs 3, a
         continuous controller benefits little from more.
     kernels : {"compiled", "numpy"}, optional
-        How the flow of a step is computed: the compiled kernels (``flow_kernels``, the default
-        where they are installed) or the numpy stages (the reference; the default elsewhere).
-        Both give the same results to rounding.
+        How a step is computed: by the compiled model core (:mod:`airfoil_model.compiled`, the
+        default where it is installed) or by the numpy stages (the reference; the default
+        elsewhere). Both give the same results to rounding.
     """
 
     def __init__(self, airfoil: Airfoil, hinge_x: float = 0.75, x_ref: float = 0.25,
@@ -404,15 +378,13 @@ class UnsteadyPanelSolver:
             raise AirfoilError(f"core_model = {core_model!r}: expected 'lamb-oseen' or 'vatistas'")
         if int(max_iter) < 1:
             raise AirfoilError(f"max_iter = {max_iter!r} must be >= 1")
-        kernels = flow_kernels.default_kernels() if kernels is None else kernels
+        kernels = compiled.default_kernels() if kernels is None else kernels
         if kernels not in ("compiled", "numpy"):
             raise AirfoilError(f"kernels = {kernels!r}: expected 'compiled' or 'numpy'")
-        if kernels == "compiled" and not flow_kernels.available():
-            raise AirfoilError(f"kernels = 'compiled': the compiled flow kernels are not available "
-                               f"({flow_kernels.why_not()})")
+        if kernels == "compiled" and not compiled.available():
+            raise AirfoilError(f"kernels = 'compiled': the compiled model core is not available "
+                               f"({compiled.why_not()})")
         self.kernels = kernels
-        self._flow = self._flow_compiled if kernels == "compiled" else self._flow_numpy
-        self._workspace = flow_kernels.Workspace() if kernels == "compiled" else None
         self.cache_size = int(cache_size)
         self.airfoil = airfoil.base or airfoil
         self.hinge_x = float(hinge_x)
@@ -429,9 +401,20 @@ class UnsteadyPanelSolver:
         self._bodies = FlapCache(self.airfoil, self.hinge_x, lambda shape: UnsteadyBody(shape, self.chord), cache_size)
         self._pivot = self.x_ref * self.chord  # chord-frame abscissa of the reference point [m]
         m = self.merge
-        self._merge_settings = (m.near, m.spacing, m.power, m.far)
         self._s = _State()
         self.last: UnsteadyStep | None = None
+        self._core = None if kernels == "numpy" else compiled.Solver(
+            self.airfoil.x, self.airfoil.y, self.airfoil.name, dict(
+                hinge_x=self.hinge_x, x_ref=self.x_ref, chord=self.chord, rho=self.rho,
+                impulsive=start == "impulsive", free_wake=wake == "free", core_radius=float(core_radius),
+                vatistas=core_model == "vatistas", tol=self.tol, max_iter=self.max_iter, merge=m.enabled,
+                merge_near=m.near, merge_spacing=m.spacing, merge_power=m.power, merge_far=m.far,
+                merge_every=int(m.every), cache_size=self.cache_size), ShedPanelConvergenceError)
+
+    def _core_step(self, values) -> UnsteadyStep:
+        """The UnsteadyStep of the core's result (its scalars and cp)."""
+        (t, cl, cd, cm, clp, cdp, cmp, alpha, speed, gb, gs, it, nw), cp = values
+        return UnsteadyStep(t, cl, cd, cm, clp, cdp, cmp, alpha, speed, cp, gb, gs, it, nw)
 
     # ----------------------------------------------------------------- geometry
     def body(self, delta: float) -> UnsteadyBody:
@@ -483,6 +466,10 @@ class UnsteadyPanelSolver:
             (the fluid at rest has no loads).
         """
         _check_inputs(u, w, q, theta, delta, w_gust)
+        if self._core is not None:
+            values = self._core.initialize(float(u), float(w), float(q), float(theta), float(delta), float(w_gust))
+            self.last = None if values is None else self._core_step(values)
+            return self.last
         s = self._s = _State()
         s.theta = float(theta)
         s.v_ref = tuple(float(v) for v in inertial_velocity(u, w, theta))
@@ -568,6 +555,11 @@ class UnsteadyPanelSolver:
             does not converge. The state is unchanged in every case.
         """
         _check_inputs(u, w, q, theta, delta, w_gust)
+        if self._core is not None:  # the core checks the rest, with the same messages
+            (t, cl, cd, cm, clp, cdp, cmp, alpha, speed, gb, gs, it, nw), cp = self._core.step(
+                dt, u, w, q, theta, delta, w_gust)
+            self.last = UnsteadyStep(t, cl, cd, cm, clp, cdp, cmp, alpha, speed, cp, gb, gs, it, nw)
+            return self.last
         if not (math.isfinite(dt) and dt > 0):
             raise AirfoilError(f"step dt = {dt!r} must be finite and > 0")
         if math.hypot(u, w) <= 0.0:
@@ -605,7 +597,7 @@ class UnsteadyPanelSolver:
         # 3.-5. The flow at t + dt: the wake's move with the vortex released, the kink test of the
         #    inputs, boundary conditions, shed panel, surface velocity, potential and pressure,
         #    impulses, the velocities of the free vortices, the rates of the impulses.
-        flow = self._flow(body, dt, kinematics, motion, frame, release)
+        flow = self._flow_numpy(body, dt, kinematics, motion, frame, release)
         sh = flow.sh
         # 6. Bookkeeping and loads at t + dt.
         self._commit(body, frame, dt, delta, body.mid, flow.phi, sh)
@@ -678,60 +670,6 @@ class UnsteadyPanelSolver:
         far = self._far_field(imp, d_pi, d_b, _NO_GUST, math.atan2(w, u), math.sqrt(u * u + w * w))
         return _Flow(sh, qt, phi, cp, (cl, cd, cm), imp.to_list(), g_b, zy, wake_u, wake_v, None, shed_vel, smooth,
                      motion_rate, motion_accel, rate_scale, change.to_list(), d_pi, d_b, far)
-
-    def _flow_compiled(self, body, dt, kinematics, motion, frame, release) -> _Flow:
-        """The flow at t + dt and its loads by the compiled kernels (``flow_kernels``: the same
-        stages and formulas, the wake's move, release and merging with them)."""
-        s = self._s
-        wake, gust = s.wake, s.gust
-        n, k = body.xm.size, wake.size
-        length0, ang0 = self._first_guess(body, dt, kinematics)
-        flap = s.mid is not body.mid
-        parts = [s.phi, s.phi_prev if s.phi_prev is not None else s.phi]
-        if k:
-            parts.append(wake.data)
-        size = 2 * n + 7 * k
-        if flap:
-            parts.append(s.mid)
-            size += 2 * n
-        if gust.active:
-            parts += [*self._gust_on_panels(body), gust.x[::-1], gust.w[::-1]]
-            size += 2 * n + 2 * gust.x.size
-        free = self.wake_model == "free"
-        inputs = (dt, *kinematics, frame.x0, frame.y0, frame.theta, motion[4], motion[5], s.gamma_bound + s.pending,
-                  length0, ang0, k, flap, gust.active, gust.x.size, gust.before, *s.v_ref,
-                  s.motion is not None, s.motion_rate is not None, s.motion_accel is not None, s.phi_prev is not None,
-                  s.smooth, s.last_dt, *release.inputs(),
-                  self._pivot, self.core, self.tol, self.max_iter, self.core_model == "vatistas", free, self.chord,
-                  KINK, RATE_MEMORY, SIGNIFICANT, *self._merge_settings,  # flow_kernels.SETTINGS (_KERNEL_SETTINGS)
-                  *_six(s.motion), *_six(s.motion_rate), *_six(s.motion_accel), *s.rate_scale,
-                  *s.impulses[-1], *s.impulses[0], *s.wake_change)
-        out, prepared = self._workspace.flow(body, inputs, parts, size, k, free)
-        k = prepared.shape[1]
-        first = flow_kernels.N_OUT + flow_kernels.N_MOTION  # the scalars, then the arrays
-        values = out[:first].tolist()
-        o = _Out._make(values[:flow_kernels.N_OUT])
-        if o.status == flow_kernels.NOT_CONVERGED:
-            raise _not_converged(self.max_iter, s.time + dt, o.length, o.ang)
-        if o.status == flow_kernels.NO_KUTTA_ROOT:
-            raise _no_kutta_root(o.disc)
-        if o.status != flow_kernels.OK:
-            raise MemoryError("the flow kernels could not allocate their scratch arrays")
-        history = values[flow_kernels.N_OUT:]
-        arrays = out[first:first + 6 * n + (7 * k if free else 0)].copy()  # the buffer is reused
-        phi, cp = arrays[2 * n:3 * n], arrays[3 * n:4 * n]
-        # sigma, qt, g_b and zy serve the gust's loads only
-        sigma, qt, g_b, zy = (arrays[:n], arrays[n:2 * n], arrays[4 * n:5 * n], arrays[5 * n:6 * n]) if gust.active \
-            else (None, None, None, None)
-        sh = _Shed(o.length, o.ang, o.ex, o.ey, o.mx, o.my, sigma, o.gamma, o.g_shed, o.gamma_w, None,
-                   int(o.iterations))
-        # The wake at t + dt: with its new velocities (free), as prepared (prescribed).
-        wake.data = arrays[6 * n:].reshape(7, k) if free else prepared.copy()
-        return _Flow(sh, qt, phi, cp, (o.cl, o.cd, o.cm), values[_IMPULSES], g_b, zy, wake.u if free else None,
-                     wake.v if free else None, wake.data if free else None, (o.shed_u, o.shed_v), bool(o.smooth),
-                     tuple(history[:6]) if o.has_rate else None, tuple(history[6:12]) if o.has_accel else None,
-                     tuple(history[12:]), values[_CHANGE], complex(o.d_pi_re, o.d_pi_im), o.d_b,
-                     (o.cl_far, o.cd_far, o.cm_far))
 
     def _move(self, dt, kinematics, theta) -> Frame:
         """Move the reference point to t + dt (trapezoidal rule on its inertial velocity)."""
@@ -874,10 +812,7 @@ class UnsteadyPanelSolver:
             wake_v, shed_v = wake_v + wg[:-1], shed_v + wg[-1]
             te_x = frame.to_inertial(*body.te)[0]
             gust.forget_beyond(max(float(wake.x.max()) if wake.size else te_x, te_x) + self.chord)
-        if flow.wake is None:
-            wake.set_velocities(flow.wake_u, wake_v)
-        elif gust.active:  # the compiled route's new block, already the wake's: the gust's part added
-            wake.data[4] = wake_v
+        wake.set_velocities(flow.wake_u, wake_v)
         self._s.shed_vel = (shed_u, shed_v)
 
     def _loads(self, body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, nw):
@@ -1011,7 +946,10 @@ class UnsteadyPanelSolver:
 
     # ----------------------------------------------------------------- state
     def get_state(self) -> dict:
-        """A deep copy of the whole evolving state (wake, potential, pose, time)."""
+        """A deep copy of the whole evolving state (wake, potential, pose, time): on the compiled
+        route the core's checked bytes (``{"core": bytes}``), on the numpy route its fields."""
+        if self._core is not None:
+            return {"core": self._core.save()}
         out = {}
         for k, v in vars(self._s).items():
             out[k] = v.copy() if isinstance(v, np.ndarray) else [list(i) for i in v] if k == "impulses" else \
@@ -1019,7 +957,13 @@ class UnsteadyPanelSolver:
         return out
 
     def set_state(self, state: dict) -> None:
-        """Restore a state from :meth:`get_state` (bit-identical continuation)."""
+        """Restore a state from :meth:`get_state` (bit-identical continuation); AirfoilError
+        naming what is wrong with one that is not this solver's (nothing is changed then)."""
+        if self._core is not None:
+            if not isinstance(state, dict) or set(state) != {"core"}:
+                raise AirfoilError("not a state of this solver's compiled route: expected {'core': bytes}")
+            self._core.restore(state["core"])
+            return
         s = _State()
         fields = set(vars(s)) | set(_State.__dataclass_fields__)
         if not isinstance(state, dict) or set(state) - fields:
@@ -1031,13 +975,20 @@ class UnsteadyPanelSolver:
         self._s = s
 
     @property
+    def cached_bodies(self) -> int:
+        """How many flap angles' geometries and factored matrices are kept (at most cache_size)."""
+        return self._core.cached_bodies if self._core is not None else len(self._bodies)
+
+    @property
     def time(self) -> float:
         """Current time [s]."""
-        return self._s.time
+        return self._core.time if self._core is not None else self._s.time
 
     @property
     def total_circulation(self) -> float:
         """Bound + shed + wake + pending circulation (constant by Kelvin) [m^2/s]."""
+        if self._core is not None:
+            return self._core.total_circulation
         s = self._s
         return float(s.gamma_bound + s.wake.g.sum() + s.pending + (s.shed_gamma if s.has_shed else 0.0))
 
@@ -1046,6 +997,8 @@ class UnsteadyPanelSolver:
 
         frame : "inertial" (x aft, y up, fixed in the air) or "chord" (body frame).
         """
+        if self._core is not None:
+            return self._core.wake(frame == "chord")
         s = self._s
         if frame == "chord":
             x, y = self._frame().to_chord(s.wake.x, s.wake.y)
@@ -1071,7 +1024,7 @@ def _saved_impulses(value) -> list[list[float]]:
     return [_numbers(v, _SIZES["impulses_last"], "impulses") for v in value]
 
 
-_SIZES = dict(flow_kernels.HISTORY)  # the floats of Impulses.to_list and WakeChange.to_list
+_SIZES = {"impulses_last": 12, "wake_change_last": 6}  # the floats of Impulses.to_list, WakeChange.to_list
 _RESTORE = {"impulses": _saved_impulses,
             "wake_change": lambda v: _numbers(v, _SIZES["wake_change_last"], "wake_change"),
             "wake": Wake.from_dict, "gust": Gust.from_dict}
@@ -1099,11 +1052,6 @@ def _kutta_root(a, b, phi_a, phi_b, c_now, rest, dvp2):
     qq = -0.5 * (qb + math.copysign(root, qb))
     roots = (qq / qa, qc / qq if qq != 0.0 else -qb / qa)
     return min(roots, key=lambda g: abs(g - lin))
-
-
-def _six(values):
-    """Six floats: the values, or zeros for None (the compiled kernels' form of an unknown history)."""
-    return (0.0,) * 6 if values is None else values
 
 
 def _shallow_copy(obj):

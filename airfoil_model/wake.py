@@ -84,7 +84,7 @@ class MergeSettings:
 
 def merge_pass(x, y, gamma, te, chord: float, settings: MergeSettings, offset: int):
     """One merging pass over pairs (i, i+1), i = offset, offset + 2, ... (the compiled route runs
-    the same passes: ``flow_kernels.merge``).
+    the same passes: ``compiled.merge``).
 
     Parameters
     ----------

@@ -3,15 +3,15 @@
 Run: ``python benchmarks/unsteady.py [--steps N] [--cases]``. ``--cases`` prints only the two
 reference cases of the speed work: trimmed flight (NACA 4415, 100 panels, E1's trim, dt 0.01 s,
 empty wake) and a fine step with a busy free wake (V 30 m/s, dt 0.002 s, 2 deg pitching at
-k = 0.2), each on both routes of the flow (the compiled kernels and the numpy stages),
-interleaved: medians per step, the time inside the compiled calls, wake vortices and shed-panel
-iterations. Otherwise: default settings (free wake, Lamb–Oseen core, far-wake merging on), NACA 4415 with 100
-panels, the paper's stepping (V = 55.7 m/s, dt = 0.01 s: 60,000 steps is
-its 600 s run), and a 2 deg pitch oscillation at k = 0.05 so that vorticity
-is shed all the time (at constant conditions nothing is shed and the wake
-stays empty). Prints median per-step times in windows of 500 steps, the
-mean, the ratio of late to early cost, peak memory, and the per-step time
-with merging switched off at steps 1,000 and 2,000.
+k = 0.2), each on both routes of the solver (the compiled model core and the numpy stages),
+interleaved: medians per step, the time inside the core's step (its own cost, what a C host sees
+of it), wake vortices and shed-panel iterations. Otherwise: default settings (free wake,
+Lamb–Oseen core, far-wake merging on), NACA 4415 with 100 panels, the paper's stepping (V = 55.7
+m/s, dt = 0.01 s: 60,000 steps is its 600 s run), and a 2 deg pitch oscillation at k = 0.05 so
+that vorticity is shed all the time (at constant conditions nothing is shed and the wake stays
+empty). Prints median per-step times in windows of 500 steps, the mean, the ratio of late to
+early cost, peak memory, and the per-step time with merging switched off at steps 1,000 and
+2,000.
 """
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from airfoil_model import Airfoil, flow_kernels
+from airfoil_model import Airfoil
 from airfoil_model.panel_unsteady import UnsteadyPanelSolver
 from airfoil_model.wake import MergeSettings
 
@@ -54,7 +54,23 @@ def run(steps: int, merge: bool, report_at: list[int]):
     return total / steps, rows
 
 
-def trimmed_case(kernels: str, steps: int = 3000):
+def _timing_core(solver):
+    """Wrap the solver's core step call so that the time spent inside it is summed (in .core_time)."""
+    if solver.kernels != "compiled":
+        return solver
+    core, fn = solver._core, solver._core._step_fn
+    solver.core_time = 0.0
+
+    def timed(*args):
+        t0 = time.perf_counter()
+        out = fn(*args)
+        solver.core_time += time.perf_counter() - t0
+        return out
+    core._step_fn = timed
+    return solver
+
+
+def trimmed_case(kernels: str, steps: int = 3000, clock: bool = False):
     """Median step [s] in E1's trimmed flight (the loads it flies on), after 500 warm-up steps."""
     from airfoil_model.trim import trim_alpha_delta, trim_cg_speed
     from tests.factories import paper_body_parameters
@@ -64,18 +80,23 @@ def trimmed_case(kernels: str, steps: int = 3000):
     solver = UnsteadyPanelSolver(airfoil, chord=1.0, rho=1.0, kernels=kernels)
     inputs = (trim.u, trim.w, 0.0, trim.theta, trim.delta)
     solver.initialize(*inputs)
+    if clock:
+        _timing_core(solver)
     times = []
     for _ in range(steps):
         t0 = time.perf_counter()
         r = solver.step(0.01, *inputs)
         times.append(time.perf_counter() - t0)
-    return times[500:], r.n_wake, r.iterations, steps
+    return times[500:], r.n_wake, r.iterations, getattr(solver, "core_time", 0.0) / steps
 
 
-def busy_wake_case(kernels: str, steps: int = 2000, speed: float = 30.0, dt: float = 0.002, k: float = 0.2):
+def busy_wake_case(kernels: str, steps: int = 2000, speed: float = 30.0, dt: float = 0.002, k: float = 0.2,
+                   clock: bool = False):
     """Median step [s] with a fine step and a busy free wake (2 deg pitch at k), after 1000 steps."""
     solver = UnsteadyPanelSolver(Airfoil.naca("4415", 100), chord=1.0, kernels=kernels)
     solver.initialize(speed, 0.0)
+    if clock:
+        _timing_core(solver)
     omega = 2 * speed * k
     times, n_wake, iterations = [], [], []
     for i in range(1, steps + 1):
@@ -88,28 +109,12 @@ def busy_wake_case(kernels: str, steps: int = 2000, speed: float = 30.0, dt: flo
         n_wake.append(r.n_wake)
         iterations.append(r.iterations)
     late = slice(steps // 2, steps)
-    return times[late], statistics.mean(n_wake[late]), statistics.mean(iterations[late]), steps
-
-
-class _KernelClock:
-    """Time spent inside the compiled library's calls (the arithmetic), per call site."""
-
-    def __init__(self):
-        self.lib, self.total = flow_kernels._library()[0], 0.0
-
-    def __getattr__(self, name):
-        fn = getattr(self.lib, name)
-
-        def timed(*args):
-            t0 = time.perf_counter()
-            out = fn(*args)
-            self.total += time.perf_counter() - t0
-            return out
-        return timed
+    return times[late], statistics.mean(n_wake[late]), statistics.mean(iterations[late]), \
+        getattr(solver, "core_time", 0.0) / steps
 
 
 def cases(repeats: int = 3) -> None:
-    """Both reference cases on both routes, interleaved; the compiled route's time in its kernels."""
+    """Both reference cases on both routes, interleaved; the compiled route's time inside its core."""
     rows = {"trimmed": trimmed_case, "busy": busy_wake_case}
     label = {"trimmed": "trimmed flight (NACA 4415, 100 panels, dt 0.01 s, E1's trim)",
              "busy": "fine step, busy free wake (V 30 m/s, dt 0.002 s, 2 deg pitch, k = 0.2)"}
@@ -118,21 +123,15 @@ def cases(repeats: int = 3) -> None:
         med = {"compiled": [], "numpy": []}
         for _ in range(repeats):
             for route in med:
-                times, nw, it, steps = case(route)
+                times, nw, it, _ = case(route)
                 med[route].append(statistics.median(times))
-        loaded, clock = flow_kernels._library(), _KernelClock()
-        flow_kernels._LOADED = (clock, "")  # a separate run: the clock's own cost stays out
-        try:
-            case("compiled")
-        finally:
-            flow_kernels._LOADED = loaded
-        kernel = clock.total / steps
+        inside = [case("compiled", clock=True)[3] for _ in range(repeats)]  # separate runs: the clock costs
         c, n = statistics.median(med["compiled"]), statistics.median(med["numpy"])
         ratios = sorted(a / b for a, b in zip(med["numpy"], med["compiled"]))
         print(f"{label[name]}: {nw:.0f} wake vortices, {it:.1f} shed-panel iterations")
-        print(f"  compiled kernels: median {c * 1e6:.0f} us/step (goal <= {goal[name]}; repeats "
+        print(f"  compiled core: median {c * 1e6:.0f} us/step through Python (goal <= {goal[name]}; repeats "
               f"{min(med['compiled']) * 1e6:.0f}-{max(med['compiled']) * 1e6:.0f}), of which "
-              f"{kernel * 1e6:.0f} us inside the compiled calls (mean)")
+              f"{statistics.median(inside) * 1e6:.0f} us inside the core's step (mean per step, median of repeats)")
         print(f"  numpy stages:     median {n * 1e6:.0f} us/step; numpy / compiled {statistics.median(ratios):.1f}x")
 
 

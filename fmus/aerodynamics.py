@@ -29,8 +29,8 @@ VARIABLES = (
     Var("shed_tol", "fixed", start=1e-9, unit="1", description="shed panel tolerance", min=1e-15),
     Var("shed_max_iter", "fixed", "Integer", 50, description="shed panel iteration limit", min=1, max=10000),
     Var("kernels", "fixed", "String", "auto",
-        description="the flow of a step: compiled (the kernels built into this FMU) | numpy (the reference "
-                    "stages, same results to rounding) | auto (compiled where they load)"),
+        description="the flow of a step: compiled (the model core built into this FMU) | numpy (the "
+                    "reference stages, same results to rounding) | auto (compiled where it loads)"),
     Var("u", "input", start=0.0, unit="m/s",
         description="body-axis x velocity of the reference point (0 until set: the air at rest)"),
     Var("w", "input", start=0.0, unit="m/s", description="body-axis z velocity (down) of the reference point"),
@@ -81,18 +81,23 @@ class Aerodynamics(ModelSlave):
         key = (v["airfoil"], v["n_panels"], v["hinge_x"], v["x_cg"], v["chord"], v["rho"], v["start_mode"],
                v["wake_model"], v["core_radius"], v["wake_merge"], v["shed_tol"], v["shed_max_iter"], v["kernels"])
         if key != self._solver_key:  # a master may iterate in Initialization Mode: geometry once
-            airfoil = lib.Airfoil.from_spec(v["airfoil"], n_panels=v["n_panels"])
+            kernels = None if v["kernels"] == "auto" else v["kernels"]
+            if (kernels or lib.compiled.default_kernels()) == "compiled" and lib.compiled.available():
+                # the core makes the geometry too: the standalone FMU's, to the last bit
+                x, y, name = lib.compiled.airfoil(v["airfoil"], v["n_panels"])
+                airfoil = lib.Airfoil(x, y, name=name)
+            else:
+                airfoil = lib.Airfoil.from_spec(v["airfoil"], n_panels=v["n_panels"])
             merge = lib.panel_unsteady.MergeSettings(enabled=bool(v["wake_merge"]))
             self._solver = lib.UnsteadyPanelSolver(
                 airfoil, hinge_x=self.param("hinge_x", *lib.flap.HINGE_RANGE), x_ref=self.param("x_cg", -1.0, 2.0),
                 chord=self.param("chord", positive=True), rho=self.param("rho", positive=True),
                 start=v["start_mode"], wake=v["wake_model"],
                 core_radius=self.param("core_radius", positive=True),
-                tol=self.param("shed_tol", positive=True), max_iter=v["shed_max_iter"], merge=merge,
-                kernels=None if v["kernels"] == "auto" else v["kernels"])
+                tol=self.param("shed_tol", positive=True), max_iter=v["shed_max_iter"], merge=merge, kernels=kernels)
             self._solver_key = key
-            if v["kernels"] == "auto" and self._solver.kernels == "numpy" and lib.flow_kernels.why_not():
-                self.log(f"the compiled flow kernels did not load ({lib.flow_kernels.why_not()}): the numpy "
+            if v["kernels"] == "auto" and self._solver.kernels == "numpy" and lib.compiled.why_not():
+                self.log(f"the compiled model core did not load ({lib.compiled.why_not()}): the numpy "
                          "stages run, with the same results, 4 to 6 times slower", Fmi2Status.warning)
         span = self.param("span", positive=True)
         # Dynamic pressure times reference area, per (m/s)^2, and the chord: fixed after here.

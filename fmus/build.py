@@ -145,18 +145,18 @@ except ImportError as _exc:  # report what is missing through the logger
 '''
 
 
-def _flow_kernels(workdir: Path) -> Path:
-    """The compiled flow kernels (airfoil_model.kernel_build), which travel in the FMUs."""
-    from airfoil_model.kernel_build import LIBRARY, compile_kernels
+def _core_library(workdir: Path) -> Path:
+    """The compiled model core (airfoil_model.kernel_build), which travels in the Python FMUs."""
+    from airfoil_model.kernel_build import LIBRARY, compile_core
     try:
-        return compile_kernels(workdir / LIBRARY)
+        return compile_core(workdir / LIBRARY)
     except RuntimeError as exc:
         raise BuildError(str(exc)) from None
 
 
 def _vendor(tmp: Path, package: str, kernels: Path, extra: tuple[Path, ...] = ()) -> Path:
-    """The library with its compiled kernels and the adapters (and extra adapter files) as the
-    FMU's own package."""
+    """The library with its compiled core and the adapters (and extra adapter files) as the FMU's
+    own package."""
     pkg = tmp / package
     pkg.mkdir()
     (pkg / "__init__.py").write_text('"""Model code vendored into an airfoil-cosim FMU."""\n')
@@ -338,7 +338,7 @@ def _build_here(out_dir, adapters: dict | None = None) -> list[Path]:
     with tempfile.TemporaryDirectory(prefix="afc_build_") as tmpd:
         tmp = Path(tmpd)
         binaries = _binaries(tmp)
-        kernels = _flow_kernels(tmp)
+        kernels = _core_library(tmp)
         for model, module in models.items():
             work = tmp / model
             work.mkdir()

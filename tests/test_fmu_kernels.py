@@ -1,4 +1,4 @@
-"""The compiled flow kernels inside the Aerodynamics FMU: carried in it, chosen by its parameter."""
+"""The compiled model core inside the Aerodynamics FMU: carried in it, chosen by its parameter."""
 import json
 import math
 import subprocess
@@ -30,7 +30,7 @@ def pitching_flap_run(path, kernels):
     return np.array(rows)
 
 
-def test_the_fmu_carries_the_compiled_kernels(built_fmus):
+def test_the_fmu_carries_the_compiled_core(built_fmus):
     """The library is inside the FMU, beside the vendored model code that loads it."""
     with zipfile.ZipFile(built_fmus["Aerodynamics"]) as z:
         names = z.namelist()
@@ -66,7 +66,7 @@ def test_without_its_library_the_fmu_runs_the_numpy_stages(built_fmus, tmp_path)
     done = subprocess.run([sys.executable, "-c", code, str(stripped)], capture_output=True, text=True, timeout=120,
                           cwd=Path(__file__).resolve().parents[1], check=True)
     warned, fallback = json.loads(done.stdout)
-    assert len(warned) == 1 and "numpy stages run" in warned[0] and "no _flow_kernels.so" in warned[0]
+    assert len(warned) == 1 and "numpy stages run" in warned[0] and "no _afc_core.so" in warned[0]
     fallback, compiled = np.array(fallback), pitching_flap_run(built_fmus["Aerodynamics"], "compiled")
     np.testing.assert_array_equal(fallback[:, -1], compiled[:, -1])
     np.testing.assert_allclose(fallback[:, :6], compiled[:, :6], rtol=0, atol=1e-12 * np.abs(compiled[:, :6]).max())

@@ -92,7 +92,7 @@ def test_flap_matrices_are_cached_per_deflection():
     s = solver()
     for d in [0.0, 5.0, -5.0] * 10:
         s.step(0.01, V, 0.0, 0.0, 0.0, math.radians(d))
-    assert len(s._bodies) == 3
+    assert s.cached_bodies == 3
 
 
 @pytest.mark.parametrize("args, match", [
@@ -114,7 +114,10 @@ def test_bad_input_is_refused_and_loses_nothing(args, match):
     with pytest.raises(AirfoilError, match=match):
         s.step(*args)
     after = s.get_state()
-    assert after["time"] == before["time"] and np.array_equal(after["phi"], before["phi"])
+    if s.kernels == "compiled":  # the core's state: its bytes
+        assert after == before
+    else:
+        assert after["time"] == before["time"] and np.array_equal(after["phi"], before["phi"])
 
 
 def test_large_finite_inputs_are_not_taken_for_infinite_ones():
@@ -127,10 +130,9 @@ def test_large_finite_inputs_are_not_taken_for_infinite_ones():
 
 
 def test_shed_panel_non_convergence_is_a_specific_error():
-    """With one iteration allowed, a changing flow raises ShedPanelConvergenceError."""
-    s = solver()
-    s.step(0.01, V, 0.0, 0.0, 0.0)
-    s.max_iter = 1
+    """With fewer iterations allowed than a jump needs, ShedPanelConvergenceError, and the state stays."""
+    s = solver(max_iter=8)
+    s.step(0.01, V, 0.0, 0.0, 0.0)  # the start takes eight iterations; the jump below nine
     with pytest.raises(ShedPanelConvergenceError, match="did not converge"):
         s.step(0.01, V, 3.0, 0.5, 0.1)
     assert s.time == pytest.approx(0.01)

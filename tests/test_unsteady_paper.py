@@ -93,7 +93,7 @@ def test_moving_flap_reaches_the_steady_deflected_value(naca4415):
     start = SteadyPanelSolver(naca4415).solve(0.0).cl_panels
     # s = 120 after the ramp: Wagner's function is within 2 % of 1 there.
     assert (r.cl - start) / (steady - start) == pytest.approx(1.0, abs=0.02)
-    assert len(s._bodies) == s.cache_size  # 101 shapes seen, the cache stays bounded
+    assert s.cached_bodies == s.cache_size  # 101 shapes seen, the cache stays bounded
 
 
 def test_flap_rate_enters_the_boundary_condition(naca4415):

@@ -49,7 +49,7 @@ def test_smooth_motion_keeps_the_second_order_difference():
         th = 0.05 * math.sin(0.8 * t)
         return np.array([math.cos(th), math.sin(th), 0.04 * math.cos(0.8 * t), th, 0.0, 0.0])
 
-    s = UnsteadyPanelSolver(AF)
+    s = UnsteadyPanelSolver(AF, kernels="numpy")  # the numpy route's kink test (the core's mirrors it)
     s.initialize(*motion(0.0)[:5])
     kinks = []
     for k in range(1, 200):

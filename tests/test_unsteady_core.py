@@ -1,4 +1,4 @@
-"""The compiled flow kernels (flow_kernels.c) against the numpy stages they mirror, run for run."""
+"""The compiled model core (airfoil_model/core/) against the numpy stages it mirrors, run for run."""
 import math
 import os
 import subprocess
@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from airfoil_model import Airfoil, AirfoilError, flow_kernels, kernel_build
+from airfoil_model import Airfoil, AirfoilError, compiled, kernel_build
 from airfoil_model.dynamics import BodyParameters, RigidBody2D
 from airfoil_model.panel_unsteady import ShedPanelConvergenceError, UnsteadyPanelSolver
 from airfoil_model.wake import MergeSettings, Wake
@@ -16,8 +16,8 @@ RTOL = 1e-12  # of each quantity's scale over the run
 ROUTES = ("numpy", "compiled")
 COEFFICIENTS = ("cl", "cd", "cm", "cl_pressure", "cd_pressure", "cm_pressure")
 
-needs_kernels = pytest.mark.skipif(not flow_kernels.available(),
-                                   reason=f"no compiled kernels: {flow_kernels.why_not()}")
+needs_kernels = pytest.mark.skipif(not compiled.available(),
+                                   reason=f"no compiled core: {compiled.why_not()}")
 
 
 def assert_same_runs(runs):
@@ -160,12 +160,12 @@ def test_compiled_merge_equals_the_numpy_passes(seed):
     te, settings = (0.1, 0.02), MergeSettings(near=3.0, spacing=0.4, far=30.0)
     for first in (0, 1):
         data = np.stack([x, y, g, u, v, up, rng.normal(size=k)])
-        reference, compiled = Wake(data.copy()), Wake(data.copy())
+        reference, core = Wake(data.copy()), Wake(data.copy())
         for offset in (first, 1 - first):
             reference.merge(te, 1.0, settings, offset)
-        flow_kernels.merge(compiled, te, 1.0, settings, first)
+        compiled.merge(core, te, 1.0, settings, first)
         assert 0 < reference.size < k
-        np.testing.assert_array_equal(compiled.data, reference.data)
+        np.testing.assert_array_equal(core.data, reference.data)
 
 
 def _panels_in_extended_precision(body, sigma, gamma, px, py):
@@ -189,14 +189,15 @@ def test_far_influence_of_the_body_is_exact_to_rounding(spec, delta):
     """The compiled flow's multipole for the body's influence far away (and its panels' terms near
     it) agrees with the panel formulas in extended precision to 2e-15 of the panels' own scale,
     from 1 to 100 chords; the double-precision panel sum it replaces loses digits with distance."""
-    body = UnsteadyPanelSolver(Airfoil.naca(spec, 100), chord=1.0).body(delta)
+    solver = UnsteadyPanelSolver(Airfoil.naca(spec, 100), chord=1.0, kernels="compiled")
+    body = solver.body(delta)
     sigma, gamma = np.random.default_rng(3).normal(size=body.xm.size), 0.7
     angle = np.linspace(0.0, 2 * np.pi, 40, endpoint=False)
     for r in (1.0, 1.9, 2.1, 3.0, 10.0, 100.0):
         px, py = 0.5 + r * np.cos(angle), r * np.sin(angle)
         scale = float(np.abs(sigma) @ body.length + abs(gamma) * body.perimeter) / (2 * np.pi * r)
         ref_u, ref_v = _panels_in_extended_precision(body, sigma, gamma, px, py)
-        u, v = flow_kernels.body_velocity(body, sigma, gamma, px, py)
+        u, v = solver._core.body_velocity(delta, sigma, gamma, px, py)
         error = float(np.max(np.hypot(u - ref_u, v - ref_v))) / scale
         assert error < 2e-15, (r, error)
         if r >= 10.0:
@@ -215,55 +216,57 @@ def test_compiled_rollback_is_bit_identical():
             out.append(s.step(0.01, 30 * math.cos(th), 30 * math.sin(th), 0.6 * math.cos(0.2 * i), th))
         return out
 
-    s = UnsteadyPanelSolver(Airfoil.naca("2412", 60), kernels="compiled")
+    s = UnsteadyPanelSolver(Airfoil.naca("2412", 60), kernels="compiled", max_iter=12)
     pitching(s, 1, 40)
     saved = s.get_state()
     straight = pitching(s, 41, 30)
     s.set_state(saved)
-    s.max_iter = 1
     with pytest.raises(ShedPanelConvergenceError):
-        s.step(0.01, 30.0, 5.0, 2.0, 0.2)  # a jump the shed panel cannot follow in one iteration
-    s.max_iter = 50
+        s.step(0.01, 30.0, 25.0, 20.0, 0.2)  # a jump the shed panel cannot follow in twelve iterations
+    with pytest.raises(AirfoilError, match="flap delta"):
+        s.step(0.01, 30.0, 0.0, 0.0, 0.0, 1.0)  # a flap beyond its range
     again = pitching(s, 41, 30)
     for x, y in zip(straight, again):
         assert (x.cl, x.cm, x.cd, x.gamma_bound, x.n_wake) == (y.cl, y.cm, y.cd, y.gamma_bound, y.n_wake)
         assert np.array_equal(x.cp, y.cp)
 
 
-def test_a_library_of_another_source_is_not_used(tmp_path, monkeypatch):
-    """A compiled library whose source differs from flow_kernels.c beside the module is refused
-    (the solvers then run their numpy stages), with the reason."""
-    source = tmp_path / "flow_kernels.c"
-    source.write_text(kernel_build.SOURCE.read_text() + "\n/* another build */\n")
-    library = kernel_build.compile_kernels(tmp_path / kernel_build.LIBRARY, source)
-    monkeypatch.setattr(flow_kernels, "_candidates", lambda: iter([library]))
-    lib, reason = flow_kernels._load()
-    assert lib is None and "another" in reason
+def test_a_library_of_other_sources_is_not_used(tmp_path, monkeypatch):
+    """A compiled core whose sources differ from core/ beside the loader is refused (the solvers then
+    run their numpy stages), with the reason."""
+    import shutil
+    folder = tmp_path / "core"
+    shutil.copytree(kernel_build.CORE, folder)
+    (folder / "solver.c").write_text((folder / "solver.c").read_text() + "\n/* another build */\n")
+    library = kernel_build.compile_core(tmp_path / kernel_build.LIBRARY, folder)
+    monkeypatch.setattr(compiled, "_candidates", lambda: iter([library]))
+    lib, reason = compiled._load()
+    assert lib is None and "another core/" in reason
 
 
 def test_numpy_route_when_asked_or_without_the_library(monkeypatch):
     """AFC_KERNELS=numpy makes the numpy stages the default; asking for the compiled route where
     it is missing is an error that says why."""
-    code = "from airfoil_model import flow_kernels as f; print(f.default_kernels())"
+    code = "from airfoil_model import compiled as c; print(c.default_kernels())"
     out = subprocess.run([sys.executable, "-c", code], env=dict(os.environ, AFC_KERNELS="numpy"),
                          capture_output=True, text=True, check=True, cwd=os.path.dirname(os.path.dirname(__file__)))
     assert out.stdout.strip() == "numpy"
-    monkeypatch.setattr(flow_kernels, "_LOADED", (None, "no library here"))
+    monkeypatch.setattr(compiled, "_LOADED", (None, "no library here"))
     with pytest.raises(AirfoilError, match="no library here"):
         UnsteadyPanelSolver(Airfoil.naca("0012", 40), kernels="compiled")
     with pytest.raises(AirfoilError, match="kernels = 'fortran'"):
         UnsteadyPanelSolver(Airfoil.naca("0012", 40), kernels="fortran")
 
 
-def test_the_install_compiled_the_kernels():
-    """The project's install compiled the kernels from this source (the tests run on both routes)."""
-    assert flow_kernels.available(), flow_kernels.why_not()
-    assert flow_kernels.default_kernels() in ROUTES
+def test_the_install_compiled_the_core():
+    """The project's install compiled the core from these sources (the tests run on both routes)."""
+    assert compiled.available(), compiled.why_not()
+    assert compiled.default_kernels() in ROUTES
 
 
 def test_a_saved_wake_of_uneven_arrays_is_refused():
-    """set_state refuses a wake whose arrays differ in length (neither route reads past one)."""
-    s = UnsteadyPanelSolver(Airfoil.naca("0012", 40))
+    """set_state refuses a wake whose arrays differ in length (the numpy route's saved fields)."""
+    s = UnsteadyPanelSolver(Airfoil.naca("0012", 40), kernels="numpy")
     s.initialize(10.0, 1.0)
     for _ in range(5):
         s.step(0.01, 10.0, 1.0 + 0.1 * _, 0.0, 0.0)
@@ -278,7 +281,7 @@ def test_a_saved_wake_of_uneven_arrays_is_refused():
 def test_a_saved_state_of_malformed_records_is_refused(field, value):
     """set_state refuses impulse or wake-change records of the wrong shape, naming the field, and
     the solver goes on from the state it had."""
-    s = UnsteadyPanelSolver(Airfoil.naca("0012", 40), start="impulsive")
+    s = UnsteadyPanelSolver(Airfoil.naca("0012", 40), start="impulsive", kernels="numpy")
     for _ in range(5):
         s.step(0.01, 10.0, 0.5, 0.0, 0.0)
     state = s.get_state()

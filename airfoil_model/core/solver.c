@@ -1,0 +1,1212 @@
+/* The unsteady Hess-Smith solver with a shed wake panel and a free vortex wake: the stages of
+ * the numpy reference (airfoil_model/panel_unsteady.py, whose module docstring states the
+ * method) with the same formulas and the same names, and the whole evolving state here.
+ *
+ * A step works on a copy of the state and replaces the state only when it succeeds, so a
+ * failed step (a bad input, a flap beyond its range, a shed panel that does not converge)
+ * leaves the solver as it was. Chord frame: x aft, y up [m]; inertial frame fixed in the air.
+ */
+#include "solver.h"
+#include "fastmath.h"
+
+/* The kink test of the inputs (panel_unsteady.KINK, RATE_MEMORY, SIGNIFICANT). */
+#define KINK 0.5
+#define RATE_MEMORY 0.98
+#define SIGNIFICANT 1e-4
+#define DEGREES(rad) ((rad) * (180.0 / AFC_PI))
+#define MAX_CACHE_BYTES (512.0 * 1024 * 1024)  /* bodies kept beyond cache_size are not kept */
+
+struct afc_solver {
+    afc_solver_config cfg;
+    afc_airfoil base;
+    long n;
+    double pivot, core, neg_inv_core2, core4;
+    afc_state s, next;  /* the state; the step's working copy */
+    afc_body **cache;   /* most recently used last */
+    long cache_len, cache_cap;
+    double *ws;         /* the workspace of a step */
+    long ws_cap;
+    int has_last;
+    afc_step_result last;
+    double *cp;         /* of the last result */
+};
+
+/* ------------------------------------------------------------------ state */
+afc_status afc_state_alloc(afc_state *s, long n, afc_message *msg)
+{
+    memset(s, 0, sizeof *s);
+    s->n = n;
+    s->phi = calloc((size_t)(4 * n), sizeof(double));
+    if (!s->phi)
+        return afc_fail(msg, AFC_NO_MEMORY, "out of memory for the solver's state");
+    s->phi_prev = s->phi + n, s->mid = s->phi + 2 * n;
+    return AFC_OK;
+}
+
+void afc_state_free(afc_state *s)
+{
+    free(s->phi);
+    afc_wake_free(&s->wake);
+    afc_gust_free(&s->gust);
+    memset(s, 0, sizeof *s);
+}
+
+/* The state of a new start (panel_unsteady._State()): arrays kept, values cleared. */
+void afc_state_clear(afc_state *s)
+{
+    double *phi = s->phi;
+    const long n = s->n;
+    afc_wake wake = s->wake;
+    afc_gust gust = s->gust;
+    memset(s, 0, sizeof *s);
+    s->n = n, s->phi = phi, s->phi_prev = phi + n, s->mid = phi + 2 * n;
+    memset(phi, 0, (size_t)(4 * n) * sizeof(double));
+    s->wake = wake, s->wake.k = 0;
+    s->gust = gust, s->gust.m = 0, s->gust.before = 0.0;
+}
+
+int afc_state_copy(afc_state *dst, const afc_state *src)
+{
+    if (!afc_wake_copy(&dst->wake, &src->wake) || !afc_gust_copy(&dst->gust, &src->gust))
+        return 0;
+    double *phi = dst->phi;
+    afc_wake wake = dst->wake;
+    afc_gust gust = dst->gust;
+    *dst = *src;
+    dst->phi = phi, dst->phi_prev = phi + src->n, dst->mid = phi + 2 * src->n;
+    memcpy(phi, src->phi, (size_t)(4 * src->n) * sizeof(double));
+    dst->wake = wake, dst->gust = gust;
+    return 1;
+}
+
+/* ----------------------------------------------------------------- config */
+void afc_solver_config_default(afc_solver_config *c)
+{
+    c->hinge_x = 0.75, c->x_ref = 0.25, c->chord = 1.0, c->rho = 1.225;
+    c->impulsive = 0, c->free_wake = 1, c->core_radius = 0.02, c->vatistas = 0;
+    c->tol = 1e-9, c->max_iter = 50;
+    c->merge = 1, c->merge_near = 4.0, c->merge_spacing = 0.25, c->merge_power = 1.5, c->merge_far = 60.0;
+    c->merge_every = 10, c->cache_size = 32;
+}
+
+static afc_status check_config(const afc_solver_config *c, afc_message *msg)
+{
+    char r[40];
+    const char *names[] = {"chord", "rho", "core_radius", "tol"};
+    const double values[] = {c->chord, c->rho, c->core_radius, c->tol};
+    for (int i = 0; i < 4; i++)
+        if (!(isfinite(values[i]) && values[i] > 0))
+            return afc_fail(msg, AFC_ERROR, "UnsteadyPanelSolver %s = %s must be finite and > 0", names[i],
+                            afc_repr(values[i], r));
+    if (!isfinite(c->x_ref))
+        return afc_fail(msg, AFC_ERROR, "UnsteadyPanelSolver x_ref = %s must be finite", afc_repr(c->x_ref, r));
+    if (c->max_iter < 1)
+        return afc_fail(msg, AFC_ERROR, "max_iter = %ld must be >= 1", c->max_iter);
+    const char *mnames[] = {"near", "spacing", "power", "far"};
+    const double mvalues[] = {c->merge_near, c->merge_spacing, c->merge_power, c->merge_far};
+    for (int i = 0; i < 4; i++)
+        if (!(isfinite(mvalues[i]) && mvalues[i] > 0))
+            return afc_fail(msg, AFC_ERROR, "wake merge setting %s = %s must be finite and > 0", mnames[i],
+                            afc_repr(mvalues[i], r));
+    if (c->merge_every < 1)
+        return afc_fail(msg, AFC_ERROR, "wake merge setting every = %ld must be >= 1", c->merge_every);
+    if (c->cache_size < 1)
+        return afc_fail(msg, AFC_ERROR, "cache_size = %ld must be >= 1", c->cache_size);
+    return AFC_OK;
+}
+
+afc_status afc_solver_new(const afc_solver_config *config, const afc_airfoil *airfoil, afc_solver **out,
+                          afc_message *msg)
+{
+    *out = NULL;
+    afc_status st = check_config(config, msg);
+    if (st)
+        return st;
+    if (airfoil->n < 5)
+        return afc_fail(msg, AFC_ERROR, "UnsteadyPanelSolver needs an Airfoil of 5 nodes or more, got %ld", airfoil->n);
+    afc_solver *S = calloc(1, sizeof *S);
+    if (!S)
+        return afc_fail(msg, AFC_NO_MEMORY, "out of memory for the solver");
+    S->cfg = *config;
+    S->n = airfoil->n - 1;
+    S->base.n = airfoil->n;
+    S->base.x = malloc((size_t)airfoil->n * sizeof(double));
+    S->base.y = malloc((size_t)airfoil->n * sizeof(double));
+    snprintf(S->base.name, sizeof S->base.name, "%s", airfoil->name);
+    S->cp = malloc((size_t)S->n * sizeof(double));
+    if (!S->base.x || !S->base.y || !S->cp || afc_state_alloc(&S->s, S->n, msg) ||
+        afc_state_alloc(&S->next, S->n, msg)) {
+        afc_solver_free(S);
+        return afc_fail(msg, AFC_NO_MEMORY, "out of memory for the solver");
+    }
+    memcpy(S->base.x, airfoil->x, (size_t)airfoil->n * sizeof(double));
+    memcpy(S->base.y, airfoil->y, (size_t)airfoil->n * sizeof(double));
+    S->pivot = config->x_ref * config->chord;
+    S->core = config->core_radius * config->chord;
+    S->neg_inv_core2 = -1.0 / (S->core * S->core);
+    S->core4 = pow(S->core, 4.0);
+    *out = S;
+    return AFC_OK;
+}
+
+void afc_solver_free(afc_solver *S)
+{
+    if (!S)
+        return;
+    for (long i = 0; i < S->cache_len; i++)
+        afc_body_free(S->cache[i]);
+    free(S->cache);
+    afc_airfoil_free(&S->base);
+    afc_state_free(&S->s);
+    afc_state_free(&S->next);
+    free(S->ws);
+    free(S->cp);
+    free(S);
+}
+
+/* ------------------------------------------------------------- the bodies */
+/* The body at flap angle delta (FlapCache: made once, least recently used dropped first). */
+static afc_status body_at(afc_solver *S, double delta, afc_body **out, afc_message *msg)
+{
+    for (long i = S->cache_len - 1; i >= 0; i--) {
+        if (S->cache[i]->delta == delta) {  /* -0.0 and 0.0 are one angle */
+            afc_body *b = S->cache[i];
+            memmove(S->cache + i, S->cache + i + 1, (size_t)(S->cache_len - 1 - i) * sizeof(afc_body *));
+            S->cache[S->cache_len - 1] = b;
+            *out = b;
+            return AFC_OK;
+        }
+    }
+    const long nodes = S->base.n;
+    double *x = malloc((size_t)(2 * nodes) * sizeof(double));
+    if (!x)
+        return afc_fail(msg, AFC_NO_MEMORY, "out of memory for a flap angle's geometry");
+    afc_status st = delta == 0.0 ? AFC_OK : afc_airfoil_deflect(&S->base, S->cfg.hinge_x, delta, x, x + nodes, msg);
+    if (delta == 0.0) {
+        memcpy(x, S->base.x, (size_t)nodes * sizeof(double));
+        memcpy(x + nodes, S->base.y, (size_t)nodes * sizeof(double));
+    }
+    afc_body *b = NULL;
+    if (!st)
+        st = afc_body_new(x, x + nodes, nodes, S->cfg.chord, delta, S->base.name, &b, msg);
+    free(x);
+    if (st)
+        return st;
+    const double bytes = (double)(2 * S->n * S->n + 40 * S->n) * sizeof(double);
+    long keep = S->cfg.cache_size;
+    if (keep * bytes > MAX_CACHE_BYTES)
+        keep = (long)(MAX_CACHE_BYTES / bytes) > 1 ? (long)(MAX_CACHE_BYTES / bytes) : 1;
+    while (S->cache_len >= keep) {
+        afc_body_free(S->cache[0]);
+        memmove(S->cache, S->cache + 1, (size_t)(S->cache_len - 1) * sizeof(afc_body *));
+        S->cache_len--;
+    }
+    if (S->cache_len == S->cache_cap) {
+        long cap = S->cache_cap ? 2 * S->cache_cap : 8;
+        afc_body **grown = realloc(S->cache, (size_t)cap * sizeof *grown);
+        if (!grown) {
+            afc_body_free(b);
+            return afc_fail(msg, AFC_NO_MEMORY, "out of memory for the flap angles' bodies");
+        }
+        S->cache = grown, S->cache_cap = cap;
+    }
+    S->cache[S->cache_len++] = b;
+    *out = b;
+    return AFC_OK;
+}
+
+/* ----------------------------------------------------- frames (frames.py) */
+typedef struct {
+    double x0, y0, theta, c, s;
+} frame;
+
+static frame make_frame(double x0, double y0, double theta)
+{
+    return (frame){x0, y0, theta, cos(theta), sin(theta)};
+}
+
+static void to_inertial(const frame *f, double pivot, double x, double y, double *ox, double *oy)
+{
+    const double dx = x - pivot;
+    *ox = f->x0 + f->c * dx + f->s * y;
+    *oy = f->y0 - f->s * dx + f->c * y;
+}
+
+static void inertial_velocity(double u, double w, double theta, double *vx, double *vy)
+{
+    const double c = cos(theta), s = sin(theta);
+    *vx = -u * c - w * s;
+    *vy = u * s - w * c;
+}
+
+/* ---------------------------------------------------------- the workspace */
+enum { WS_KU, WS_KV, WS_KT, WS_WT, WS_B0, WS_SN, WS_ST, WS_MS, WS_Q0, WS_Q1, WS_PU, WS_PV, WS_SIGMA, WS_QT,
+       WS_PHI, WS_GB, WS_ZY, WS_GU, WS_GV, WS_SCRATCH, WS_ROWS = WS_SCRATCH + 6 };  /* rows of n + 1 */
+
+typedef struct {
+    double *row[WS_ROWS];  /* n + 1 each; from WS_SCRATCH on, the panel loops' scratch */
+    double *wcx, *wcy, *wu, *wv, *gs;  /* k + 1 each */
+} workspace;
+
+static afc_status reserve_workspace(afc_solver *S, long k, workspace *w, afc_message *msg)
+{
+    const long n = S->n, need = WS_ROWS * (n + 1) + 5 * (k + 1);
+    if (need > S->ws_cap) {
+        long cap = 2 * need;
+        double *grown = realloc(S->ws, (size_t)cap * sizeof(double));
+        if (!grown)
+            return afc_fail(msg, AFC_NO_MEMORY, "out of memory for a step of %ld vortices", k);
+        S->ws = grown, S->ws_cap = cap;
+    }
+    for (int r = 0; r < WS_ROWS; r++)
+        w->row[r] = S->ws + r * (n + 1);
+    double *p = S->ws + WS_ROWS * (n + 1);
+    w->wcx = p, w->wcy = p + (k + 1), w->wu = p + 2 * (k + 1), w->wv = p + 3 * (k + 1), w->gs = p + 4 * (k + 1);
+    return AFC_OK;
+}
+
+/* ---------------------------------------------------------- input checks */
+static afc_status check_inputs(const afc_kinematics *k, afc_message *msg)
+{
+    const char *names[6] = {"u", "w", "q", "theta", "delta", "w_gust"};
+    const double v[6] = {k->u, k->w, k->q, k->theta, k->delta, k->w_gust};
+    char r[40];
+    for (int i = 0; i < 6; i++)
+        if (!isfinite(v[i]))
+            return afc_fail(msg, AFC_ERROR, "input %s = %s is not finite", names[i], afc_repr(v[i], r));
+    return AFC_OK;
+}
+
+/* ------------------------------------------------- loads (unsteady_loads.py) */
+/* pressure_loads: cp and the pressure's cl, cd, cm about the reference point */
+static void pressure_loads(const afc_body *b, double chord, double pivot, double u, double w, const double *qt,
+                           const double *ku, const double *kv, const double *dphi, double *cp, double out[3])
+{
+    const long n = b->n;
+    const double v2 = u * u + w * w;
+    double fx = 0.0, fy = 0.0, m_ccw = 0.0;
+    for (long i = 0; i < n; i++) {
+        cp[i] = (ku[i] * ku[i] + kv[i] * kv[i] - qt[i] * qt[i] - 2.0 * dphi[i]) / v2;
+        const double fl = -cp[i] * b->length[i] / chord;
+        fx += fl * b->nx[i];
+        fy += fl * b->ny[i];
+        m_ccw += (b->xm[i] - pivot) / chord * (fl * b->ny[i]) - b->ym[i] / chord * (fl * b->nx[i]);
+    }
+    const double alpha = atan2(w, u), ca = cos(alpha), sa = sin(alpha);
+    out[0] = -fx * sa + fy * ca;
+    out[1] = fx * ca + fy * sa;
+    out[2] = -m_ccw;
+}
+
+/* far_field_coefficients: cl, cd, cm of a force (inertial, per unit density) and a moment */
+static void far_field_coefficients(double f_re, double f_im, double moment, double theta, double alpha, double speed,
+                                   double chord, double out[3])
+{
+    const double c = cos(theta), sn = sin(theta);
+    const double fcx = c * f_re - sn * f_im, fcy = sn * f_re + c * f_im;
+    const double ca = cos(alpha), sa = sin(alpha), q = 0.5 * speed * speed * chord;
+    out[0] = (-fcx * sa + fcy * ca) / q;
+    out[1] = (fcx * ca + fcy * sa) / q;
+    out[2] = -moment / (q * chord);
+}
+
+/* Impulses.body_about: the body's (Pi, B) of a stored instant about o */
+static void body_about(const afc_impulses *h, double o_re, double o_im, double *pi_re, double *pi_im, double *b)
+{
+    const double r_re = h->a_re - o_re, r_im = h->a_im - o_im;
+    *pi_re = h->pi_re + (h->qg_re * r_re - h->qg_im * r_im);
+    *pi_im = h->pi_im + (h->qg_re * r_im + h->qg_im * r_re);
+    *b = h->b_body + (r_re * h->pb_im + -r_im * h->pb_re);  /* Im(conj(r) p_body) */
+}
+
+/* WakeChange.about */
+static afc_wake_change change_about(const afc_wake_change *w, double o_re, double o_im)
+{
+    const double r_re = w->a_re - o_re, r_im = w->a_im - o_im;
+    afc_wake_change c;
+    c.a_re = o_re, c.a_im = o_im;
+    c.db = w->db + (r_re * w->ds_re - -r_im * w->ds_im) + 0.5 * (r_re * r_re + r_im * r_im) * w->dg;
+    c.ds_re = w->ds_re + w->dg * r_re, c.ds_im = w->ds_im + w->dg * r_im;
+    c.dg = w->dg;
+    return c;
+}
+
+/* Impulses.moment_correction for the reference point's velocity v_a */
+static double moment_correction(const afc_impulses *imp, double va_re, double va_im)
+{
+    const double gamma = imp->qg_im + imp->g_wake;
+    const double d_re = imp->pi_re - imp->pb_re, d_im = imp->pi_im - imp->pb_im;
+    return -(va_re * d_im - va_im * d_re) + imp->qg_re * gamma / (2.0 * AFC_PI);
+}
+
+/* ------------------------------------------------------------- the stages */
+/* _motion_step: whether the inputs continue the last steps smoothly, their rates, the change of
+   those per second and the rate scale */
+static int motion_step(const afc_state *s, const double now[6], double dt, double chord, double rate[6],
+                       double accel[6], double scale[6], int *has_rate, int *has_accel)
+{
+    *has_rate = *has_accel = 0;
+    if (!s->has_motion) {
+        memcpy(scale, s->rate_scale, 6 * sizeof(double));
+        return 0;
+    }
+    for (int i = 0; i < 6; i++) {
+        rate[i] = (now[i] - s->motion[i]) / dt;
+        const double r = fabs(rate[i]), c = RATE_MEMORY * s->rate_scale[i];
+        scale[i] = r >= c ? r : c;
+    }
+    *has_rate = 1;
+    if (!s->has_rate)
+        return 0;
+    *has_accel = 1;
+    const double speed = afc_py_hypot(now[0], now[1]);
+    const double significant[6] = {speed, speed, speed / chord, 1.0, 1.0, speed};
+    int smooth = 1;
+    for (int i = 0; i < 6; i++) {
+        accel[i] = (rate[i] - s->motion_rate[i]) / dt;
+        if (smooth) {
+            const double before = s->has_accel ? s->motion_accel[i] : 0.0;
+            const double c1 = fabs(rate[i] - s->motion_rate[i]), c2 = fabs(accel[i] - before) * dt;
+            const double change = c2 < c1 ? c2 : c1;
+            smooth = !(change > KINK * scale[i] && change > SIGNIFICANT * significant[i] / dt);
+        }
+    }
+    return smooth;
+}
+
+/* What the last shed panel becomes in a step (_Release). */
+typedef struct {
+    double a_re, a_im;
+    int kind;                    /* 0 nothing shed, 1 a vortex, 2 circulation kept pending */
+    double vortex[5];            /* x, y, g, u, v */
+    double db, ds_re, ds_im;     /* the vortex's change of the impulses */
+    double pend_g, pend_x, pend_y;
+    int merge;
+    long merge_first;
+    double merge_te[2];
+} release_t;
+
+/* _release: a point vortex at the shed panel's midpoint moved over dt with its velocity (free
+   wake), or circulation kept pending; and whether the far wake merges in this step. */
+static afc_status release(afc_solver *S, afc_state *s, double dt, release_t *r, afc_message *msg)
+{
+    memset(r, 0, sizeof *r);
+    r->a_re = s->x_ref[0], r->a_im = s->x_ref[1];
+    long count = s->wake.k;
+    if (s->has_shed) {
+        s->has_shed = 0;
+        const double g = s->shed_gamma, mx = s->shed_mid[0], my = s->shed_mid[1];
+        double scale = fmax(fmax(fabs(s->gamma_total), fabs(s->gamma_bound)), 1e-300);
+        if (fabs(g) <= 1e-13 * scale) {  /* not worth a vortex: kept in the books, shed with the next */
+            s->pending += g;
+            r->kind = 2, r->pend_g = -g, r->pend_x = mx, r->pend_y = my;
+        } else {
+            const double u = s->shed_vel[0], v = s->shed_vel[1];
+            const double dx = S->cfg.free_wake ? dt * u : 0.0, dy = S->cfg.free_wake ? dt * v : 0.0;
+            r->kind = 1;
+            r->vortex[0] = mx + dx, r->vortex[1] = my + dy, r->vortex[2] = g, r->vortex[3] = u, r->vortex[4] = v;
+            r->db = g * (dx * (mx - r->a_re) + dy * (my - r->a_im) + 0.5 * (dx * dx + dy * dy));
+            r->ds_re = g * dx, r->ds_im = g * dy;
+            count += 1;
+        }
+    }
+    r->merge_first = s->merges % 2;
+    if (S->cfg.merge && s->steps % S->cfg.merge_every == 0 && count > 1) {
+        afc_body *old;
+        afc_status st = body_at(S, s->delta, &old, msg);
+        if (st)
+            return st;
+        const frame f = make_frame(s->x_ref[0], s->x_ref[1], s->theta);
+        to_inertial(&f, S->pivot, old->te_x, old->te_y, &r->merge_te[0], &r->merge_te[1]);
+        r->merge = 1;
+        s->merges += 1;
+    }
+    return AFC_OK;
+}
+
+/* _advance_wake: every free vortex moved over dt, the vortex released, the far wake merged; how
+   that changed the free vorticity about the step's start (change). */
+static afc_status advance_wake(afc_solver *S, afc_state *s, double dt, const release_t *r, afc_wake_change *change,
+                               afc_message *msg)
+{
+    double moved[3] = {0.0, 0.0, 0.0};
+    if (S->cfg.free_wake && s->wake.k)
+        afc_wake_advance(&s->wake, dt, r->a_re, r->a_im, moved);
+    *change = (afc_wake_change){r->a_re, r->a_im, moved[0], moved[1], moved[2], 0.0};
+    if (r->kind == 1) {
+        if (!afc_wake_append(&s->wake, r->vortex[0], r->vortex[1], r->vortex[2], r->vortex[3], r->vortex[4]))
+            return afc_fail(msg, AFC_NO_MEMORY, "out of memory for the wake");
+        change->db = change->db + r->db;
+        change->ds_re = change->ds_re + r->ds_re, change->ds_im = change->ds_im + r->ds_im;
+    } else if (r->kind == 2) {  /* WakeChange.with_vortex */
+        const double zx = r->pend_x - r->a_re, zy = r->pend_y - r->a_im, g = r->pend_g;
+        change->db = change->db + 0.5 * g * (zx * zx + zy * zy);
+        change->ds_re = change->ds_re + g * zx, change->ds_im = change->ds_im + g * zy, change->dg = change->dg + g;
+    }
+    /* Merging is a modelling step, not a motion of the air: no change of the impulses. */
+    if (r->merge && s->wake.k > 1) {
+        const double set[7] = {r->merge_te[0], r->merge_te[1], S->cfg.chord, S->cfg.merge_near,
+                               S->cfg.merge_spacing, S->cfg.merge_power, S->cfg.merge_far};
+        afc_wake_merge(&s->wake, set, r->merge_first);
+    }
+    return AFC_OK;
+}
+
+/* _move: the reference point at t + dt (trapezoidal rule on its inertial velocity). */
+static frame move(afc_state *s, double dt, const afc_kinematics *k)
+{
+    double vx_new, vy_new;
+    inertial_velocity(k->u, k->w, k->theta, &vx_new, &vy_new);
+    const double half = 0.5 * dt;
+    s->x_ref[0] = s->x_ref[0] + half * (s->v_ref[0] + vx_new);
+    s->x_ref[1] = s->x_ref[1] + half * (s->v_ref[1] + vy_new);
+    s->v_ref[0] = vx_new, s->v_ref[1] = vy_new, s->theta = k->theta;
+    return make_frame(s->x_ref[0], s->x_ref[1], k->theta);
+}
+
+/* _first_guess: the shed panel's length [m] and angle [rad] to start the iterations from. */
+static void first_guess(const afc_solver *S, afc_state *s, const afc_body *b, double dt, const afc_kinematics *k,
+                        double *length, double *ang)
+{
+    if (s->steps == 0 && S->cfg.impulsive) {  /* the trailing edge's own motion */
+        const double kx = k->u - k->q * b->te_y, ky = k->w + k->q * (b->te_x - S->pivot);
+        s->shed_len = afc_py_hypot(kx, ky), s->shed_ang = atan2(ky, kx);
+    }
+    if (s->has_shed_hist) {
+        *length = (2.0 * s->shed_len - s->shed_hist[0]) * dt;
+        *ang = 2.0 * s->shed_ang - s->shed_hist[1];
+        return;
+    }
+    *length = s->shed_len * dt, *ang = s->shed_ang;
+}
+
+/* The velocity at (px, py) from the unit clockwise vortex panel te -> e (pc, ps: its direction
+   cosines / 2 pi; influence.vortex_panel_at_points). */
+static void vortex_panel_at(double px, double py, double x0, double y0, double x1, double y1, double pc, double ps,
+                            double *u, double *v)
+{
+    const double dx1 = x0 - px, dy1 = y0 - py, dx2 = x1 - px, dy2 = y1 - py;
+    const double beta = afc_atan2(dx1 * dy2 - dy1 * dx2, dx1 * dx2 + dy1 * dy2);
+    const double log_ratio = 0.5 * afc_log((dx1 * dx1 + dy1 * dy1) / (dx2 * dx2 + dy2 * dy2));
+    *u = log_ratio * ps + beta * pc;
+    *v = beta * ps - log_ratio * pc;
+}
+
+/* The same at m points (px, py) into u, v; scratch: 2 m doubles. */
+static void vortex_panel_at_points(const double *px, const double *py, long m, double x0, double y0, double x1,
+                                   double y1, double pc, double ps, double *u, double *v, double *scratch)
+{
+    double *cross = scratch, *ratio = scratch + m;
+    for (long i = 0; i < m; i++) {
+        const double dx1 = x0 - px[i], dy1 = y0 - py[i], dx2 = x1 - px[i], dy2 = y1 - py[i];
+        cross[i] = dx1 * dy2 - dy1 * dx2;
+        u[i] = dx1 * dx2 + dy1 * dy2;
+        ratio[i] = (dx1 * dx1 + dy1 * dy1) / (dx2 * dx2 + dy2 * dy2);
+    }
+    afc_atan2_n(cross, u, cross, m);
+    afc_log_n(ratio, ratio, m);
+    for (long i = 0; i < m; i++) {
+        const double beta = cross[i], log_ratio = 0.5 * ratio[i];
+        u[i] = log_ratio * ps + beta * pc;
+        v[i] = beta * ps - log_ratio * pc;
+    }
+}
+
+/* _kutta_root: gamma from the unsteady Kutta condition (0 when there is no real root). */
+static int kutta_root(const double a[2], const double bb[2], double phi_a, double phi_b, double c_now, double rest,
+                      double dvp2, double *gamma, double *disc_out)
+{
+    const double qa = bb[1] * bb[1] - bb[0] * bb[0];
+    const double qb = 2.0 * (a[1] * bb[1] - a[0] * bb[0]) + 2.0 * c_now * phi_b;
+    const double qc = a[1] * a[1] - a[0] * a[0] + 2.0 * (c_now * phi_a + rest) - dvp2;
+    const double lin = -(a[0] + a[1]) / (bb[0] + bb[1]);
+    const double big = fmax(fmax(fabs(qb * lin), fabs(qc)), 1e-300);
+    if (fabs(qa * lin * lin) <= 1e-12 * big) {
+        *gamma = -qc / qb;
+        return 1;
+    }
+    const double disc = qb * qb - 4.0 * qa * qc;
+    *disc_out = disc;
+    if (disc < 0.0)
+        return 0;
+    const double qq = -0.5 * (qb + copysign(sqrt(disc), qb));
+    const double r0 = qq / qa, r1 = qq != 0.0 ? qc / qq : -qb / qa;
+    *gamma = fabs(r1 - lin) < fabs(r0 - lin) ? r1 : r0;
+    return 1;
+}
+
+/* The shed panel and the body's strengths that go with it (_Shed). */
+typedef struct {
+    double length, angle, ex, ey, mx, my, gamma, g_shed, gamma_w, pc, ps;
+    long iterations;
+} shed_t;
+
+/* The flow's impulses now (_impulses) and the body's equivalent sheet g_b with the inertial
+   heights of the midpoints above the reference point zy (what a gust moves through). */
+static void impulses(const afc_solver *S, const afc_state *s, const afc_body *b, const frame *f, const double *qt,
+                     const double *sigma, double gamma, const shed_t *shed, double q, afc_impulses *imp, double *g_b,
+                     double *zy)
+{
+    const long n = b->n;
+    const double pivot = S->pivot, cth = f->c, sth = f->s;
+    const double omega = -q, area = b->area;
+    const double zc_re = cth * (b->xc - pivot) + sth * b->yc, zc_im = -sth * (b->xc - pivot) + cth * b->yc;
+    const double va_re = s->v_ref[0], va_im = s->v_ref[1];
+    double g_sum = 0.0;
+    for (long i = 0; i < n; i++) {
+        g_b[i] = qt[i] * b->length[i];
+        g_sum += g_b[i];
+    }
+    const double g_int = 2.0 * q * area, circulation = gamma * b->perimeter;
+    const double spread = (circulation - g_sum - g_int) / b->perimeter;
+    double b_sum = 0.0, pzx = 0.0, pzy = 0.0, dzx = 0.0, dzy = 0.0, lzx = 0.0, lzy = 0.0, q_sum = 0.0;
+    for (long i = 0; i < n; i++) {
+        const double li = b->length[i], zxi = cth * (b->xm[i] - pivot) + sth * b->ym[i];
+        const double zyi = -sth * (b->xm[i] - pivot) + cth * b->ym[i];
+        g_b[i] += spread * li;
+        zy[i] = zyi;
+        b_sum += g_b[i] * (zxi * zxi + zyi * zyi + li * li / 12.0);
+        pzx += g_b[i] * zxi, pzy += g_b[i] * zyi;
+        dzx += sigma[i] * li * zxi, dzy += sigma[i] * li * zyi;
+        lzx += li * zxi, lzy += li * zyi;
+        q_sum += sigma[i] * li;
+    }
+    const double zc2 = hypot(zc_re, zc_im);
+    const double inertia = b->j_c + area * (zc2 * zc2);
+    double b_body = 0.5 * b_sum + q * inertia;
+    double pb_re = -(pzy + g_int * zc_im), pb_im = pzx + g_int * zc_re;
+    const double db_re = dzx - gamma * lzy, db_im = dzy + gamma * lzx;
+    const double mom_re = area * (va_re - omega * zc_im), mom_im = area * (va_im + omega * zc_re);
+    b_body -= area * (zc_re * va_im + -zc_im * va_re) + omega * inertia;
+    pb_re -= mom_re, pb_im -= mom_im;
+    double wgx = 0.0, wgy = 0.0, g_wake = 0.0;
+    for (long j = 0; j < s->wake.k; j++) {
+        wgx += s->wake.g[j] * (s->wake.x[j] - s->x_ref[0]);
+        wgy += s->wake.g[j] * (s->wake.y[j] - s->x_ref[1]);
+        g_wake += s->wake.g[j];
+    }
+    double pw_re = -wgy, pw_im = wgx;
+    if (shed) {  /* the shed panel as the point vortex it becomes */
+        const double zs_re = cth * (shed->mx - pivot) + sth * shed->my, zs_im = -sth * (shed->mx - pivot) + cth * shed->my;
+        pw_re = pw_re + -shed->g_shed * zs_im, pw_im = pw_im + shed->g_shed * zs_re;
+        g_wake += shed->g_shed;
+    }
+    *imp = (afc_impulses){s->x_ref[0], s->x_ref[1], db_re - mom_re, db_im - mom_im, q_sum, circulation, b_body,
+                          pb_re, pb_im, pw_re, pw_im, g_wake};
+}
+
+/* _gust_loads: what the impulses miss in a gust (per unit density): force, moment, and the air's
+   velocity at the reference point (upward). free_*: the free vorticity (_free_vorticity). */
+static void gust_loads(const afc_solver *S, const afc_state *s, const afc_body *b, const frame *f, const double *g_b,
+                       const double *zy, const double *sigma, const shed_t *shed, double out[4])
+{
+    const long n = b->n;
+    double sx = 0.0, sy = 0.0, sm = 0.0;
+    double x0, y0, x1, y1;
+    to_inertial(f, S->pivot, b->x[0], b->y[0], &x0, &y0);
+    for (long i = 0; i < n; i++) {
+        to_inertial(f, S->pivot, b->x[i + 1], b->y[i + 1], &x1, &y1);
+        const double wb = afc_gust_mean_over(&s->gust, x0, x1);
+        sx += g_b[i] * wb;
+        sy += (sigma[i] * b->length[i]) * wb;
+        sm += g_b[i] * (wb * zy[i]);
+        x0 = x1;
+    }
+    double fx = 0.0, fm = 0.0;
+    for (long j = 0; j < s->wake.k; j++) {
+        const double wf = afc_gust_at(&s->gust, s->wake.x[j]);
+        fx += s->wake.g[j] * wf;
+        fm += s->wake.g[j] * (wf * (s->wake.y[j] - s->x_ref[1]));
+    }
+    if (shed) {
+        const double zs_re = f->c * (shed->mx - S->pivot) + f->s * shed->my;
+        const double zs_im = -f->s * (shed->mx - S->pivot) + f->c * shed->my;
+        const double wf = afc_gust_at(&s->gust, f->x0 + zs_re);
+        fx += shed->g_shed * wf;
+        fm += shed->g_shed * (wf * zs_im);
+    }
+    out[0] = -sx - fx, out[1] = sy, out[2] = sm + fm, out[3] = afc_gust_at(&s->gust, s->x_ref[0]);
+}
+
+/* _far_field: cl, cd, cm from the rates of the impulses (d_pi, d_b) and the gust's terms */
+static void far_field(const afc_solver *S, const afc_state *s, const afc_impulses *imp, double dpi_re, double dpi_im,
+                      double d_b, const double gust[4], double alpha, double speed, double out[3])
+{
+    const double f_re = -dpi_re + gust[0], f_im = -dpi_im + gust[1];
+    const double moment = -d_b + moment_correction(imp, s->v_ref[0] - 0.0, s->v_ref[1] - gust[3]) + gust[2];
+    far_field_coefficients(f_re, f_im, moment, s->theta, alpha, speed, S->cfg.chord, out);
+}
+
+/* The gust's mean over each panel in chord-frame components (_gust_on_panels). */
+static void gust_on_panels(const afc_solver *S, const afc_state *s, const afc_body *b, const frame *f, double *gu,
+                           double *gv)
+{
+    double x0, y0, x1, y1;
+    to_inertial(f, S->pivot, b->x[0], b->y[0], &x0, &y0);
+    for (long i = 0; i < b->n; i++) {
+        to_inertial(f, S->pivot, b->x[i + 1], b->y[i + 1], &x1, &y1);
+        const double wg = afc_gust_mean_over(&s->gust, x0, x1);
+        gu[i] = -sin(f->theta) * wg, gv[i] = cos(f->theta) * wg;
+        x0 = x1;
+    }
+}
+
+/* UnsteadyBody.potential: the perturbation potential at the midpoints from its tangential
+   velocity g along the surface and the leading edge's, integrated along the ray (ray_int). */
+static void potential(const afc_body *b, const double *g, double ray_int, double chord, double *phi)
+{
+    const long n = b->n;
+    double seg_sum = 0.0;
+    phi[0] = 0.0;
+    for (long i = 1; i < n; i++) {
+        seg_sum += 0.5 * (g[i - 1] + g[i]) * b->ell[i - 1];
+        phi[i] = seg_sum;
+    }
+    const long le = b->le >= 1 && b->le <= n ? b->le - 1 : n - 1;  /* the panel before the node */
+    const double phi_le_rel = phi[le] + 0.5 * g[le] * b->length[le];
+    const double phi_le = 0.5 * chord * ray_int;
+    for (long i = 0; i < n; i++)
+        phi[i] = phi[i] - phi_le_rel + phi_le;
+}
+
+/* ------------------------------------------------------------- the steady start */
+afc_status afc_solver_initialize(afc_solver *S, const afc_kinematics *k, afc_step_result *res, int *has_result,
+                                 afc_message *msg)
+{
+    afc_status st = check_inputs(k, msg);
+    if (st)
+        return st;
+    afc_body *b;
+    if ((st = body_at(S, k->delta, &b, msg)))
+        return st;
+    afc_state *s = &S->next;  /* built aside: a failed start leaves the solver as it was */
+    afc_state_clear(s);
+    const long n = S->n;
+    s->theta = k->theta;
+    inertial_velocity(k->u, k->w, k->theta, &s->v_ref[0], &s->v_ref[1]);
+    s->delta = k->delta;
+    memcpy(s->mid, b->xm, (size_t)n * sizeof(double));
+    memcpy(s->mid + n, b->ym, (size_t)n * sizeof(double));
+    s->mid_delta = b->delta;
+    s->started = 1;
+    frame f = make_frame(0.0, 0.0, s->theta);
+    double le_x, le_y;
+    to_inertial(&f, S->pivot, b->x[b->le], b->y[b->le], &le_x, &le_y);
+    afc_gust_uniform(&s->gust, le_x, k->w_gust);
+    if (k->w_gust != 0.0 && s->gust.m == 0)
+        return afc_fail(msg, AFC_NO_MEMORY, "out of memory for the gust");
+    *has_result = 0;
+    if (S->cfg.impulsive) {  /* the fluid starts with the first step */
+        s->n_impulses = 1;
+        s->impulses[0] = (afc_impulses){s->x_ref[0], s->x_ref[1], 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+        S->has_last = 0;
+        afc_state t = S->s;  /* the state built aside becomes the solver's */
+        S->s = S->next, S->next = t;
+        return AFC_OK;
+    }
+    workspace w;
+    if ((st = reserve_workspace(S, 0, &w, msg)))
+        return st;
+    const double motion[6] = {k->u, k->w, k->q, k->theta, k->delta, k->w_gust};
+    memcpy(s->motion, motion, sizeof motion);
+    s->has_motion = s->has_rate = s->has_accel = 1;
+    memset(s->motion_rate, 0, sizeof s->motion_rate);
+    memset(s->motion_accel, 0, sizeof s->motion_accel);
+    s->smooth = 1;
+    double *ku = w.row[WS_KU], *kv = w.row[WS_KV], *kt = w.row[WS_KT], *y = w.row[WS_B0], *qt = w.row[WS_QT];
+    double *sigma = w.row[WS_SIGMA], *g_b = w.row[WS_GB], *zy = w.row[WS_ZY], *gu = w.row[WS_GU], *gv = w.row[WS_GV];
+    if (s->gust.m)
+        gust_on_panels(S, s, b, &f, gu, gv);
+    for (long i = 0; i < n; i++) {
+        ku[i] = k->u - k->q * b->ym[i], kv[i] = k->w + k->q * (b->xm[i] - S->pivot);
+        if (s->gust.m)
+            ku[i] = ku[i] + gu[i], kv[i] = kv[i] + gv[i];
+        kt[i] = ku[i] * b->cos_t[i] + kv[i] * b->sin_t[i];
+        g_b[i] = -(ku[i] * b->nx[i] + kv[i] * b->ny[i]);
+    }
+    /* The steady solver's system (kutta_system) by its Schur complement: sigma = A^-1 (r - vn
+       gamma), and the Kutta row (a_t[0] + a_t[-1]) sigma + (vt[0] + vt[-1]) gamma = -(kt[0] + kt[-1]). */
+    afc_body_solve(b, g_b, y);
+    const double *at0 = b->a_t, *at1 = b->a_t + (n - 1) * n;
+    double c_y = 0.0, c_v = 0.0;
+    for (long j = 0; j < n; j++) {
+        c_y += (at0[j] + at1[j]) * y[j];
+        c_v += (at0[j] + at1[j]) * b->minv_vn[j];
+    }
+    const double gamma = (-(kt[0] + kt[n - 1]) - c_y) / ((b->vt[0] + b->vt[n - 1]) - c_v);
+    for (long i = 0; i < n; i++)
+        sigma[i] = y[i] - gamma * b->minv_vn[i];
+    s->gamma_bound = gamma * b->perimeter;
+    s->gamma_total = s->gamma_bound;
+    double ray_int = 0.0;
+    afc_matvec(b->a_t, sigma, qt, n, n);
+    for (long i = 0; i < n; i++) {
+        qt[i] = kt[i] + qt[i] + gamma * b->vt[i];
+        y[i] = qt[i] - kt[i];
+    }
+    for (long r = 0; r < b->nr; r++) {
+        const double ray_u = afc_dot(b->ray_us + r * n, sigma, n) + gamma * b->ray_vs_sum[r];
+        ray_int += AFC_GL_W[r] * (ray_u / (AFC_GL_T[r] * AFC_GL_T[r]));
+    }
+    potential(b, y, ray_int, S->cfg.chord, s->phi);
+    const double te_u = 0.5 * (qt[0] * b->cos_t[0] + qt[n - 1] * b->cos_t[n - 1]);
+    const double te_v = 0.5 * (qt[0] * b->sin_t[0] + qt[n - 1] * b->sin_t[n - 1]);
+    s->shed_len = afc_py_hypot(te_u, te_v);  /* speed [m/s]: the first guess is this times dt */
+    s->shed_ang = atan2(te_v, te_u);
+    /* the loads at t = 0: pressure (no d/dt yet), and the far field of the steady flow */
+    double *zero = w.row[WS_PHI], pressure[3], far[3], gust[4] = {0.0, 0.0, 0.0, 0.0};
+    memset(zero, 0, (size_t)n * sizeof(double));
+    pressure_loads(b, S->cfg.chord, S->pivot, k->u, k->w, qt, ku, kv, zero, S->cp, pressure);
+    afc_impulses imp;
+    impulses(S, s, b, &f, qt, sigma, gamma, NULL, k->q, &imp, g_b, zy);
+    if (s->gust.m)
+        gust_loads(S, s, b, &f, g_b, zy, sigma, NULL, gust);
+    s->n_impulses = 1;
+    s->impulses[0] = imp;
+    /* The steady flow turns rigidly with the body (q) about the reference point moving at V_a,
+       and keeps its angular impulse about that point. */
+    const double va_re = s->v_ref[0], va_im = s->v_ref[1];
+    const double A_re = imp.pi_re + imp.pw_re, A_im = imp.pi_im + imp.pw_im;
+    const double B_re = imp.qg_re, B_im = imp.qg_im + imp.g_wake;
+    const double dpi_re = k->q * A_im + (B_re * va_re - B_im * va_im);
+    const double dpi_im = -k->q * A_re + (B_re * va_im + B_im * va_re);
+    const double P_re = imp.pb_re + imp.pw_re, P_im = imp.pb_im + imp.pw_im;
+    const double d_b = va_re * P_im - va_im * P_re;
+    const double alpha = atan2(k->w, k->u), speed = sqrt(k->u * k->u + k->w * k->w);
+    far_field(S, s, &imp, dpi_re, dpi_im, d_b, gust, alpha, speed, far);
+    *res = (afc_step_result){s->time, far[0], far[1], far[2], pressure[0], pressure[1], pressure[2], alpha, speed,
+                             gamma * b->perimeter, 0.0, 0, 0};
+    S->last = *res, S->has_last = 1;
+    *has_result = 1;
+    afc_state t = S->s;  /* the state built aside becomes the solver's */
+    S->s = S->next, S->next = t;
+    return AFC_OK;
+}
+
+/* ------------------------------------------------------------------ a step */
+/* _step on the working copy s of the state. */
+static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kinematics *k, afc_step_result *res,
+                          afc_message *msg)
+{
+    const long n = S->n;
+    const afc_solver_config *cfg = &S->cfg;
+    afc_body *b;
+    afc_status st = body_at(S, k->delta, &b, msg);
+    if (st)
+        return st;
+    /* 1. What the last shed panel becomes (the wake then moves to t + dt with the flow). */
+    release_t rel;
+    if ((st = release(S, s, dt, &rel, msg)))
+        return st;
+    if ((st = body_at(S, k->delta, &b, msg)))  /* (the merge's body may have evicted it) */
+        return st;
+    /* 2. The body's pose at t + dt; the gust the leading edge meets there. */
+    const int gusty = k->w_gust != 0.0 || s->gust.m > 0;
+    double le_before = 0.0, le_x, le_y;
+    if (gusty) {
+        const frame old = make_frame(s->x_ref[0], s->x_ref[1], s->theta);
+        to_inertial(&old, S->pivot, b->x[b->le], b->y[b->le], &le_before, &le_y);
+    }
+    const frame f = move(s, dt, k);
+    if (gusty) {
+        to_inertial(&f, S->pivot, b->x[b->le], b->y[b->le], &le_x, &le_y);
+        if (!afc_gust_record(&s->gust, le_x, k->w_gust, le_before))
+            return afc_fail(msg, AFC_NO_MEMORY, "out of memory for the gust");
+    }
+    double length, ang;
+    first_guess(S, s, b, dt, k, &length, &ang);
+    /* 3. The wake's move with the vortex released and the far wake's merging. */
+    afc_wake_change prep_change;
+    if ((st = advance_wake(S, s, dt, &rel, &prep_change, msg)))
+        return st;
+    const long kw = s->wake.k;
+    workspace w;
+    if ((st = reserve_workspace(S, kw, &w, msg)))
+        return st;
+    /* 4. The kink test of the inputs and the weights of d/dt (_PotentialRate.of): second order
+          where this step and the last are smooth, first order otherwise. */
+    const double now[6] = {k->u, k->w, k->q, k->theta, k->delta, k->w_gust};
+    double rate[6] = {0}, accel[6] = {0}, scale[6] = {0};
+    int has_rate, has_accel;
+    const int smooth = motion_step(s, now, dt, cfg->chord, rate, accel, scale, &has_rate, &has_accel);
+    double c_now = 1.0 / dt, c_1 = -1.0 / dt, c_0 = 0.0;
+    if (s->has_phi_prev && smooth && s->smooth) {
+        const double h1 = s->last_dt, h2 = dt;
+        c_now = (2 * h2 + h1) / (h2 * (h1 + h2));
+        c_1 = -(h1 + h2) / (h1 * h2);
+        c_0 = h2 / (h1 * (h1 + h2));
+    }
+    const double *phi_1 = s->phi, *phi_0 = s->has_phi_prev ? s->phi_prev : s->phi;
+    const double rest = c_1 * (phi_1[n - 1] - phi_1[0]) + c_0 * (phi_0[n - 1] - phi_0[0]);
+    const double u = k->u, wv = k->w, q = k->q, pivot = S->pivot, cth = f.c, sth = f.s;
+    const double ncore = S->neg_inv_core2, core4 = S->core4;
+    const int vatistas = cfg->vatistas;
+    double *ku = w.row[WS_KU], *kv = w.row[WS_KV], *kt = w.row[WS_KT], *wt = w.row[WS_WT], *b0 = w.row[WS_B0];
+    double *s_n = w.row[WS_SN], *s_t = w.row[WS_ST], *ms = w.row[WS_MS], *q0 = w.row[WS_Q0], *q1 = w.row[WS_Q1];
+    double *pu = w.row[WS_PU], *pv = w.row[WS_PV], *sigma = w.row[WS_SIGMA], *qt = w.row[WS_QT];
+    double *phi = w.row[WS_PHI], *g_b = w.row[WS_GB], *zy = w.row[WS_ZY], *gu = w.row[WS_GU], *gv = w.row[WS_GV];
+    double *wcx = w.wcx, *wcy = w.wcy, *gs = w.gs, *scratch = w.row[WS_SCRATCH];
+    /* the wake as the body sees it (Frame.to_chord), and its circulations / 2 pi */
+    for (long j = 0; j < kw; j++) {
+        const double dx = s->wake.x[j] - f.x0, dy = s->wake.y[j] - f.y0;
+        wcx[j] = pivot + cth * dx - sth * dy;
+        wcy[j] = sth * dx + cth * dy;
+        gs[j] = s->wake.g[j] * INV_2PI;
+    }
+    /* 5. The known part of the boundary conditions (_boundary): the air relative to the surface (a
+          moving flap included) and the wake's velocity at the midpoints. */
+    int flap = s->mid_delta != b->delta;
+    for (long i = 0; i < n && !flap; i++)
+        flap = s->mid[i] != b->xm[i] || s->mid[n + i] != b->ym[i];
+    const int gust_panels = s->gust.m > 0;
+    if (gust_panels)
+        gust_on_panels(S, s, b, &f, gu, gv);
+    for (long i = 0; i < n; i++) {
+        double kx = u - q * b->ym[i], ky = wv + q * (b->xm[i] - pivot);
+        if (flap)
+            kx = kx - (b->xm[i] - s->mid[i]) / dt, ky = ky - (b->ym[i] - s->mid[n + i]) / dt;
+        if (gust_panels)
+            kx = kx + gu[i], ky = ky + gv[i];
+        double wu = 0.0, wvv = 0.0;
+        if (kw)
+            afc_vortices_at(b->xm[i], b->ym[i], wcx, wcy, gs, kw, ncore, core4, vatistas, &wu, &wvv);
+        ku[i] = kx, kv[i] = ky;
+        kt[i] = kx * b->cos_t[i] + ky * b->sin_t[i];
+        wt[i] = wu * b->cos_t[i] + wvv * b->sin_t[i];
+        s_n[i] = -(kx * b->nx[i] + ky * b->ny[i]) - (wu * b->nx[i] + wvv * b->ny[i]);
+    }
+    afc_body_solve(b, s_n, b0);
+    const double dvp2 = (ku[n - 1] * ku[n - 1] + kv[n - 1] * kv[n - 1]) - (ku[0] * ku[0] + kv[0] * kv[0]);
+    /* 6. The shed panel's iterations (_shed_panel, Basu & Hancock): for a trial length and angle,
+          flow tangency, Kelvin's theorem and the unsteady Kutta condition give the body's
+          strengths in closed form; the panel is then aligned with the relative velocity at its
+          midpoint times dt, until both move by less than tol. */
+    const double te_x = b->te_x, te_y = b->te_y, g_c = s->gamma_bound + s->pending, perim = b->perimeter;
+    const double tol = cfg->tol;
+    const double *at0 = b->a_t, *at1 = b->a_t + (n - 1) * n;
+    const double kt_wt_ends[2] = {kt[0] + wt[0], kt[n - 1] + wt[n - 1]};
+    const double w_wt = afc_dot(b->w_path, wt, n);
+    shed_t sh = {0};
+    double disc = 0.0;
+    long it;
+    st = AFC_DISCARD;
+    int no_root = 0;
+    for (it = 1; it <= cfg->max_iter; it++) {
+        const double ex = te_x + length * cos(ang), ey = te_y + length * sin(ang);
+        const double plen = afc_py_hypot(ex - te_x, ey - te_y);
+        const double pc = (ex - te_x) / plen * INV_2PI, ps = (ey - te_y) / plen * INV_2PI;
+        vortex_panel_at_points(b->xm, b->ym, n, te_x, te_y, ex, ey, pc, ps, s_n, s_t, scratch);
+        for (long i = 0; i < n; i++) {
+            const double su = s_n[i], sv = s_t[i];
+            s_n[i] = su * b->nx[i] + sv * b->ny[i];
+            s_t[i] = su * b->cos_t[i] + sv * b->sin_t[i];
+        }
+        afc_body_solve(b, s_n, ms);
+        const double inv_len = 1.0 / length, gl = g_c * inv_len, pl = perim * inv_len;
+        for (long i = 0; i < n; i++) {
+            q0[i] = b0[i] - gl * ms[i];
+            q1[i] = pl * ms[i] - b->minv_vn[i];
+        }
+        const double a_ends[2] = {kt_wt_ends[0] + afc_dot(at0, q0, n) + gl * s_t[0],
+                                  kt_wt_ends[1] + afc_dot(at1, q0, n) + gl * s_t[n - 1]};
+        const double b_ends[2] = {afc_dot(at0, q1, n) + b->vt[0] - pl * s_t[0],
+                                  afc_dot(at1, q1, n) + b->vt[n - 1] - pl * s_t[n - 1]};
+        const double w_st = afc_dot(b->w_path, s_t, n);
+        const double phi_a = w_wt + afc_dot(b->w_at, q0, n) + gl * w_st;
+        const double phi_b = afc_dot(b->w_at, q1, n) + b->w_vt - pl * w_st;
+        double gamma;
+        if (!kutta_root(a_ends, b_ends, phi_a, phi_b, c_now, rest, dvp2, &gamma, &disc)) {
+            no_root = 1;
+            break;
+        }
+        for (long i = 0; i < n; i++)
+            sigma[i] = q0[i] + gamma * q1[i];
+        const double g_shed = g_c - gamma * perim;
+        const double mx = 0.5 * (te_x + ex), my = 0.5 * (te_y + ey);
+        afc_panels_at_point(b, mx, my, pu, pv, scratch);
+        double vu = 0.0, vvv = 0.0;
+        if (kw)
+            afc_vortices_at(mx, my, wcx, wcy, gs, kw, ncore, core4, vatistas, &vu, &vvv);
+        double kmx = u - q * my, kmy = wv + q * (mx - pivot);
+        if (s->gust.m) {
+            const double wg = afc_gust_at(&s->gust, f.x0 + cth * (mx - pivot) + sth * my);
+            kmx = kmx + -sth * wg, kmy = kmy + cth * wg;
+        }
+        const double rel_x = kmx + afc_dot(pu, sigma, n) + gamma * afc_sum(pv, n) + vu;
+        const double rel_y = kmy + afc_dot(pv, sigma, n) - gamma * afc_sum(pu, n) + vvv;
+        const double new_len = afc_py_hypot(rel_x, rel_y) * dt, new_ang = atan2(rel_y, rel_x);
+        sh = (shed_t){length, ang, ex, ey, mx, my, gamma, g_shed, g_shed * inv_len, pc, ps, it};
+        if (fabs(new_len - length) <= tol * length && fabs(new_ang - ang) <= tol) {
+            st = AFC_OK;  /* the solution of this iteration stands: its geometry moved by < tol */
+            break;
+        }
+        length = new_len, ang = new_ang;
+    }
+    if (no_root)
+        return afc_fail(msg, AFC_DISCARD, "unsteady Kutta condition has no real root (discriminant %.3g)", disc);
+    if (st)
+        return afc_fail(msg, AFC_DISCARD, "shed wake panel did not converge in %ld iterations at t = %g s (length "
+                        "%.3g m, angle %.3g deg)", cfg->max_iter, s->time + dt, length, DEGREES(ang));
+    /* 7. Surface velocity and potential; the shed panel's induction at the leading-edge ray. */
+    afc_matvec(b->a_t, sigma, qt, n, n);
+    for (long i = 0; i < n; i++)
+        qt[i] = kt[i] + wt[i] + qt[i] + sh.gamma * b->vt[i] + sh.gamma_w * s_t[i];
+    double ray_int = 0.0, ray_su[GL_POINTS], ray_sv[GL_POINTS];
+    vortex_panel_at_points(b->ray_x, b->ray_y, b->nr, te_x, te_y, sh.ex, sh.ey, sh.pc, sh.ps, ray_su, ray_sv, scratch);
+    for (long r = 0; r < b->nr; r++) {
+        double su = ray_su[r], vu = 0.0, vvv = 0.0;
+        if (kw)
+            afc_vortices_at(b->ray_x[r], b->ray_y[r], wcx, wcy, gs, kw, ncore, core4, vatistas, &vu, &vvv);
+        const double ray_u = afc_dot(b->ray_us + r * n, sigma, n) + sh.gamma * b->ray_vs_sum[r] + sh.gamma_w * su + vu;
+        ray_int += AFC_GL_W[r] * (ray_u / (AFC_GL_T[r] * AFC_GL_T[r]));
+    }
+    for (long i = 0; i < n; i++)
+        s_n[i] = qt[i] - kt[i];  /* (s_n: scratch from here) */
+    potential(b, s_n, ray_int, cfg->chord, phi);
+    /* 8. Pressure and its loads. */
+    double pressure[3];
+    for (long i = 0; i < n; i++)
+        ms[i] = c_now * phi[i] + c_1 * phi_1[i] + c_0 * phi_0[i];  /* dPhi/dt */
+    pressure_loads(b, cfg->chord, pivot, u, wv, qt, ku, kv, ms, S->cp, pressure);
+    /* 9. The impulses, their rates about the reference point now, held fixed, with the weights of
+          dPhi/dt (_impulse_rates), and the far-field loads in still air. */
+    afc_impulses imp;
+    impulses(S, s, b, &f, qt, sigma, sh.gamma, &sh, q, &imp, g_b, zy);
+    const double o_re = f.x0, o_im = f.y0;
+    double pi1_re, pi1_im, b_1, pi0_re, pi0_im, b_0;
+    const afc_impulses *last = &s->impulses[s->n_impulses - 1], *before = &s->impulses[0];
+    body_about(last, o_re, o_im, &pi1_re, &pi1_im, &b_1);
+    body_about(before, o_re, o_im, &pi0_re, &pi0_im, &b_0);
+    afc_wake_change change = change_about(&prep_change, o_re, o_im);
+    const double zr_re = f.x0 + cth * (sh.mx - pivot) + sth * sh.my - o_re;
+    const double zr_im = f.y0 - sth * (sh.mx - pivot) + cth * sh.my - o_im;
+    change.db = change.db + 0.5 * sh.g_shed * (zr_re * zr_re + zr_im * zr_im);
+    change.ds_re = change.ds_re + sh.g_shed * zr_re, change.ds_im = change.ds_im + sh.g_shed * zr_im;
+    change.dg = change.dg + sh.g_shed;
+    const afc_wake_change lastc = change_about(&s->wake_change, o_re, o_im);
+    const double w_now = c_now, w_last = c_now + c_1;
+    const double wave_re = w_now * change.ds_re + w_last * lastc.ds_re, wave_im = w_now * change.ds_im + w_last * lastc.ds_im;
+    const double dpi_re = ((c_now * imp.pi_re + c_1 * pi1_re) + c_0 * pi0_re) + -wave_im;
+    const double dpi_im = ((c_now * imp.pi_im + c_1 * pi1_im) + c_0 * pi0_im) + wave_re;
+    const double d_b = c_now * imp.b_body + c_1 * b_1 + c_0 * b_0 + w_now * change.db + w_last * lastc.db;
+    const double alpha = atan2(wv, u), speed = sqrt(u * u + wv * wv);
+    double far[3], no_gust[4] = {0.0, 0.0, 0.0, 0.0};
+    far_field(S, s, &imp, dpi_re, dpi_im, d_b, no_gust, alpha, speed, far);
+    /* 10. Free wake: the velocities of the vortices and of the shed panel's midpoint at t + dt,
+           inertial (the shed panel's own induction at its midpoint is tangential and averages
+           to zero); the body's influence on far vortices from its multipole. */
+    double shed_u = 0.0, shed_v = 0.0;
+    if (cfg->free_wake) {
+        afc_cplx mp[MP_TERMS];
+        int have_mp = 0;
+        for (long j = 0; j <= kw; j++) {
+            const double px = j < kw ? wcx[j] : sh.mx, py = j < kw ? wcy[j] : sh.my;
+            double su = 0.0, sv = 0.0, vu = 0.0, vvv = 0.0, bu, bv;
+            if (j < kw) {
+                vortex_panel_at(px, py, te_x, te_y, sh.ex, sh.ey, sh.pc, sh.ps, &su, &sv);
+                if (afc_body_is_far(b, px, py)) {
+                    if (!have_mp)
+                        afc_multipole_of(b, sigma, sh.gamma, mp), have_mp = 1;
+                    afc_multipole_at(b, mp, px, py, &bu, &bv);
+                } else {
+                    afc_body_velocity_near(b, sigma, sh.gamma, px, py, &bu, &bv, scratch);
+                }
+            } else {
+                bu = afc_dot(pu, sigma, n) + sh.gamma * afc_sum(pv, n);
+                bv = afc_dot(pv, sigma, n) - sh.gamma * afc_sum(pu, n);
+            }
+            if (kw)
+                afc_vortices_at(px, py, wcx, wcy, gs, kw, ncore, core4, vatistas, &vu, &vvv);
+            const double fu = bu + sh.gamma_w * su + vu, fv = bv + sh.gamma_w * sv + vvv;
+            const double iu = cth * fu + sth * fv, iv = -sth * fu + cth * fv;
+            if (j < kw)
+                w.wu[j] = iu, w.wv[j] = iv;
+            else
+                shed_u = iu, shed_v = iv;
+        }
+    }
+    /* 11. The state at t + dt (_commit). */
+    s->time += dt;
+    s->steps += 1;
+    s->delta = k->delta;
+    memcpy(s->mid, b->xm, (size_t)n * sizeof(double));
+    memcpy(s->mid + n, b->ym, (size_t)n * sizeof(double));
+    s->mid_delta = b->delta;
+    memcpy(s->phi_prev, s->phi, (size_t)n * sizeof(double));
+    memcpy(s->phi, phi, (size_t)n * sizeof(double));
+    s->has_phi_prev = 1;
+    s->last_dt = dt;
+    s->gamma_bound = sh.gamma * perim;
+    s->pending = 0.0;
+    s->has_shed_hist = s->steps > 1;
+    s->shed_hist[0] = s->shed_len, s->shed_hist[1] = s->shed_ang;
+    s->shed_hist[2] = sh.length / dt, s->shed_hist[3] = sh.angle;
+    s->shed_len = sh.length / dt, s->shed_ang = sh.angle, s->shed_gamma = sh.g_shed;
+    to_inertial(&f, pivot, sh.mx, sh.my, &s->shed_mid[0], &s->shed_mid[1]);
+    s->has_shed = 1;
+    memcpy(s->motion, now, sizeof now);
+    s->has_motion = 1;
+    s->has_rate = has_rate, s->has_accel = has_accel;
+    if (has_rate)
+        memcpy(s->motion_rate, rate, sizeof rate);
+    if (has_accel)
+        memcpy(s->motion_accel, accel, sizeof accel);
+    memcpy(s->rate_scale, scale, sizeof scale);
+    s->smooth = smooth;
+    *res = (afc_step_result){s->time, far[0], far[1], far[2], pressure[0], pressure[1], pressure[2], alpha, speed,
+                             sh.gamma * perim, sh.g_shed, sh.iterations, kw};
+    if (s->gust.m) {  /* the far-field loads with what the gust adds */
+        double gust[4];
+        gust_loads(S, s, b, &f, g_b, zy, sigma, &sh, gust);
+        far_field(S, s, &imp, dpi_re, dpi_im, d_b, gust, alpha, speed, far);
+        res->cl = far[0], res->cd = far[1], res->cm = far[2];
+    }
+    s->impulses[0] = s->impulses[s->n_impulses - 1];
+    s->impulses[1] = imp;
+    s->n_impulses = 2;
+    s->wake_change = change;
+    /* 12. The wake's velocities at t + dt for the next move, with the gust's, which carries the
+           wake with it (_store_wake_velocities). */
+    if (cfg->free_wake) {
+        for (long j = 0; j < kw; j++) {
+            s->wake.up[j] = s->wake.u[j], s->wake.vp[j] = s->wake.v[j];
+            s->wake.u[j] = w.wu[j], s->wake.v[j] = w.wv[j];
+        }
+        if (s->gust.m) {
+            for (long j = 0; j < kw; j++)
+                s->wake.v[j] = s->wake.v[j] + afc_gust_at(&s->gust, s->wake.x[j]);
+            shed_v = shed_v + afc_gust_at(&s->gust, s->shed_mid[0]);
+            double te_ix, te_iy, far_x;
+            to_inertial(&f, pivot, te_x, te_y, &te_ix, &te_iy);
+            far_x = te_ix;
+            if (kw) {
+                double wmax = s->wake.x[0];
+                for (long j = 1; j < kw; j++)
+                    wmax = fmax(wmax, s->wake.x[j]);
+                far_x = wmax;
+            }
+            afc_gust_forget_beyond(&s->gust, fmax(far_x, te_ix) + cfg->chord);
+        }
+        s->shed_vel[0] = shed_u, s->shed_vel[1] = shed_v;
+    }
+    return AFC_OK;
+}
+
+afc_status afc_solver_step(afc_solver *S, double dt, const afc_kinematics *k, afc_step_result *res, afc_message *msg)
+{
+    char r1[40], r2[40];
+    afc_status st = check_inputs(k, msg);
+    if (st)
+        return st;
+    if (!(isfinite(dt) && dt > 0))
+        return afc_fail(msg, AFC_ERROR, "step dt = %s must be finite and > 0", afc_repr(dt, r1));
+    if (k->u == 0.0 && k->w == 0.0)
+        return afc_fail(msg, AFC_ERROR, "airspeed is zero (u = %s, w = %s): coefficients undefined",
+                        afc_repr(k->u, r1), afc_repr(k->w, r2));
+    if (!S->s.started) {
+        int has;
+        afc_step_result ignored;
+        if ((st = afc_solver_initialize(S, k, &ignored, &has, msg)))
+            return st;
+    }
+    if (!afc_state_copy(&S->next, &S->s))
+        return afc_fail(msg, AFC_NO_MEMORY, "out of memory for the solver's state");
+    if ((st = step_on(S, &S->next, dt, k, res, msg)))
+        return st;  /* the state is as it was */
+    afc_state t = S->s;
+    S->s = S->next, S->next = t;
+    S->last = *res, S->has_last = 1;
+    return AFC_OK;
+}
+
+/* ------------------------------------------------------------ accessors */
+const double *afc_solver_cp(const afc_solver *S, long *n)
+{
+    *n = S->n;
+    return S->has_last ? S->cp : NULL;
+}
+
+int afc_solver_started(const afc_solver *S) { return S->s.started; }
+double afc_solver_time(const afc_solver *S) { return S->s.time; }
+long afc_solver_wake_size(const afc_solver *S) { return S->s.wake.k; }
+
+double afc_solver_total_circulation(const afc_solver *S)
+{
+    const afc_state *s = &S->s;
+    double g = 0.0;
+    for (long j = 0; j < s->wake.k; j++)
+        g += s->wake.g[j];
+    return s->gamma_bound + g + s->pending + (s->has_shed ? s->shed_gamma : 0.0);
+}
+
+long afc_solver_wake(const afc_solver *S, int chord_frame, double *x, double *y, double *g, long cap)
+{
+    const afc_state *s = &S->s;
+    const frame f = make_frame(s->x_ref[0], s->x_ref[1], s->theta);
+    for (long j = 0; j < s->wake.k && j < cap; j++) {
+        if (chord_frame) {
+            const double dx = s->wake.x[j] - f.x0, dy = s->wake.y[j] - f.y0;
+            x[j] = S->pivot + f.c * dx - f.s * dy, y[j] = f.s * dx + f.c * dy;
+        } else {
+            x[j] = s->wake.x[j], y[j] = s->wake.y[j];
+        }
+        g[j] = s->wake.g[j];
+    }
+    return s->wake.k;
+}
+
+const double *afc_solver_body(afc_solver *S, double delta, const char *what, long *size, afc_message *msg)
+{
+    afc_body *b;
+    if (body_at(S, delta, &b, msg))
+        return NULL;
+    const long n = b->n;
+    struct {
+        const char *name;
+        const double *p;
+        long size;
+    } arrays[] = {{"x", b->x, n + 1}, {"y", b->y, n + 1}, {"xm", b->xm, n}, {"ym", b->ym, n}, {"a_t", b->a_t, n * n},
+                  {"vt", b->vt, n}, {"minv_vn", b->minv_vn, n}, {"w_at", b->w_at, n}, {"ray_us", b->ray_us, b->nr * n}};
+    for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
+        if (!strcmp(arrays[i].name, what)) {
+            *size = arrays[i].size;
+            return arrays[i].p;
+        }
+    afc_fail(msg, AFC_ERROR, "the body has no array %s", what);
+    return NULL;
+}
+
+long afc_solver_cached_bodies(const afc_solver *S) { return S->cache_len; }
+
+afc_status afc_solver_body_velocity(afc_solver *S, double delta, const double *sigma, double gamma, long m,
+                                    const double *px, const double *py, double *u, double *v, afc_message *msg)
+{
+    afc_body *b;
+    afc_status st = body_at(S, delta, &b, msg);
+    if (st)
+        return st;
+    double *scratch = malloc((size_t)(5 * b->n + 1) * sizeof(double));
+    if (!scratch)
+        return afc_fail(msg, AFC_NO_MEMORY, "out of memory");
+    afc_cplx mp[MP_TERMS];
+    afc_multipole_of(b, sigma, gamma, mp);
+    for (long j = 0; j < m; j++) {
+        if (afc_body_is_far(b, px[j], py[j]))
+            afc_multipole_at(b, mp, px[j], py[j], u + j, v + j);
+        else
+            afc_body_velocity_near(b, sigma, gamma, px[j], py[j], u + j, v + j, scratch);
+    }
+    free(scratch);
+    return AFC_OK;
+}
+
+/* For state.c: the solver's pieces. */
+afc_state *afc_solver_state_(afc_solver *S) { return &S->s; }
+afc_state *afc_solver_scratch_(afc_solver *S) { return &S->next; }
+const afc_solver_config *afc_solver_config_(const afc_solver *S) { return &S->cfg; }
+void afc_solver_restored_(afc_solver *S)
+{
+    S->has_last = 0;
+    afc_state t = S->s;
+    S->s = S->next, S->next = t;
+}
