@@ -87,13 +87,14 @@ def plunge_force(lift: float, drag: float, speed: float, h_dot: float) -> float:
     return -(lift * speed + drag * h_dot) / math.hypot(speed, h_dot)
 
 
-def derivatives(state, lift: float, drag: float, moment: float, p: SectionParameters, inv_mass) -> tuple:
-    """Time derivative of [h, alpha, h_dot, alpha_dot] (SI, rad) under the held loads (floats)."""
+def derivatives(state, lift: float, drag: float, moment: float, p: SectionParameters) -> tuple:
+    """Time derivative of [h, alpha, h_dot, alpha_dot] (SI, rad) under the held loads (floats): the
+    mass matrix [[m, S], [S, I]] solved by Cramer's rule (plain floats round alike everywhere)."""
     h, a, hd, ad = state
-    f = np.array([plunge_force(lift, drag, p.V, hd) - p.c_h * hd - p.k_h * h,
-                  moment - p.c_alpha * ad - p.k_alpha * a])
-    hdd, add = (inv_mass @ f).tolist()
-    return hd, ad, hdd, add
+    f_h = plunge_force(lift, drag, p.V, hd) - p.c_h * hd - p.k_h * h
+    f_a = moment - p.c_alpha * ad - p.k_alpha * a
+    det = p.m * p.I - p.S * p.S
+    return hd, ad, (p.I * f_h - p.S * f_a) / det, (p.m * f_a - p.S * f_h) / det
 
 
 class TypicalSection:
@@ -116,7 +117,6 @@ class TypicalSection:
             raise AirfoilError(f"max_substep = {max_substep!r} must be finite and > 0")
         self.params = params
         self.max_substep = float(max_substep)
-        self._inv_mass = np.linalg.inv(params.mass_matrix)
         self.time = 0.0
         self.state = np.array([h0, alpha0, h_dot0, alpha_dot0], dtype=float)
         if not np.all(np.isfinite(self.state)):
@@ -124,7 +124,7 @@ class TypicalSection:
 
     def step(self, dt: float, lift: float, moment: float, drag: float = 0.0) -> np.ndarray:
         """Advance by dt [s] with lift [N], moment about the EA [N m] and drag [N] held."""
-        f = lambda y: derivatives(y, lift, drag, moment, self.params, self._inv_mass)
+        f = lambda y: derivatives(y, lift, drag, moment, self.params)
         self.state = integrate_held(f, self.state, dt, self.max_substep, {"L": lift, "M": moment, "D": drag},
                                     "typical section", self.time)
         self.time += dt

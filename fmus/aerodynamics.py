@@ -13,49 +13,49 @@ KINEMATICS = ("u", "w", "q", "theta", "delta", "w_gust")
 LOADS = dict(depends=KINEMATICS, initial_depends=("u", "w", "q", "delta", "w_gust", PARAMETERS))
 WIND = dict(depends=("u", "w"), initial_depends=("u", "w"))
 VARIABLES = (
-    Var("airfoil", "fixed", "String", "NACA4415", description="NACA designation or path to a .dat file"),
-    Var("n_panels", "fixed", "Integer", 100, description="number of panels", min=8, max=2000),
-    Var("chord", "fixed", start=1.0, unit="m", description="chord", min=1e-6),
-    Var("span", "fixed", start=1.0, unit="m", description="span (reference area chord * span)", min=1e-6),
-    Var("rho", "fixed", start=lib.dynamics.RHO_SEA_LEVEL, unit="kg/m3", description="air density", min=1e-9),
-    Var("x_cg", "fixed", start=0.25, unit="1",
+    Var("airfoil", 1, "fixed", "String", "NACA4415", description="NACA designation or path to a .dat file"),
+    Var("n_panels", 2, "fixed", "Integer", 100, description="number of panels", min=8, max=2000),
+    Var("chord", 3, "fixed", start=1.0, unit="m", description="chord", min=1e-6),
+    Var("span", 4, "fixed", start=1.0, unit="m", description="span (reference area chord * span)", min=1e-6),
+    Var("rho", 5, "fixed", start=lib.dynamics.RHO_SEA_LEVEL, unit="kg/m3", description="air density", min=1e-9),
+    Var("x_cg", 6, "fixed", start=0.25, unit="1",
         description="chord fraction of the reference point (velocity u, w given there, CM about it)"),
-    Var("hinge_x", "fixed", start=0.75, unit="1", description="flap hinge chord fraction",
+    Var("hinge_x", 7, "fixed", start=0.75, unit="1", description="flap hinge chord fraction",
         min=lib.flap.HINGE_RANGE[0], max=lib.flap.HINGE_RANGE[1]),
-    Var("start_mode", "fixed", "String", "steady", description="steady | impulsive"),
-    Var("wake_model", "fixed", "String", "free", description="free | prescribed"),
-    Var("core_radius", "fixed", start=0.02, unit="1", description="vortex core radius / chord", min=1e-6),
-    Var("wake_merge", "fixed", "Boolean", True, description="merge far-wake vortices"),
-    Var("shed_tol", "fixed", start=1e-9, unit="1", description="shed panel tolerance", min=1e-15),
-    Var("shed_max_iter", "fixed", "Integer", 50, description="shed panel iteration limit", min=1, max=10000),
-    Var("kernels", "fixed", "String", "auto",
+    Var("start_mode", 8, "fixed", "String", "steady", description="steady | impulsive"),
+    Var("wake_model", 9, "fixed", "String", "free", description="free | prescribed"),
+    Var("core_radius", 10, "fixed", start=0.02, unit="1", description="vortex core radius / chord", min=1e-6),
+    Var("wake_merge", 11, "fixed", "Boolean", True, description="merge far-wake vortices"),
+    Var("shed_tol", 12, "fixed", start=1e-9, unit="1", description="shed panel tolerance", min=1e-15),
+    Var("shed_max_iter", 13, "fixed", "Integer", 50, description="shed panel iteration limit", min=1, max=10000),
+    Var("kernels", 14, "fixed", "String", "auto",
         description="the flow of a step: compiled (the model core built into this FMU) | numpy (the "
                     "reference stages, same results to rounding) | auto (compiled where it loads)"),
-    Var("u", "input", start=0.0, unit="m/s",
+    Var("u", 15, "input", start=0.0, unit="m/s",
         description="body-axis x velocity of the reference point (0 until set: the air at rest)"),
-    Var("w", "input", start=0.0, unit="m/s", description="body-axis z velocity (down) of the reference point"),
-    Var("q", "input", start=0.0, unit="rad/s", display_unit="deg/s", description="pitch rate, nose up"),
-    Var("theta", "input", start=0.0, unit=R, display_unit=DEG, description="pitch angle, nose up"),
-    Var("delta", "input", start=0.0, unit=R, display_unit=DEG,
+    Var("w", 16, "input", start=0.0, unit="m/s", description="body-axis z velocity (down) of the reference point"),
+    Var("q", 17, "input", start=0.0, unit="rad/s", display_unit="deg/s", description="pitch rate, nose up"),
+    Var("theta", 18, "input", start=0.0, unit=R, display_unit=DEG, description="pitch angle, nose up"),
+    Var("delta", 19, "input", start=0.0, unit=R, display_unit=DEG,
         description="flap angle, trailing edge up", min=-lib.flap.DELTA_MAX, max=lib.flap.DELTA_MAX),
-    Var("w_gust", "input", start=0.0, unit="m/s", optional=True,
+    Var("w_gust", 20, "input", start=0.0, unit="m/s", optional=True,
         description="upward gust velocity of the air arriving at the leading edge (frozen, convected: "
                     "x behind the leading edge meets it x/V later)"),
-    Var("CL", "output", **LOADS, unit="1",
+    Var("CL", 21, "output", **LOADS, unit="1",
         description="lift coefficient (far field: rate of the flow's impulse; steady: Kutta-Joukowski)"),
-    Var("CD", "output", **LOADS, unit="1", description="drag coefficient (far field)"),
-    Var("CM", "output", **LOADS, unit="1",
+    Var("CD", 22, "output", **LOADS, unit="1", description="drag coefficient (far field)"),
+    Var("CM", 23, "output", **LOADS, unit="1",
         description="moment coefficient about the reference point, nose up (far field; steady: Blasius)"),
-    Var("CL_pressure", "output", **LOADS, unit="1", description="lift coefficient from the surface pressure"),
-    Var("CD_pressure", "output", **LOADS, unit="1", description="drag coefficient from the surface pressure"),
-    Var("CM_pressure", "output", **LOADS, unit="1", description="moment coefficient from the surface pressure"),
-    Var("alpha", "output", **WIND, unit=R, display_unit=DEG, description="angle of attack atan2(w, u)"),
-    Var("V", "output", **WIND, unit="m/s", description="airspeed of the reference point", min=0.0),
-    Var("L", "output", **LOADS, unit="N", description="lift"),
-    Var("D", "output", **LOADS, unit="N", description="drag"),
-    Var("M", "output", **LOADS, unit="N.m", description="pitching moment about the reference point"),
-    Var("Gamma", "output", **LOADS, unit="m2/s", description="bound circulation, clockwise (lifting) positive"),
-    Var("n_wake", "output", "Integer", 0, description="free wake vortices", **LOADS),
+    Var("CL_pressure", 24, "output", **LOADS, unit="1", description="lift coefficient from the surface pressure"),
+    Var("CD_pressure", 25, "output", **LOADS, unit="1", description="drag coefficient from the surface pressure"),
+    Var("CM_pressure", 26, "output", **LOADS, unit="1", description="moment coefficient from the surface pressure"),
+    Var("alpha", 27, "output", **WIND, unit=R, display_unit=DEG, description="angle of attack atan2(w, u)"),
+    Var("V", 28, "output", **WIND, unit="m/s", description="airspeed of the reference point", min=0.0),
+    Var("L", 29, "output", **LOADS, unit="N", description="lift"),
+    Var("D", 30, "output", **LOADS, unit="N", description="drag"),
+    Var("M", 31, "output", **LOADS, unit="N.m", description="pitching moment about the reference point"),
+    Var("Gamma", 32, "output", **LOADS, unit="m2/s", description="bound circulation, clockwise (lifting) positive"),
+    Var("n_wake", 33, "output", "Integer", 0, description="free wake vortices", **LOADS),
 )
 
 
@@ -142,7 +142,10 @@ class Aerodynamics(ModelSlave):
         u, w = inputs[0], inputs[1]
         result = self._solver.initialize(*inputs)
         if result is None and h is not None:  # impulsive: the airfoil moves over this step
-            result = self._solver.step(h, *inputs)
+            try:
+                result = self._solver.step(h, *inputs)
+            except lib.ShedPanelConvergenceError as exc:
+                raise StepDiscard(str(exc)) from None
         self._flowing = True
         self._publish(result, u, w)
 

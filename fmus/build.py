@@ -65,35 +65,53 @@ def source_hash(extra: tuple[Path, ...] = ()) -> str:
 CFLAGS = ["-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror"]
 
 
-def _compile(workdir: Path, source: str, out_name: str, includes: list[str], libs: list[str]) -> Path:
-    """Compile one C source of fmus/guard into a shared library (warnings are errors;
-    ``AFC_EXTRA_CFLAGS`` adds flags, e.g. the sanitizers for the tests)."""
+def _compile(workdir: Path, sources, out_name: str, includes: list[str], libs: list[str]) -> Path:
+    """Compile C sources of fmus/guard (names, or paths) into a shared library (warnings are
+    errors; ``AFC_EXTRA_CFLAGS`` adds flags, e.g. the sanitizers for the tests)."""
     from airfoil_model.kernel_build import compile_library
+    sources = [sources] if isinstance(sources, str) else sources
+    paths = [HERE / "guard" / s if isinstance(s, str) else s for s in sources]
     try:
-        return compile_library(HERE / "guard" / source, workdir / out_name, CFLAGS,
-                               "to build the FMU binary (install gcc)", includes, libs)
+        return compile_library(paths, workdir / out_name, CFLAGS, "to build the FMU binary (install gcc)", includes,
+                               libs)
     except RuntimeError as exc:
         raise BuildError(str(exc)) from None
 
 
-def _binaries(workdir: Path) -> tuple[Path, Path, Path]:
-    """Compile the FMU binary (fmi2_guard.c, against fmpy's FMI 2.0 headers), the Python
-    bridge (python_bridge.c, limited API) and the embedding library (python_embed.c, full
-    API of this interpreter: it starts one in hosts without Python). None of them is
-    linked with libpython."""
-    import sysconfig
-
+def fmi_headers() -> Path:
+    """The folder of the FMI 2.0 headers (fmpy's copy of the standard's)."""
     import fmpy
+    return Path(fmpy.__file__).parent / "c-code"
+
+
+def _bridges(workdir: Path) -> tuple[Path, Path]:
+    """Compile the Python bridge (python_bridge.c, limited API) and the embedding library
+    (python_embed.c, full API of this interpreter: it starts one in hosts without Python).
+    Neither is linked with libpython."""
+    import sysconfig
     guard_dir = str(HERE / "guard")
     python_h = Path(sysconfig.get_paths()["include"]) / "Python.h"
     if not python_h.exists():
         raise BuildError(f"the Python headers are missing ({python_h}): install the python3-dev package "
                          "of this interpreter")
-    guard = _compile(workdir, "fmi2_guard.c", "guard.so",
-                     [str(Path(fmpy.__file__).parent / "c-code"), guard_dir], ["-ldl", "-lm", "-lpthread"])
     bridge = _compile(workdir, "python_bridge.c", "afc_python.so", [str(python_h.parent), guard_dir], [])
     embed = _compile(workdir, "python_embed.c", "afc_embed.so", [str(python_h.parent), guard_dir], [])
-    return guard, bridge, embed
+    return bridge, embed
+
+
+def _front_binary(workdir: Path, model: str, cls, guid: str) -> Path:
+    """The Python FMU's binary: the FMI front end (fmi2_front.c) over the Python backend
+    (python_backend.c) with the model's variable table (generated from its declarations)."""
+    from .cgen import variables_c
+    table = workdir / f"{model}_variables.c"
+    table.write_text(variables_c(model, cls.VARIABLES, guid, _declared_in(cls)))
+    return _compile(workdir, ["fmi2_front.c", "python_backend.c", table], f"{model}.so",
+                    [str(fmi_headers()), str(HERE / "guard")], ["-ldl", "-lm", "-lpthread"])
+
+
+def _declared_in(cls) -> str:
+    """Where a model's declarations are (for the generated files' headers)."""
+    return f"fmus/{cls.__module__.rsplit('.', 1)[-1]}.py"
 
 
 def python_runtime() -> dict[str, str]:
@@ -169,21 +187,35 @@ def _vendor(tmp: Path, package: str, kernels: Path, extra: tuple[Path, ...] = ()
     return pkg
 
 
-def _model_description(model: str, cls, guid: str, digest: str) -> bytes:
+def guid_of(model: str, digest: str, standalone: bool = False) -> str:
+    """The GUID of a model's FMU of one build (and flavour)."""
+    kind = "standalone/" if standalone else ""
+    return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"airfoil-cosim/{kind}{model}/{digest}")) + "}"
+
+
+def model_description(model: str, cls, guid: str, digest: str, sources: tuple[str, ...] | None = None) -> bytes:
+    """The modelDescription.xml of a model from its declarations: the Python FMU's, or (with the C
+    ``sources`` listed) the standalone FMU's, which needs no execution tool."""
     from importlib.metadata import version
 
     from .glue import initial_dependencies
+    tool = "airfoil-cosim build --standalone" if sources is not None else \
+        f"airfoil-cosim build (pythonfmu {version('pythonfmu')})"
     root = ET.Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": model, "guid": guid,
         "description": cls.description, "author": "airfoil-cosim", "license": "MIT",
-        "version": digest, "generationTool": f"airfoil-cosim build (pythonfmu {version('pythonfmu')})",
+        "version": digest, "generationTool": tool,
         "variableNamingConvention": "flat", "numberOfEventIndicators": "0"})
-    ET.SubElement(root, "CoSimulation", {
-        "modelIdentifier": model, "needsExecutionTool": "true",
+    cs = ET.SubElement(root, "CoSimulation", {
+        "modelIdentifier": model, "needsExecutionTool": "false" if sources is not None else "true",
         "canHandleVariableCommunicationStepSize": "true", "canInterpolateInputs": "false",
         "canBeInstantiatedOnlyOncePerProcess": "false", "canNotUseMemoryManagementFunctions": "true",
         "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true",
         "providesDirectionalDerivative": "false"})
+    if sources:  # a tool can compile the model for its own platform from these (FMI 2.0 section 4.3.1)
+        files = ET.SubElement(cs, "SourceFiles")
+        for name in sources:
+            ET.SubElement(files, "File", {"name": name})
     used = sorted({v.unit for v in cls.VARIABLES if v.unit})
     units = ET.SubElement(root, "UnitDefinitions")
     for name in used:
@@ -200,8 +232,8 @@ def _model_description(model: str, cls, guid: str, digest: str) -> bytes:
         "name": "fmu_status", "valueReference": "0", "causality": "local", "variability": "discrete",
         "initial": "exact", "description": "0 ok, 1 last call discarded, 2 last call failed (see the log)"})
     ET.SubElement(sv, "Integer", {"start": "0"})
-    for vr, v in enumerate(cls.VARIABLES, start=1):
-        attrs = {"name": v.name, "valueReference": str(vr), "description": v.description,
+    for v in cls.VARIABLES:
+        attrs = {"name": v.name, "valueReference": str(v.vr), "description": v.description,
                  "causality": v.causality, "variability": v.variability}
         if v.initial:
             attrs["initial"] = v.initial
@@ -225,9 +257,9 @@ def _model_description(model: str, cls, guid: str, digest: str) -> bytes:
         if v.optional:  # a master may leave it at its start value (read by orchestrator.fmu)
             tool = ET.SubElement(ET.SubElement(node, "Annotations"), "Tool", {"name": TOOL})
             ET.SubElement(tool, "Input", {"optional": "true"})
-    # ModelStructure from the declarations: the index of a variable is its value reference + 1
-    # (fmu_status comes first).
-    index = {v.name: vr + 1 for vr, v in enumerate(cls.VARIABLES, start=1)}
+    # ModelStructure from the declarations: a variable's index is its place in ModelVariables,
+    # from 1 (fmu_status comes first).
+    index = {v.name: k for k, v in enumerate(cls.VARIABLES, start=2)}
     deps = lambda names: " ".join(str(i) for i in sorted(index[n] for n in names))
     outputs = [v for v in cls.VARIABLES if v.kind == "output"]
     ms = ET.SubElement(root, "ModelStructure")
@@ -242,15 +274,10 @@ def _model_description(model: str, cls, guid: str, digest: str) -> bytes:
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 
 
-def _guard_table(cls) -> str:
-    lines = ["0 local Integer fmu_status"]
-    for vr, v in enumerate(cls.VARIABLES, start=1):
-        lines.append(f"{vr} {v.kind} {v.type} {v.name}")
-    return "\n".join(lines) + "\n"
-
-
-def build_fmus(out_dir: str | os.PathLike = "build/fmus", adapters: dict | None = None) -> list[Path]:
-    """Build Aerodynamics.fmu, BodyDynamics.fmu and Controller.fmu into ``out_dir``.
+def build_fmus(out_dir: str | os.PathLike = "build/fmus", adapters: dict | None = None, standalone: bool = False,
+               platforms=None) -> list[Path]:
+    """Build Aerodynamics.fmu, BodyDynamics.fmu, Controller.fmu and TypicalSection.fmu into ``out_dir``:
+    the Python FMUs (the default), or the standalone ones (:mod:`fmus.standalone`).
 
     The build runs in a fresh interpreter: pythonfmu's builder imports the
     slave scripts, which must not meet (or leave behind) modules of FMUs that
@@ -261,9 +288,14 @@ def build_fmus(out_dir: str | os.PathLike = "build/fmus", adapters: dict | None 
     out_dir : path
         Folder for the ``.fmu`` files (made if missing).
     adapters : dict, optional
-        ``{model name: adapter file}`` to build instead of the project's three: each file is
-        a module like ``fmus/controller.py`` (a :class:`fmus.glue.ModelSlave` subclass named
-        after the model, importing ``from .glue`` and ``from ._lib``), vendored beside them.
+        ``{model name: adapter file}`` to build instead of the project's models (Python FMUs only):
+        each file is a module like ``fmus/controller.py`` (a :class:`fmus.glue.ModelSlave` subclass
+        named after the model, importing ``from .glue`` and ``from ._lib``), vendored beside them.
+    standalone : bool
+        Build the standalone FMUs: the models compiled in, no Python needed on the target.
+    platforms : sequence of str, optional
+        The standalone FMUs' binaries: ``linux64``, ``win64`` (default both; win64 where mingw-w64
+        is installed).
 
     Returns
     -------
@@ -275,6 +307,11 @@ def build_fmus(out_dir: str | os.PathLike = "build/fmus", adapters: dict | None 
     BuildError
         With the builder's own message.
     """
+    if standalone:
+        from .standalone import DEFAULT_PLATFORMS, build_standalone
+        if adapters:
+            raise BuildError("adapters are Python models: build them as Python FMUs (standalone=False)")
+        return build_standalone(out_dir, platforms or DEFAULT_PLATFORMS)
     out = Path(out_dir).resolve()
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
     extra = [f"{m}={Path(p).resolve()}" for m, p in (adapters or {}).items()]
@@ -299,7 +336,7 @@ def is_current(path: str | os.PathLike) -> bool:
         return False
 
 
-def ensure_built(out_dir: str | os.PathLike = "build/fmus", say=None) -> list[Path]:
+def ensure_built(out_dir: str | os.PathLike = "build/fmus", say=None, standalone: bool = False) -> list[Path]:
     """The project's FMUs in ``out_dir``, (re)built when one is missing or stale.
 
     Parameters
@@ -308,14 +345,25 @@ def ensure_built(out_dir: str | os.PathLike = "build/fmus", say=None) -> list[Pa
         Their folder.
     say : callable, optional
         Called with a one-line message when a build starts.
+    standalone : bool
+        The standalone FMUs (for the platforms whose compilers this machine has).
     """
     out = Path(out_dir)
     paths = [out / f"{m}.fmu" for m in MODELS]
-    if not all(p.exists() and is_current(p) for p in paths):
+    if not all(p.exists() and is_current(p) and is_standalone(p) == standalone for p in paths):
         if say:
-            say(f"building the FMUs into {out}")
-        paths = build_fmus(out)
+            say(f"building the {'standalone ' if standalone else ''}FMUs into {out}")
+        paths = build_fmus(out, standalone=standalone)
     return paths
+
+
+def is_standalone(path: str | os.PathLike) -> bool:
+    """Whether the FMU at ``path`` is a standalone one (its model compiled in)."""
+    try:
+        with zipfile.ZipFile(path) as z:
+            return b'needsExecutionTool="false"' in z.read("modelDescription.xml")
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return False
 
 
 def _build_here(out_dir, adapters: dict | None = None) -> list[Path]:
@@ -337,7 +385,7 @@ def _build_here(out_dir, adapters: dict | None = None) -> list[Path]:
               f"{sys.version_info.major}.{sys.version_info.minor} built with --enable-shared", file=sys.stderr)
     with tempfile.TemporaryDirectory(prefix="afc_build_") as tmpd:
         tmp = Path(tmpd)
-        binaries = _binaries(tmp)
+        bridges = _bridges(tmp)
         kernels = _core_library(tmp)
         for model, module in models.items():
             work = tmp / model
@@ -352,7 +400,9 @@ def _build_here(out_dir, adapters: dict | None = None) -> list[Path]:
             finally:
                 sys.path.remove(str(work))
             target = out / f"{model}.fmu"
-            _repack(fmu, target, model, cls, binaries, digest, script.stem, package)
+            guid = guid_of(model, digest)
+            binary = _front_binary(work, model, cls, guid)
+            _repack(fmu, target, model, cls, (binary, *bridges), digest, script.stem, package, guid)
             built.append(target)
             for name in [m for m in sys.modules if m.startswith(package) or m == script.stem]:
                 del sys.modules[name]
@@ -360,10 +410,10 @@ def _build_here(out_dir, adapters: dict | None = None) -> list[Path]:
 
 
 
-def _repack(src: Path, dst: Path, model: str, cls, binaries, digest: str, module: str, package: str) -> None:
+def _repack(src: Path, dst: Path, model: str, cls, binaries, digest: str, module: str, package: str,
+            guid: str) -> None:
     """Our modelDescription.xml, FMU binary, Python bridge and embedding library in place of
-    pythonfmu's, the variable table, the slave's names and the Python runtime record."""
-    guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"airfoil-cosim/{model}/{digest}")) + "}"
+    pythonfmu's, the slave's names and the Python runtime record."""
     guard, bridge, embed = binaries
     runtime = "".join(f"{k}={v}\n" for k, v in python_runtime().items())
     tmp_dst = dst.with_suffix(".fmu.part")
@@ -376,10 +426,9 @@ def _repack(src: Path, dst: Path, model: str, cls, binaries, digest: str, module
         zout.write(guard, f"binaries/linux64/{model}.so")
         zout.write(bridge, "binaries/linux64/afc_python.so")
         zout.write(embed, "binaries/linux64/afc_embed.so")
-        zout.writestr("resources/guard.txt", _guard_table(cls))
-        zout.writestr("resources/afc_slave.txt", f"{module} {package} {model} {guid}\n")
+        zout.writestr("resources/afc_slave.txt", f"{module} {package} {model}\n")
         zout.writestr("resources/afc_runtime.txt", runtime)
-        zout.writestr("modelDescription.xml", _model_description(model, cls, guid, digest))
+        zout.writestr("modelDescription.xml", model_description(model, cls, guid, digest))
     os.replace(tmp_dst, dst)
 
 

@@ -59,6 +59,9 @@ class Var:
     ----------
     name : str
         FMI name.
+    vr : int
+        Value reference (>= 1; 0 is ``fmu_status``): written here once and never reused, so a
+        reordered declaration cannot change a system's wiring.
     kind : {"fixed", "input", "output"}
         Fixed parameter, input or output.
     type : {"Real", "Integer", "String", "Boolean"}
@@ -82,6 +85,7 @@ class Var:
     """
 
     name: str
+    vr: int
     kind: str
     type: str = "Real"
     start: object = 0.0
@@ -95,6 +99,8 @@ class Var:
     optional: bool = False
 
     def __post_init__(self):
+        if isinstance(self.vr, bool) or not isinstance(self.vr, int) or not 1 <= self.vr < 100000:
+            raise ValueError(f"variable {self.name}: value reference {self.vr!r} is not an integer in [1, 100000)")
         if self.kind not in ("fixed", "input", "output"):
             raise ValueError(f"variable {self.name}: kind {self.kind!r} is not fixed, input or output")
         if self.type not in ("Real", "Integer", "String", "Boolean"):
@@ -118,6 +124,22 @@ class Var:
     def initial(self) -> str | None:
         """FMI initial: exact for parameters, calculated for outputs, none for inputs."""
         return {"fixed": "exact", "output": "calculated"}.get(self.kind)
+
+
+def check_declarations(variables) -> None:
+    """Refuse a declaration list with a name or value reference twice (ValueError naming it)."""
+    seen_names, seen_vrs = {}, {}
+    for v in variables:
+        if v.name in seen_names or v.name == "fmu_status":
+            raise ValueError(f"variable name {v.name!r} is declared twice")
+        if v.vr in seen_vrs:
+            raise ValueError(f"value reference {v.vr} is declared for both {seen_vrs[v.vr]} and {v.name}")
+        seen_names[v.name], seen_vrs[v.vr] = v, v.name
+
+
+def real_buffer_size(variables) -> int:
+    """The Real values' buffer length: the largest value reference + 1 (0 is fmu_status)."""
+    return max((v.vr for v in variables), default=0) + 1
 
 
 def initial_dependencies(variables, v: Var) -> list[str]:
@@ -211,7 +233,8 @@ class ModelSlave(Fmi2Slave):
         buffer = kwargs.pop("real_buffer", None)
         self.fmu_guid = str(kwargs.pop("guid", "") or "")  # names the FMU in serialized states
         super().__init__(**kwargs)
-        n = len(self.VARIABLES) + 1
+        check_declarations(self.VARIABLES)
+        n = real_buffer_size(self.VARIABLES)
         if buffer is None:
             buffer = memoryview(array("d", bytes(8 * n)))
         if buffer.format != "d" or len(buffer) != n:
@@ -219,7 +242,7 @@ class ModelSlave(Fmi2Slave):
                              f"expected {n} doubles")
         self.fmu_status = OK
         self._real = buffer
-        index = {v.name: vr for vr, v in enumerate(self.VARIABLES, start=1) if v.type == "Real"}
+        index = {v.name: v.vr for v in self.VARIABLES if v.type == "Real"}
         self.values = Values(buffer, index,
                              {v.name: _CONVERT[v.type](v.start) for v in self.VARIABLES if v.type != "Real"})
         for v in self.VARIABLES:
@@ -235,9 +258,9 @@ class ModelSlave(Fmi2Slave):
             self.register_variable(self._make(v))
         # The hot path: inputs() -> the Real inputs in declaration order (SI units, a tuple), one
         # read of the buffer; the outputs' positions by name (publish, output_writer).
-        self.inputs = _reader(buffer, [vr for vr, v in enumerate(self.VARIABLES, 1)
-                                       if v.type == "Real" and v.kind == "input"])
-        self._out = {v.name: vr for vr, v in enumerate(self.VARIABLES, 1) if v.type == "Real" and v.kind == "output"}
+        self.inputs = _reader(buffer, [v.vr for v in self.VARIABLES if v.type == "Real" and v.kind == "input"])
+        self._out = {v.name: v.vr for v in self.VARIABLES if v.type == "Real" and v.kind == "output"}
+        self._by_vr = {v.vr: v for v in self.VARIABLES}
 
     def publish(self, **values: float) -> None:
         """Set Real outputs by name (SI units)."""
@@ -279,7 +302,7 @@ class ModelSlave(Fmi2Slave):
     def set_integer(self, vrs, values):
         self.fmu_status = OK
         for vr, value in zip(vrs, values):  # an Integer sizes arrays and loops: its range is enforced
-            v = self.VARIABLES[vr - 1] if 0 < vr <= len(self.VARIABLES) else None
+            v = self._by_vr.get(vr)
             if v is not None and ((v.min is not None and value < v.min) or (v.max is not None and value > v.max)):
                 self.fail(f"parameter {v.name} = {value} is outside [{v.min}, {v.max}]")
                 return

@@ -50,12 +50,11 @@ def test_code_is_vendored_under_a_build_hash(built_fmus):
     """Each FMU carries the library under _afc_<hash>, and the running FMU uses exactly that code."""
     with zipfile.ZipFile(built_fmus["Aerodynamics"]) as z:
         names = z.namelist()
-        guard = z.read("resources/guard.txt").decode()
     packages = {n.split("/")[1] for n in names if n.startswith("resources/_afc_")}
     assert len(packages) == 1
     package = packages.pop()
     assert f"resources/{package}/airfoil_model/panel_unsteady.py" in names
-    assert guard.startswith("0 local Integer fmu_status")
+    assert f"resources/{package}/airfoil_model/core/solver.c" in names  # the digest of the core checked at load
     f = OpenFMU(built_fmus["Aerodynamics"]).initialize()
     try:
         assert f"{package}.airfoil_model.panel_unsteady" in sys.modules

@@ -13,13 +13,13 @@ ADAPTER = textwrap.dedent('''
     from .glue import ModelSlave, Var
 
     VARIABLES = (
-        Var("k", "fixed", start=2.0, unit="1", description="gain", min=-10.0, max=10.0),
-        Var("n", "fixed", "Integer", 1, description="multiplier", min=1, max=10),
-        Var("label", "fixed", "String", "gain", description="a name"),
-        Var("enabled", "fixed", "Boolean", True, description="gain on"),
-        Var("u", "input", start=0.0, unit="rad", display_unit="deg", description="input angle"),
-        Var("y", "output", unit="rad", display_unit="deg", description="output angle", depends=("u",)),
-        Var("count", "output", "Integer", 0, description="steps taken"),
+        Var("k", 1, "fixed", start=2.0, unit="1", description="gain", min=-10.0, max=10.0),
+        Var("n", 2, "fixed", "Integer", 1, description="multiplier", min=1, max=10),
+        Var("label", 3, "fixed", "String", "gain", description="a name"),
+        Var("enabled", 4, "fixed", "Boolean", True, description="gain on"),
+        Var("u", 5, "input", start=0.0, unit="rad", display_unit="deg", description="input angle"),
+        Var("y", 6, "output", unit="rad", display_unit="deg", description="output angle", depends=("u",)),
+        Var("count", 7, "output", "Integer", 0, description="steps taken"),
     )
 
 
@@ -82,15 +82,30 @@ def test_model_description_comes_from_the_declaration(gain):
     assert initial["y"] == initial["count"] == {"k", "n", "label", "enabled", "u"}
 
 
-def test_binary_table_comes_from_the_declaration(gain):
-    """The binary's variable table lists every declared variable with its value reference."""
+def test_binary_table_comes_from_the_declaration(gain, tmp_path):
+    """The variable table compiled into the binary (generated from the declarations) lists every
+    variable of the modelDescription with its value reference, causality and type."""
+    import ctypes
+
+    class Variable(ctypes.Structure):
+        _fields_ = [("vr", ctypes.c_uint), ("kind", ctypes.c_ubyte), ("type", ctypes.c_ubyte),
+                    ("name", ctypes.c_char_p), ("start", ctypes.c_double), ("start_string", ctypes.c_char_p),
+                    ("has_min", ctypes.c_int), ("has_max", ctypes.c_int), ("min", ctypes.c_double),
+                    ("max", ctypes.c_double)]
+
+    class Info(ctypes.Structure):
+        _fields_ = [("model", ctypes.c_char_p), ("guid", ctypes.c_char_p), ("n_vars", ctypes.c_uint),
+                    ("vars", ctypes.POINTER(Variable)), ("n_values", ctypes.c_uint)]
+
     with zipfile.ZipFile(gain) as z:
-        table = z.read("resources/guard.txt").decode().split("\n")
+        z.extract("binaries/linux64/Gain.so", tmp_path)
+    info = Info.in_dll(ctypes.CDLL(str(tmp_path / "binaries/linux64/Gain.so")), "AFC_MODEL_INFO")
+    kinds, types = ("fixed", "input", "output", "local"), ("Real", "Integer", "Boolean", "String")
+    table = [(v.vr, kinds[v.kind], types[v.type], v.name.decode()) for v in info.vars[:info.n_vars]]
     md = read_model_description(str(gain))
-    expected = ["0 local Integer fmu_status"] + [
-        f"{x.valueReference} {'fixed' if x.causality == 'parameter' else x.causality} {x.type} {x.name}"
-        for x in md.modelVariables if x.name != "fmu_status"]
-    assert table[:-1] == expected
+    assert info.guid.decode() == md.guid
+    assert table == [(x.valueReference, "fixed" if x.causality == "parameter" else x.causality, x.type, x.name)
+                     for x in md.modelVariables]
 
 
 def test_values_through_fmpy(gain):
@@ -124,8 +139,8 @@ def test_inputs_and_outputs_reach_their_value_references_in_any_order():
     from fmus.glue import ModelSlave, Var
 
     class Mixed(ModelSlave):
-        VARIABLES = (Var("a", "input", start=1.0), Var("y", "output"), Var("b", "input", start=2.0),
-                     Var("c", "output"), Var("d", "output"))
+        VARIABLES = (Var("a", 1, "input", start=1.0), Var("y", 2, "output"), Var("b", 3, "input", start=2.0),
+                     Var("c", 4, "output"), Var("d", 5, "output"))
 
     slave = Mixed(instance_name="mixed", resources=".")
     assert slave.inputs() == (1.0, 2.0)  # a and b are not neighbours
@@ -134,3 +149,27 @@ def test_inputs_and_outputs_reach_their_value_references_in_any_order():
     slave.output_writer(("c", "d"))(3.0, 4.0)  # neighbours: one block
     slave.output_writer(("y", "d"))(5.0, 6.0)  # not neighbours
     assert [slave.values[n] for n in ("y", "c", "d", "a", "b")] == [5.0, 3.0, 6.0, -3.5, 2.0]
+
+
+def test_value_references_are_the_declarations_own_and_unique():
+    """A value reference is declared with its variable (a reordered list keeps every one), and a
+    name or a value reference declared twice is refused."""
+    from fmus.glue import ModelSlave, Var
+
+    class Reordered(ModelSlave):
+        VARIABLES = (Var("y", 7, "output"), Var("a", 3, "input", start=1.0), Var("b", 5, "input", start=2.0))
+
+    slave = Reordered(instance_name="reordered", resources=".")
+    assert slave.inputs() == (1.0, 2.0)
+    assert len(slave._real) == 8  # up to the largest value reference
+    slave.publish(y=4.0)
+    assert slave._real[7] == 4.0
+
+    for variables, needle in [((Var("a", 1, "input"), Var("b", 1, "input")), "value reference 1"),
+                              ((Var("a", 1, "input"), Var("a", 2, "input")), "'a' is declared twice")]:
+        class Twice(ModelSlave):
+            VARIABLES = variables
+        with pytest.raises(ValueError, match=needle):
+            Twice(instance_name="twice", resources=".")
+    with pytest.raises(ValueError, match="value reference 0"):
+        Var("z", 0, "input")

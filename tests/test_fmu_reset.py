@@ -44,8 +44,11 @@ def test_reset_forgets_parameters_and_recovers_from_a_failed_initialization(buil
         with pytest.raises(FMICallException):
             f.fmu.exitInitializationMode()
         f.fmu.reset()
+        f.fmu.setupExperiment(startTime=0.0)
+        f.fmu.enterInitializationMode()  # (values are read from Initialization Mode on: FMI 2.0)
         assert f.get("chord") == 1.0 and f.fmu.getString([f.vr["airfoil"]]) == [b"NACA4415"]
-        f.initialize(n_panels=40, u=20.0)
+        f.set(n_panels=40, u=20.0)
+        f.fmu.exitInitializationMode()
         f.fmu.doStep(0.0, 0.01)
         assert 0.3 < f.get("CL") < 0.6  # NACA 4415 at 0 deg: CL about 0.45 (steady start)
     finally:

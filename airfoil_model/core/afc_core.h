@@ -174,7 +174,6 @@ typedef struct {
 
 typedef struct {
     afc_section_parameters p;
-    double inv_mass[4];
     double max_substep, time;
     double state[4];  /* h, alpha, h_dot, alpha_dot */
 } afc_typical_section;

@@ -3,10 +3,10 @@
  * The numpy reference: airfoil_model/naca.py, datfile.py, contour.py, geometry.py (the same
  * formulas and the same messages). Chord units, leading edge at (0, 0), trailing edge at
  * (1, 0), nodes clockwise from the trailing edge along the lower surface. */
+#include "internal.h"
+
 #include <errno.h>
 #include <sys/stat.h>
-
-#include "internal.h"
 
 #define MIN_POINTS 5
 #define DUPLICATE_TOL 1e-10

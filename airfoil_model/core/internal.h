@@ -2,6 +2,12 @@
 #ifndef AFC_INTERNAL_H
 #define AFC_INTERNAL_H
 
+/* Under mingw-w64, C99's printf and strtod (msvcrt's write 1e-005 and may round otherwise): before
+   any system header. */
+#if defined(_WIN32) && !defined(__USE_MINGW_ANSI_STDIO)
+#define __USE_MINGW_ANSI_STDIO 1
+#endif
+
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -23,7 +29,9 @@
 #define AFC_PI 3.14159265358979323846
 #define INV_2PI (0.5 / AFC_PI)
 
-#if defined(__GNUC__)
+#if defined(__GNUC__) && defined(_WIN32)
+#define AFC_PRINTF(a, b) __attribute__((format(gnu_printf, a, b)))  /* mingw-w64's C99 printf */
+#elif defined(__GNUC__)
 #define AFC_PRINTF(a, b) __attribute__((format(printf, a, b)))
 #else
 #define AFC_PRINTF(a, b)
