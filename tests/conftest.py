@@ -12,35 +12,54 @@ def built_fmus(tmp_path_factory):
     return {p.stem: p for p in build_fmus(out)}
 
 
-def _opened(built_fmus, model):
+@pytest.fixture(scope="session")
+def standalone_fmus(tmp_path_factory):
+    """The standalone FMUs (the models compiled in, linux64 binaries), built once per test
+    session: {model name: path}."""
+    from fmus.build import build_fmus
+    out = tmp_path_factory.mktemp("standalone")
+    return {p.stem: p for p in build_fmus(out, standalone=True, platforms=("linux64",))}
+
+
+FLAVOURS = ("python", "standalone")
+
+
+@pytest.fixture(params=FLAVOURS)
+def flavour_fmus(request):
+    """The FMUs of each flavour in turn, the Python ones and the standalone ones (a test of
+    behaviour both must share runs once for each): {model name: path}."""
+    return request.getfixturevalue("built_fmus" if request.param == "python" else "standalone_fmus")
+
+
+def _opened(fmus, model):
     from tests.fmu_helpers import OpenFMU
-    f = OpenFMU(built_fmus[model])
+    f = OpenFMU(fmus[model])
     yield f
     f.close()
 
 
 @pytest.fixture
-def aero(built_fmus):
-    """A fresh Aerodynamics instance (closed after the test)."""
-    yield from _opened(built_fmus, "Aerodynamics")
+def aero(flavour_fmus):
+    """A fresh Aerodynamics instance of each flavour (closed after the test)."""
+    yield from _opened(flavour_fmus, "Aerodynamics")
 
 
 @pytest.fixture
-def body(built_fmus):
-    """A fresh BodyDynamics instance (closed after the test)."""
-    yield from _opened(built_fmus, "BodyDynamics")
+def body(flavour_fmus):
+    """A fresh BodyDynamics instance of each flavour (closed after the test)."""
+    yield from _opened(flavour_fmus, "BodyDynamics")
 
 
 @pytest.fixture
-def controller(built_fmus):
-    """A fresh Controller instance (closed after the test)."""
-    yield from _opened(built_fmus, "Controller")
+def controller(flavour_fmus):
+    """A fresh Controller instance of each flavour (closed after the test)."""
+    yield from _opened(flavour_fmus, "Controller")
 
 
 @pytest.fixture
-def section(built_fmus):
-    """A fresh TypicalSection instance (closed after the test)."""
-    yield from _opened(built_fmus, "TypicalSection")
+def section(flavour_fmus):
+    """A fresh TypicalSection instance of each flavour (closed after the test)."""
+    yield from _opened(flavour_fmus, "TypicalSection")
 
 
 def pytest_sessionfinish(session, exitstatus):

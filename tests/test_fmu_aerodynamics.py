@@ -89,13 +89,13 @@ def test_variable_communication_steps(aero):
     assert aero.get("n_wake") >= 2 and np.isfinite(aero.get("CL"))
 
 
-def test_simulate_fmu_with_an_input_table(built_fmus):
+def test_simulate_fmu_with_an_input_table(flavour_fmus):
     """fmpy.simulate_fmu with an input table: a step in w raises CL towards its new steady value."""
     w1 = V * math.tan(A)
     rows = [(0.0, V, 0.0), (0.05, V, 0.0), (0.0501, V, w1), (0.5, V, w1)]
     signals = np.array([r + (0.0, 0.0, 0.0) for r in rows],
                        dtype=[(n, np.float64) for n in ("time", "u", "w", "q", "theta", "delta")])
-    result = simulate_fmu(str(built_fmus["Aerodynamics"]), start_time=0.0, stop_time=0.5,
+    result = simulate_fmu(str(flavour_fmus["Aerodynamics"]), start_time=0.0, stop_time=0.5,
                           output_interval=0.005, input=signals, output=["CL", "alpha"],
                           start_values={"airfoil": "NACA0004", "n_panels": 80, "u": V,
                                         "wake_model": "prescribed"})

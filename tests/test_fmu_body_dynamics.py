@@ -41,9 +41,9 @@ def test_rollback_and_replay_is_bit_identical(body):
     assert body.get("u", "w", "q", "theta", "x", "z") == first
 
 
-def test_simulate_fmu_constant_moment(built_fmus):
+def test_simulate_fmu_constant_moment(flavour_fmus):
     """fmpy.simulate_fmu: a constant CM at g = 0 and constant speed gives the quadratic pitch."""
-    result = simulate_fmu(str(built_fmus["BodyDynamics"]), stop_time=2.0, output_interval=0.01,
+    result = simulate_fmu(str(flavour_fmus["BodyDynamics"]), stop_time=2.0, output_interval=0.01,
                           start_values={"g": 0.0, "u0": 40.0, "I": 6.38, "CM": -0.002, "rho": 1.0},
                           output=["theta", "V"])
     moment = 0.5 * 1.0 * 40.0**2 * 1.0 * 1.0 * -0.002

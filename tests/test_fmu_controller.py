@@ -80,13 +80,13 @@ def test_rollback_and_replay_is_bit_identical(controller):
     assert run() == first
 
 
-def test_simulate_fmu_with_an_input_table(built_fmus):
+def test_simulate_fmu_with_an_input_table(flavour_fmus):
     """fmpy.simulate_fmu with a pitch ramp: the bang-bang output switches where the table says."""
     from fmpy import simulate_fmu
     rows = [(0.0, D(-3.0)), (1.0, D(7.0))]
     signals = np.array([r + (0.0, 0.0, 0.0) for r in rows],
                        dtype=[(n, np.float64) for n in ("time", "theta", "q", "h", "h_dot")])
-    result = simulate_fmu(str(built_fmus["Controller"]), stop_time=1.0, output_interval=0.01,
+    result = simulate_fmu(str(flavour_fmus["Controller"]), stop_time=1.0, output_interval=0.01,
                           input=signals, output=["delta"],
                           start_values={"mode": "bangbang", "theta_ref": D(2.0), "tolerance": D(1.0),
                                         "delta_pos": D(12.0), "delta_neg": 0.0, "delta_band": D(8.8)})

@@ -99,9 +99,9 @@ def test_shed_panel_non_convergence_discards(aero):
     assert any("did not converge" in m for _, m in aero.messages)
 
 
-def test_do_step_before_initialization_is_refused(built_fmus):
+def test_do_step_before_initialization_is_refused(flavour_fmus):
     """doStep in the instantiated state returns fmi2Error (FMI 2.0 state machine)."""
-    f = OpenFMU(built_fmus["BodyDynamics"])
+    f = OpenFMU(flavour_fmus["BodyDynamics"])
     try:
         assert status_of(f.fmu.doStep, 0.0, 0.01) == 3
         assert any("not allowed in instantiated" in m for m in f.errors())
@@ -111,9 +111,9 @@ def test_do_step_before_initialization_is_refused(built_fmus):
 
 @pytest.mark.parametrize("model, name", [("Aerodynamics", "chord"), ("BodyDynamics", "m"),
                                          ("Controller", "kp")])
-def test_fixed_parameter_after_initialization_is_refused(built_fmus, model, name):
+def test_fixed_parameter_after_initialization_is_refused(flavour_fmus, model, name):
     """Setting a fixed parameter in step mode returns fmi2Error naming it."""
-    f = OpenFMU(built_fmus[model]).initialize()
+    f = OpenFMU(flavour_fmus[model]).initialize()
     try:
         assert status_of(f.fmu.setReal, [f.vr[name]], [2.0]) == 3
         assert any(f"fixed parameter {name}" in m for m in f.errors())
@@ -121,25 +121,25 @@ def test_fixed_parameter_after_initialization_is_refused(built_fmus, model, name
         f.close()
 
 
-def test_outputs_cannot_be_set(built_fmus):
+def test_outputs_cannot_be_set(flavour_fmus):
     """An output is not settable: fmi2Error."""
-    f = OpenFMU(built_fmus["BodyDynamics"]).initialize()
+    f = OpenFMU(flavour_fmus["BodyDynamics"]).initialize()
     try:
         assert status_of(f.fmu.setReal, [f.vr["h"]], [1.0]) == 3
     finally:
         f.close()
 
 
-def test_host_survives_and_instances_can_be_made_again(built_fmus):
+def test_host_survives_and_instances_can_be_made_again(flavour_fmus):
     """After every kind of error the instance frees cleanly and a new one works."""
     for _ in range(3):
-        f = OpenFMU(built_fmus["Aerodynamics"])
+        f = OpenFMU(flavour_fmus["Aerodynamics"])
         f.fmu.setupExperiment(startTime=0.0)
         f.fmu.enterInitializationMode()
         f.set(airfoil="bogus")
         status_of(f.fmu.exitInitializationMode)
         f.fmu.freeInstance()
-    g = OpenFMU(built_fmus["Aerodynamics"]).initialize(airfoil="NACA0012", n_panels=40)
+    g = OpenFMU(flavour_fmus["Aerodynamics"]).initialize(airfoil="NACA0012", n_panels=40)
     g.fmu.doStep(0.0, 0.01)
     g.close()
 
@@ -210,9 +210,9 @@ def test_python_exception_is_an_error_with_its_traceback(built_fmus):
         f.close()
 
 
-def test_garbage_state_bytes_are_refused_with_a_reason(built_fmus):
+def test_garbage_state_bytes_are_refused_with_a_reason(flavour_fmus):
     """Bytes that are not a serialized state are fmi2Error with a one-line reason, not code run."""
-    f = OpenFMU(built_fmus["BodyDynamics"]).initialize()
+    f = OpenFMU(flavour_fmus["BodyDynamics"]).initialize()
     try:
         assert status_of(f.fmu.deSerializeFMUstate, b"certainly not a state") == 3
         assert any("not an airfoil-cosim FMU state" in m for m in f.errors()), f.errors()
@@ -221,9 +221,9 @@ def test_garbage_state_bytes_are_refused_with_a_reason(built_fmus):
         f.close()
 
 
-def test_value_reference_of_another_type_is_refused(built_fmus):
+def test_value_reference_of_another_type_is_refused(flavour_fmus):
     """getReal of an Integer variable, or getInteger of a Real one, is fmi2Error naming both types."""
-    f = OpenFMU(built_fmus["Aerodynamics"]).initialize(n_panels=40)
+    f = OpenFMU(flavour_fmus["Aerodynamics"]).initialize(n_panels=40)
     try:
         assert status_of(f.fmu.getReal, [f.vr["n_wake"]]) == 3
         assert status_of(f.fmu.getInteger, [f.vr["CL"]]) == 3

@@ -58,11 +58,11 @@ def test_body_outputs_in_initialization_mode_are_the_initial_state(body):
     assert body.get("u", "w", "theta", "h", "alpha") == [u, w, theta, h, alpha]
 
 
-def test_initial_unknowns_list_their_real_dependencies(built_fmus):
+def test_initial_unknowns_list_their_real_dependencies(flavour_fmus):
     """ModelStructure/InitialUnknowns: alpha depends on u and w only, the loads on u, w, q, delta
     and the parameters; the body's state on its initial-state parameters only."""
     def deps(model):
-        md = read_model_description(str(built_fmus[model]))
+        md = read_model_description(str(flavour_fmus[model]))
         return {u.variable.name: {d.name for d in u.dependencies} for u in md.initialUnknowns}
     aero, body, ctrl = deps("Aerodynamics"), deps("BodyDynamics"), deps("Controller")
     assert aero["alpha"] == aero["V"] == {"u", "w"}
@@ -86,13 +86,13 @@ def test_bad_parameters_are_reported_when_outputs_are_read(aero):
 
 # -------------------------------------------------- rest before the flow starts
 @pytest.mark.parametrize("start", ["steady", "impulsive"])
-def test_zero_airspeed_before_the_start_is_rest(built_fmus, start):
+def test_zero_airspeed_before_the_start_is_rest(flavour_fmus, start):
     """Fed zeros first (as masters that exchange late do), the Aerodynamics FMU reports zero loads
     at initialization and in steps, then starts its flow where the airspeed first becomes
     positive: the loads equal those of an FMU started there."""
     kin = dict(u=15.0, w=1.2, q=0.0, theta=0.0)
-    f = OpenFMU(built_fmus["Aerodynamics"]).initialize(**AERO, start_mode=start, u=0.0, w=0.0)
-    ref = OpenFMU(built_fmus["Aerodynamics"]).initialize(**AERO, start_mode=start, **kin)
+    f = OpenFMU(flavour_fmus["Aerodynamics"]).initialize(**AERO, start_mode=start, u=0.0, w=0.0)
+    ref = OpenFMU(flavour_fmus["Aerodynamics"]).initialize(**AERO, start_mode=start, **kin)
     try:
         assert f.get(*LOADS) == [0.0] * len(LOADS)
         for n in range(3):

@@ -22,10 +22,10 @@ def run(f, params, outputs, steps=5):
 
 
 @pytest.mark.parametrize("model", sorted(RUNS))
-def test_reset_replays_the_first_run_bit_for_bit(built_fmus, model):
+def test_reset_replays_the_first_run_bit_for_bit(flavour_fmus, model):
     """After fmi2Reset the same calls give exactly the first run's outputs (no state survives)."""
     params, outputs = RUNS[model]
-    f = OpenFMU(built_fmus[model])
+    f = OpenFMU(flavour_fmus[model])
     try:
         first = run(f, params, outputs)
         f.fmu.reset()
@@ -34,9 +34,9 @@ def test_reset_replays_the_first_run_bit_for_bit(built_fmus, model):
         f.fmu.freeInstance()
 
 
-def test_reset_forgets_parameters_and_recovers_from_a_failed_initialization(built_fmus):
+def test_reset_forgets_parameters_and_recovers_from_a_failed_initialization(flavour_fmus):
     """A reset after a failed initialization gives start values again and a working instance."""
-    f = OpenFMU(built_fmus["Aerodynamics"])
+    f = OpenFMU(flavour_fmus["Aerodynamics"])
     try:
         f.fmu.setupExperiment(startTime=0.0)
         f.fmu.enterInitializationMode()

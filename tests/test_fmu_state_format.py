@@ -79,12 +79,12 @@ def test_truncation_and_any_flipped_bit_are_detected():
                 loads(bytes(bad), GUID)
 
 
-def test_an_fmu_refuses_another_fmus_and_damaged_states(built_fmus):
+def test_an_fmu_refuses_another_fmus_and_damaged_states(flavour_fmus):
     """Through FMI: the Aerodynamics state given to the Controller, a truncated and an altered
     state are fmi2Error with the reason logged; the intact one restores bit for bit."""
     from fmpy.fmi1 import FMICallException
-    aero = OpenFMU(built_fmus["Aerodynamics"]).initialize(n_panels=40, u=10.0, w=0.5)
-    ctrl = OpenFMU(built_fmus["Controller"], instance="ctrl").initialize()
+    aero = OpenFMU(flavour_fmus["Aerodynamics"]).initialize(n_panels=40, u=10.0, w=0.5)
+    ctrl = OpenFMU(flavour_fmus["Controller"], instance="ctrl").initialize()
     try:
         aero.fmu.doStep(0.0, 0.01)
         blob = aero.fmu.serializeFMUstate(aero.fmu.getFMUstate())
@@ -106,11 +106,11 @@ def test_an_fmu_refuses_another_fmus_and_damaged_states(built_fmus):
         ctrl.close()
 
 
-def test_a_refused_state_leaves_the_state_given_untouched(built_fmus):
+def test_a_refused_state_leaves_the_state_given_untouched(flavour_fmus):
     """Deserializing damaged bytes into an existing FMU state is fmi2Error and that state still
     restores the instance bit for bit (a failed call loses nothing)."""
     import ctypes
-    f = OpenFMU(built_fmus["BodyDynamics"], instance="untouched").initialize(CL=0.3)
+    f = OpenFMU(flavour_fmus["BodyDynamics"], instance="untouched").initialize(CL=0.3)
     try:
         f.fmu.doStep(0.0, 0.01)
         state = f.fmu.getFMUstate()

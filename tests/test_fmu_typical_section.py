@@ -20,10 +20,10 @@ def _modal_response(p, x0, t):
     return (modes * q0) @ np.cos(np.outer(np.sqrt(w2), t))
 
 
-def test_free_vibration_is_the_two_mode_solution(built_fmus):
+def test_free_vibration_is_the_two_mode_solution(flavour_fmus):
     """Released from 1 deg of pitch without air loads, h and alpha follow the exact two-mode solution."""
     alpha0 = math.radians(1.0)
-    r = simulate_fmu(str(built_fmus["TypicalSection"]), stop_time=1.0, output_interval=0.002,
+    r = simulate_fmu(str(flavour_fmus["TypicalSection"]), stop_time=1.0, output_interval=0.002,
                      start_values=dict(SECTION, alpha0=alpha0, max_substep=5e-4), output=["plunge", "pitch"])
     exact = _modal_response(SECTION, [0.0, alpha0], r["time"])
     assert_allclose(r["plunge"], exact[0], atol=1e-7 * alpha0)  # RK4 at w h <= 0.03
@@ -31,10 +31,10 @@ def test_free_vibration_is_the_two_mode_solution(built_fmus):
     assert np.ptp(r["plunge"]) > 0.05 * SECTION["S"] / SECTION["m"] * alpha0  # the coupling acts
 
 
-def test_damped_plunge_decays_at_the_analytic_rate(built_fmus):
+def test_damped_plunge_decays_at_the_analytic_rate(flavour_fmus):
     """With S = 0, plunge alone is a damped oscillator: h(t) = h0 e^(-z w t)(cos wd t + z w/wd sin wd t)."""
     p = dict(SECTION, S=0.0, c_h=30.0)
-    r = simulate_fmu(str(built_fmus["TypicalSection"]), stop_time=1.0, output_interval=0.002,
+    r = simulate_fmu(str(flavour_fmus["TypicalSection"]), stop_time=1.0, output_interval=0.002,
                      start_values=dict(p, h0=0.01, max_substep=5e-4), output=["plunge", "pitch"])
     w = math.sqrt(p["k_h"] / p["m"])
     z = p["c_h"] / (2 * math.sqrt(p["k_h"] * p["m"]))
@@ -86,12 +86,12 @@ def test_rollback_and_replay_is_bit_identical(section):
 @pytest.mark.parametrize("bad, needle", [
     (dict(m=0.0), "m"), (dict(I=-1.0), "I"), (dict(k_h=0.0), "k_h"), (dict(k_alpha=-5.0), "k_alpha"),
     (dict(S=4.0), "S^2"), (dict(c_alpha=-1.0), "c_alpha"), (dict(V=0.0), "V")])
-def test_bad_parameters_are_refused_by_name(built_fmus, bad, needle):
+def test_bad_parameters_are_refused_by_name(flavour_fmus, bad, needle):
     """Non-positive mass, inertia, stiffness or speed, negative damping and S^2 >= m I are fmi2Error naming them."""
     from fmpy.fmi1 import FMICallException
 
     from tests.fmu_helpers import OpenFMU
-    f = OpenFMU(built_fmus["TypicalSection"])
+    f = OpenFMU(flavour_fmus["TypicalSection"])
     try:
         with pytest.raises(FMICallException):
             f.initialize(**dict(SECTION, **bad))

@@ -351,7 +351,7 @@ static afc_status parse(const afc_native *n, const unsigned char *bytes, size_t 
     const afc_model_info *info = n->info;
     char r[40];
     if (size < 8 || memcmp(bytes, MAGIC, 8) != 0)
-        return afc_fail(msg, AFC_ERROR, "not a state of this standalone FMU (%zu bytes, no %s header)", size, MAGIC);
+        return afc_fail(msg, AFC_ERROR, "not an airfoil-cosim FMU state (%zu bytes, no %s header)", size, MAGIC);
     if (size < 8 + 4 + 4 + 8 + 4)
         return afc_fail(msg, AFC_ERROR, "truncated state: %zu bytes", size);
     afc_reader crc_r = {bytes, size, size - 4, 0, ""};
