@@ -56,6 +56,7 @@ VARIABLES = (
     Var("M", 31, "output", **LOADS, unit="N.m", description="pitching moment about the reference point"),
     Var("Gamma", 32, "output", **LOADS, unit="m2/s", description="bound circulation, clockwise (lifting) positive"),
     Var("n_wake", 33, "output", "Integer", 0, description="free wake vortices", **LOADS),
+    Var("shed_iterations", 34, "output", "Integer", 0, description="shed-panel iterations of the last step", **LOADS),
 )
 
 
@@ -160,10 +161,11 @@ class Aerodynamics(ModelSlave):
     def _publish(self, r, u, w):
         if r is None:  # at rest, or the impulsive start at t = 0: no flow yet
             self._write(*(0.0,) * 6, math.atan2(w, u), math.hypot(u, w), *(0.0,) * 4)
-            self.values["n_wake"] = 0
+            self.values["n_wake"] = self.values["shed_iterations"] = 0
             return
         area_q, chord = self._scale
         qs = area_q * (u * u + w * w)
         self._write(r.cl, r.cd, r.cm, r.cl_pressure, r.cd_pressure, r.cm_pressure, r.alpha, r.speed,
                     qs * r.cl, qs * r.cd, qs * chord * r.cm, r.gamma_bound)
-        self.values.other["n_wake"] = r.n_wake  # an Integer: not in the Real buffer
+        other = self.values.other  # Integers: not in the Real buffer
+        other["n_wake"], other["shed_iterations"] = r.n_wake, r.iterations

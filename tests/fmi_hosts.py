@@ -14,8 +14,14 @@ FMI_HEADERS = Path(fmpy.__file__).parent / "c-code"
 BARE_ENV = {"PATH": "/usr/bin:/bin"}  # what a tool started from a desktop may have: no Python in sight
 
 
-def compile_host(folder: Path, flags: tuple[str, ...] = ()) -> Path:
-    """The plain C host of tests/c_host/host.c, compiled with warnings as errors (dlopen only)."""
+def compile_host(folder: Path, flags: tuple[str, ...] = (), platform: str = "linux64") -> Path:
+    """The plain C host of tests/c_host/host.c, compiled with warnings as errors (dlopen only):
+    for linux64 with gcc, for win64 with mingw-w64 (statically linked: it runs under Wine)."""
+    if platform == "win64":
+        exe = folder / "host.exe"
+        subprocess.run(["x86_64-w64-mingw32-gcc", "-Wall", "-Wextra", "-Werror", "-O2", "-static", *flags, "-o",
+                        str(exe), str(HOST_SOURCE), f"-I{FMI_HEADERS}"], check=True, capture_output=True, text=True)
+        return exe
     exe = folder / "host"
     subprocess.run(["gcc", "-Wall", "-Wextra", "-Werror", *flags, "-o", str(exe), str(HOST_SOURCE),
                     f"-I{FMI_HEADERS}", "-ldl"], check=True, capture_output=True, text=True)
@@ -26,8 +32,9 @@ class Plan:
     """A C-host plan: FMU instances (each extracted into its own folder), start values,
     connections, recorded variables and runs (see tests/c_host/host.c)."""
 
-    def __init__(self, folder: Path):
+    def __init__(self, folder: Path, platform: str = "linux64"):
         self.folder = folder
+        self.platform = platform
         self.lines: list[str] = []
         self.md: dict[str, object] = {}
 
@@ -39,8 +46,12 @@ class Plan:
             z.extractall(unzipped)
         md = read_model_description(str(unzipped))
         self.md[name] = md
-        binary = unzipped / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
-        self.lines.append(f"fmu {name} {binary} {(unzipped / 'resources').as_uri()} {md.guid}")
+        suffix = ".dll" if self.platform == "win64" else ".so"
+        binary = unzipped / "binaries" / self.platform / f"{md.coSimulation.modelIdentifier}{suffix}"
+        resources = (unzipped / "resources").as_uri()
+        if self.platform == "win64":  # Wine maps the Unix root to drive Z:
+            binary, resources = f"Z:{binary}", f"file:///Z:{unzipped / 'resources'}"
+        self.lines.append(f"fmu {name} {binary} {resources} {md.guid}")
         for var, value in start.items():
             self.start(name, var, value)
         return self
@@ -71,6 +82,11 @@ class Plan:
         self.lines.append(f"run {start!r} {step!r} {steps} {repeat}")
         return self
 
+    def maps(self) -> Plan:
+        """Print how many of the host's mappings are a libpython (Linux)."""
+        self.lines.append("maps")
+        return self
+
     def clear(self) -> Plan:
         self.lines.append("clear")
         return self
@@ -86,10 +102,17 @@ class Plan:
         return path
 
 
+def wine_env(prefix: Path) -> dict:
+    """The environment of a run under Wine: its own prefix (made at the first run, a few seconds),
+    no debug output."""
+    return dict(BARE_ENV, WINEDEBUG="-all", WINEPREFIX=str(prefix), HOME=str(prefix.parent))
+
+
 def run_host(exe: Path, plan: Plan, env: dict | None = None, timeout: float = 300):
-    """Run the host on the plan; returns (runs: list of rows of floats, status, stderr)."""
-    done = subprocess.run([str(exe), str(plan.write())], capture_output=True, text=True, timeout=timeout,
-                          env=BARE_ENV if env is None else env)
+    """Run the host on the plan (a win64 host under Wine, with ``env`` from :func:`wine_env`);
+    returns (runs: list of rows of floats, status, stderr)."""
+    cmd = ["wine", str(exe), str(plan.write())] if exe.suffix == ".exe" else [str(exe), str(plan.write())]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=BARE_ENV if env is None else env)
     runs: list[list[list[float]]] = []
     status = None
     for line in done.stdout.splitlines():
@@ -97,6 +120,8 @@ def run_host(exe: Path, plan: Plan, env: dict | None = None, timeout: float = 30
             runs.append([])
         elif line.startswith("status "):
             status = int(line.split()[1])
+        elif line.startswith("libpython "):
+            plan.python_mappings = int(line.split()[1])
         elif line.strip():
             runs[-1].append([float(x) for x in line.split()])
     if done.returncode not in (0, 1) or status is None:

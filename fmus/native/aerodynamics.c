@@ -73,7 +73,7 @@ static void publish(afc_native *n, const afc_step_result *r, double u, double w)
         v[VR_CL] = v[VR_CD] = v[VR_CM] = v[VR_CL_pressure] = v[VR_CD_pressure] = v[VR_CM_pressure] = 0.0;
         v[VR_alpha] = atan2(w, u), v[VR_V] = afc_py_hypot(u, w);
         v[VR_L] = v[VR_D] = v[VR_M] = v[VR_Gamma] = 0.0;
-        INT(n, VR_n_wake) = 0;
+        INT(n, VR_n_wake) = INT(n, VR_shed_iterations) = 0;
         return;
     }
     const double qs = a->area_q * (u * u + w * w);
@@ -82,6 +82,7 @@ static void publish(afc_native *n, const afc_step_result *r, double u, double w)
     v[VR_alpha] = r->alpha, v[VR_V] = r->speed;
     v[VR_L] = qs * r->cl, v[VR_D] = qs * r->cd, v[VR_M] = qs * a->chord * r->cm, v[VR_Gamma] = r->gamma_bound;
     INT(n, VR_n_wake) = r->n_wake;
+    INT(n, VR_shed_iterations) = r->iterations;
 }
 
 static afc_kinematics inputs(const afc_native *n)

@@ -1,6 +1,7 @@
 /*
- * A plain C FMI 2.0 co-simulation host for the tests: dlopen only, no libpython
- * linked. It reads a plan (argv[1]) of lines
+ * A plain C FMI 2.0 co-simulation host for the tests: dlopen (LoadLibrary on Windows) only, no
+ * libpython linked; it builds with gcc for linux64 and with mingw-w64 for win64 (run under Wine
+ * by the tests). It reads a plan (argv[1]) of lines
  *   fmu NAME BINARY RESOURCE_URI GUID      an FMU instance
  *   real|int|bool|string NAME VR VALUE     a start value, set in Initialization Mode
  *   connect SRC VR DST VR                  a Real output to a Real input
@@ -8,13 +9,28 @@
  *   run START STEP STEPS REPEAT            simulate: REPEAT times instantiate ... free
  *   clear                                  forget the FMUs, values and connections so far
  *   remove FOLDER                          delete a folder (an extraction, as hosts do)
+ *   maps                                   print "libpython K": how many of this process's
+ *                                          mappings are a libpython (Linux, /proc/self/maps)
  * and simulates as a Jacobi master: in Initialization Mode, as many exchange passes
  * as there are FMUs (set inputs from the outputs read, read outputs), exit, then at
  * every step set all inputs from the outputs at t and step all FMUs. It prints
  * "run K" then one line "t v1 v2 ..." per point (%.17g), and "status S" at the end
  * (the worst FMI status seen); messages the FMUs log go to stderr.
  */
+#if defined(_WIN32)
+#define __USE_MINGW_ANSI_STDIO 1
+#include <fcntl.h>
+#include <io.h>
+#include <windows.h>
+#define LOAD(path) ((void *)LoadLibraryA(path))
+#define SYMBOL(lib, name) ((void *)GetProcAddress((HMODULE)(lib), name))
+#define LOAD_ERROR() "LoadLibrary failed"
+#else
 #include <dlfcn.h>
+#define LOAD(path) dlopen(path, RTLD_NOW | RTLD_LOCAL)
+#define SYMBOL(lib, name) dlsym(lib, name)
+#define LOAD_ERROR() dlerror()
+#endif
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -79,7 +95,7 @@ static int find(const char *name)
 
 static void *sym(Fmu *f, const char *name)
 {
-    void *p = dlsym(f->lib, name);
+    void *p = SYMBOL(f->lib, name);
     if (!p) { fprintf(stderr, "%s: no symbol %s\n", f->name, name); exit(2); }
     return p;
 }
@@ -149,8 +165,24 @@ static void simulate(double start, double step, long steps)
     }
 }
 
+/* How many of this process's mappings are a libpython (0 where /proc/self/maps is not). */
+static int python_mappings(void)
+{
+    FILE *maps = fopen("/proc/self/maps", "r");
+    char line[8192];
+    int count = 0;
+    if (!maps) return 0;
+    while (fgets(line, sizeof line, maps))
+        if (strstr(line, "libpython")) ++count;
+    fclose(maps);
+    return count;
+}
+
 int main(int argc, char **argv)
 {
+#if defined(_WIN32)
+    _setmode(_fileno(stdout), _O_BINARY);  /* \n line ends */
+#endif
     if (argc < 2) { fprintf(stderr, "usage: host PLAN\n"); return 2; }
     FILE *plan = fopen(argv[1], "r");
     if (!plan) { perror(argv[1]); return 2; }
@@ -163,8 +195,8 @@ int main(int argc, char **argv)
             snprintf(f->name, sizeof f->name, "%s", a);
             snprintf(f->uri, sizeof f->uri, "%s", d);
             snprintf(f->guid, sizeof f->guid, "%s", e);
-            f->lib = dlopen(c, RTLD_NOW | RTLD_LOCAL);
-            if (!f->lib) { fprintf(stderr, "dlopen %s: %s\n", c, dlerror()); return 2; }
+            f->lib = LOAD(c);
+            if (!f->lib) { fprintf(stderr, "cannot load %s: %s\n", c, LOAD_ERROR()); return 2; }
             f->instantiate = sym(f, "fmi2Instantiate");
             f->free_instance = sym(f, "fmi2FreeInstance");
             f->setup = sym(f, "fmi2SetupExperiment");
@@ -187,6 +219,8 @@ int main(int argc, char **argv)
             conns[n_conns++].dst = find(b);
         } else if (sscanf(line, "record %63s %u", a, &recs[n_recs].vr) == 2) {
             recs[n_recs++].fmu = find(a);
+        } else if (!strcmp(line, "maps")) {
+            printf("libpython %d\n", python_mappings());
         } else if (!strcmp(line, "clear")) {
             n_fmus = n_starts = n_conns = n_recs = 0;  /* the libraries stay loaded, as in most hosts */
         } else if (sscanf(line, "remove %4095s", c) == 1) {
