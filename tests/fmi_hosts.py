@@ -137,9 +137,10 @@ def sanitizer_env() -> dict:
     return env
 
 
-def system_plan(folder: Path, system, record=()) -> Plan:
-    """A plan with the components, parameters and connections of an orchestrator System."""
-    plan = Plan(folder)
+def system_plan(folder: Path, system, record=(), platform: str = "linux64") -> Plan:
+    """A plan with the components, parameters and connections of an orchestrator System (the
+    ``platform`` binaries of its FMUs)."""
+    plan = Plan(folder, platform)
     for c in system.components:
         plan.fmu(c.name, c.fmu, **c.parameters)
     for conn in system.connections:
@@ -147,7 +148,6 @@ def system_plan(folder: Path, system, record=()) -> Plan:
     for comp, var in record:
         plan.record(comp, var)
     return plan
-
 
 
 RECORD = [("body", "theta"), ("body", "q"), ("body", "h"), ("body", "u"), ("body", "w"), ("ctrl", "delta"),

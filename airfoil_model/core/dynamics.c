@@ -109,7 +109,7 @@ afc_status afc_rigid_body_step(afc_rigid_body *b, double dt, double cl, double c
 {
     static const char *const names[3] = {"CL", "CD", "CM"};
     const double held[3] = {cl, cd, cm};
-    long n;
+    long n = 1;
     afc_status st = substeps(dt, b->max_substep, names, held, 3, &n, msg);
     if (st)
         return st;
@@ -211,7 +211,7 @@ afc_status afc_section_step(afc_typical_section *ts, double dt, double lift, dou
 {
     static const char *const names[3] = {"L", "M", "D"};
     const double held[3] = {lift, moment, drag};
-    long n;
+    long n = 1;
     afc_status st = substeps(dt, ts->max_substep, names, held, 3, &n, msg);
     if (st)
         return st;

@@ -172,7 +172,7 @@ static afc_status build(afc_native *n, afc_message *msg)
     afc_status st;
     if (!same_key(n, a) && (st = make_solver(n, msg)))
         return st;
-    double span, speed;
+    double span, speed = 0.0;
     if ((st = afc_param(n, VR_span, 1, 0, 0, 0, &span, msg)))
         return st;
     a->area_q = 0.5 * REAL(n, VR_rho) * REAL(n, VR_chord) * span;
@@ -192,7 +192,7 @@ static afc_status advance(afc_native *n, double t, double h, afc_message *msg)
     (void)t;
     aero *a = n->data;
     const afc_kinematics k = inputs(n);
-    double speed;
+    double speed = 0.0;
     afc_status st;
     if (!a->flowing) {
         if ((st = airspeed(k.u, k.w, 0, &speed, msg)))
