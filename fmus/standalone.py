@@ -77,13 +77,31 @@ def compilers(platforms) -> dict[str, str]:
     return found
 
 
-def compile_binary(folder: Path, platform: str, cc: str, out: Path) -> Path:
-    """Compile the sources in ``folder`` into the ``platform`` binary ``out``."""
+def compile_objects(sources, folder: Path, platform: str, cc: str, out: Path) -> list[Path]:
+    """Compile each of ``sources`` (headers in ``folder``) into an object file in ``out``, as many
+    at once as this machine has processors."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from airfoil_model.kernel_build import compile_library
+    out.mkdir(parents=True, exist_ok=True)
+    flags = ("-c", *(f for f in PLATFORMS[platform][2] if f != "-shared"))
+
+    def one(source: Path) -> Path:
+        return compile_library(source, out / f"{source.stem}.o", flags, f"for the {platform} binaries", [str(folder)],
+                               cc=cc)
+    try:
+        with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+            return list(pool.map(one, sources))
+    except RuntimeError as exc:
+        raise BuildError(str(exc)) from None
+
+
+def link_binary(objects, platform: str, cc: str, out: Path) -> Path:
+    """Link the object files into the ``platform`` binary ``out``."""
     from airfoil_model.kernel_build import compile_library
     _, _, flags, libs = PLATFORMS[platform]
     try:
-        return compile_library(sorted(folder.glob("*.c")), out, flags, f"for the {platform} binaries", [str(folder)],
-                               libs, cc=cc)
+        return compile_library(objects, out, flags, f"for the {platform} binaries", (), libs, cc=cc)
     except RuntimeError as exc:
         raise BuildError(str(exc)) from None
 
@@ -110,18 +128,25 @@ def build_standalone(out_dir, platforms=DEFAULT_PLATFORMS, models=None) -> list[
     digest = source_hash()
     built = []
     with tempfile.TemporaryDirectory(prefix="afc_standalone_") as tmpd:
+        tmp = Path(tmpd)
+        shared = {}  # platform: objects every model links (the core, the front end, the native backend)
         for model in models or MODELS:
             guid = guid_of(model, digest, standalone=True)
             files = sources(model, guid)
-            folder = Path(tmpd) / model / "sources"
+            folder = tmp / model / "sources"
             folder.mkdir(parents=True)
             for name, data in files.items():
                 (folder / name).write_bytes(data)
+            own = [folder / ADAPTERS[model], folder / "variables.c"]
             binaries = {}
             for platform, cc in found.items():
+                if platform not in shared:
+                    common = sorted(p for p in folder.glob("*.c") if p not in own)
+                    shared[platform] = compile_objects(common, folder, platform, cc, tmp / "common" / platform)
+                objects = compile_objects(own, folder, platform, cc, tmp / model / platform / "obj")
                 suffix = PLATFORMS[platform][1]
-                binaries[f"binaries/{platform}/{model}{suffix}"] = compile_binary(
-                    folder, platform, cc, Path(tmpd) / model / platform / f"{model}{suffix}")
+                binaries[f"binaries/{platform}/{model}{suffix}"] = link_binary(
+                    shared[platform] + objects, platform, cc, tmp / model / platform / f"{model}{suffix}")
             listed = tuple(sorted(n for n in files if n.endswith(".c")))
             md = model_description(model, adapter_class(model), guid, digest, sources=listed)
             target = out / f"{model}.fmu"

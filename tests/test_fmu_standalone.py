@@ -89,7 +89,8 @@ def test_nothing_but_its_binary_is_needed(standalone_fmus, model):
     with zipfile.ZipFile(path) as z:
         names = z.namelist()
         z.extract(f"binaries/linux64/{model}.so", path.parent / f"{model}_bin")
-    assert set(listed_sources(path)) == {n.split("/", 1)[1] for n in names if n.startswith("sources/") and n.endswith(".c")}
+    shipped = {n.split("/", 1)[1] for n in names if n.startswith("sources/") and n.endswith(".c")}
+    assert set(listed_sources(path)) == shipped
     assert not any(n.endswith((".py", ".pyc")) or "python" in n.lower() for n in names)
     assert needed_libraries(path.parent / f"{model}_bin" / "binaries" / "linux64" / f"{model}.so") <= \
         {"libc.so.6", "libm.so.6"}
