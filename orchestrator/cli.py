@@ -12,6 +12,7 @@ import io
 import json
 import math
 import sys
+import warnings
 
 from . import __version__
 from .algorithms import ALGORITHMS
@@ -74,7 +75,7 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--step", type=float, default=None, help="communication step in seconds")
     run.add_argument("--algorithm", choices=list(ALGORITHMS), default=None)
     run.add_argument("--plot", action="store_true", help="write the paper's figure set as PNG (needs matplotlib)")
-    run.add_argument("--fmu-dir", default="build/fmus", help="where the FMUs are built (default build/fmus)")
+    add_fmu_options(run)
     run.add_argument("--check", action="store_true",
                      help="compare the run with the scenario's [expect] table; exit 1 if a check fails")
     ssp = sub.add_parser("export-ssp", help="export a coupled scenario as an SSP 1.0 archive",
@@ -82,13 +83,38 @@ def _build_parser() -> argparse.ArgumentParser:
                                      "coupled scenario into an .ssp archive.")
     ssp.add_argument("scenario", help="scenario name or .toml path")
     ssp.add_argument("-o", "--output", default="system.ssp", help="archive to write (default system.ssp)")
-    ssp.add_argument("--fmu-dir", default="build/fmus", help="where the FMUs are built (default build/fmus)")
+    add_fmu_options(ssp)
     from .sweep_command import add_parser as add_sweep_parser
     add_sweep_parser(sub)
-    build = sub.add_parser("build", help="build Aerodynamics.fmu, BodyDynamics.fmu, Controller.fmu",
-                           description="Build the three FMI 2.0 co-simulation FMUs.")
-    build.add_argument("--out", default="build/fmus", help="output folder (default build/fmus)")
+    build = sub.add_parser("build", help="build the FMUs (Aerodynamics, BodyDynamics, Controller, TypicalSection)",
+                           description="Build the four FMI 2.0 co-simulation FMUs: the Python ones (they need "
+                                       "this Python environment at run time), or with --standalone the ones whose "
+                                       "binaries hold the whole model (nothing needed at run time; linux64 and "
+                                       "win64 binaries and their C sources).")
+    build.add_argument("--standalone", action="store_true", help="build the standalone FMUs")
+    build.add_argument("--out", default=None,
+                       help=f"output folder (default {FMU_DIRS[False]}, with --standalone {FMU_DIRS[True]})")
+    build.add_argument("--platforms", default=None, metavar="LIST",
+                       help="with --standalone: the binaries' platforms, comma-separated (default linux64,win64; "
+                            "win64 needs mingw-w64)")
     return parser
+
+
+FMU_DIRS = {False: "build/fmus", True: "build/fmus-standalone"}  # by standalone
+
+
+def add_fmu_options(parser) -> None:
+    """The options naming which FMUs a command runs: --standalone and --fmu-dir."""
+    parser.add_argument("--standalone", action="store_true",
+                        help="run through the standalone FMUs (the model compiled in) instead of the Python ones")
+    parser.add_argument("--fmu-dir", default=None,
+                        help=f"where the FMUs are built (default {FMU_DIRS[False]}, with --standalone "
+                             f"{FMU_DIRS[True]})")
+
+
+def fmu_folder(args) -> str:
+    """The FMU folder a command's options name."""
+    return args.fmu_dir or FMU_DIRS[args.standalone]
 
 
 COLUMNS = ("alpha_deg", "cl", "cm", "cl_panels", "cm_panels", "cd", "cl_pressure", "cm_pressure")
@@ -144,12 +170,20 @@ def run_build(args) -> int:
     """The ``build`` command."""
     from fmus.build import BuildError, build_fmus  # the CLI may dispatch to the build
 
+    out = args.out or FMU_DIRS[args.standalone]
+    platforms = None
+    if args.platforms is not None:
+        if not args.standalone:
+            raise CliError("--platforms is an option of the standalone build: add --standalone")
+        platforms = tuple(dict.fromkeys(p.strip() for p in args.platforms.split(",") if p.strip()))
+        if not platforms:
+            raise CliError(f"--platforms {args.platforms!r}: name at least one of linux64, win64")
     try:
-        paths = build_fmus(args.out)
+        paths = build_fmus(out, standalone=args.standalone, platforms=platforms)
     except BuildError as exc:
         raise CliError(str(exc)) from None
     except OSError as exc:
-        raise CliError(f"cannot write the FMUs to {args.out}: {exc.strerror or exc}") from None
+        raise CliError(f"cannot write the FMUs to {out}: {exc.strerror or exc}") from None
     for path in paths:
         print(f"wrote {path} ({path.stat().st_size / 1024:.0f} KiB)")
     return 0
@@ -171,8 +205,9 @@ def scenario_path(spec: str):
     raise CliError(f"unknown scenario {spec!r}: give a .toml path or one of {names}")
 
 
-def fmu_resolver(fmu_dir: str):
-    """Map a model name to a built FMU, (re)building the three when missing or stale."""
+def fmu_resolver(fmu_dir: str, standalone: bool = False):
+    """Map a model name to a built FMU in ``fmu_dir``, (re)building the FMUs (the standalone ones
+    if ``standalone``) when one is missing, stale or of the other kind."""
     from pathlib import Path
 
     from fmus.build import MODELS, ensure_built  # the CLI may dispatch to the build
@@ -188,7 +223,8 @@ def fmu_resolver(fmu_dir: str):
         if name not in MODELS:
             raise CliError(f"unknown FMU {name!r}: expected one of {', '.join(MODELS)} or an .fmu path")
         if "paths" not in state:
-            state["paths"] = ensure_built(fmu_dir, say=lambda text: print(text, file=sys.stderr))
+            state["paths"] = ensure_built(fmu_dir, say=lambda text: print(text, file=sys.stderr),
+                                          standalone=standalone)
         return Path(fmu_dir) / f"{name}.fmu"
 
     return resolve
@@ -222,7 +258,7 @@ def run_scenario(args) -> int:
 
     path = scenario_path(args.scenario)
     try:
-        system, info = load(path, fmu_resolver(args.fmu_dir))
+        system, info = load(path, fmu_resolver(fmu_folder(args), args.standalone))
     except ScenarioError as exc:
         raise CliError(str(exc)) from None
     if args.step is not None:
@@ -287,7 +323,7 @@ def run_export_ssp(args) -> int:
 
     path = scenario_path(args.scenario)
     try:
-        system, info = load(path, fmu_resolver(args.fmu_dir))
+        system, info = load(path, fmu_resolver(fmu_folder(args), args.standalone))
         if "sweep" in info:
             raise ScenarioError("a sweep has no SSP form: export a coupled scenario")
         out = export_ssp(system, args.output, info["name"])
@@ -301,9 +337,15 @@ def run_export_ssp(args) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``airfoil-cosim`` console script."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    with warnings.catch_warnings():  # a warning is one line, like an error
+        warnings.showwarning = lambda message, *rest: print(f"airfoil-cosim: warning: {message}", file=sys.stderr)
+        return _dispatch(argv)
+
+
+def _dispatch(argv: list[str]) -> int:
     from airfoil_model import AirfoilError
 
-    argv = sys.argv[1:] if argv is None else list(argv)
     try:
         args = _build_parser().parse_args(argv)
         if args.command is None:  # the main job on its embedded default: scenario E2

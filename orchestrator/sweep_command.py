@@ -37,7 +37,8 @@ def add_parser(sub) -> None:
     p.add_argument("--resume", action="store_true", help="skip the variants already ok in DIR/sweep.csv")
     p.add_argument("--keep-series", action="store_true", help="also write each variant's time series")
     p.add_argument("--plot", action="store_true", help="metric maps as PNG (needs matplotlib)")
-    p.add_argument("--fmu-dir", default="build/fmus", help="where the FMUs are built (default build/fmus)")
+    from .cli import add_fmu_options
+    add_fmu_options(p)
 
 
 def _spec(args) -> SweepSpec:
@@ -81,14 +82,14 @@ class _Progress:
 
 def run(args) -> int:
     """Run the ``sweep`` command; returns the exit status (raises CliError on bad input)."""
-    from .cli import CliError, fmu_resolver, scenario_path
+    from .cli import CliError, fmu_folder, fmu_resolver, scenario_path
     from .scenario import load
     from .system import ScenarioError
 
     try:
         spec = _spec(args)
         path = scenario_path(spec.scenario)
-        system, info = load(path, fmu_resolver(args.fmu_dir))
+        system, info = load(path, fmu_resolver(fmu_folder(args), args.standalone))
         if "sweep" in info:
             raise sw.SweepError(f"{path} is a polar ([sweep] table), not a coupled run")
         if spec.stop is not None:
