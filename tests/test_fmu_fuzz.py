@@ -10,11 +10,13 @@ SEEDS = (1, 2, 3)
 CALLS = 3000
 
 
-@pytest.fixture(scope="module")
-def unzipped(built_fmus, tmp_path_factory):
-    folder = tmp_path_factory.mktemp("fuzz")
+@pytest.fixture(scope="module", params=("python", "standalone"))
+def unzipped(request, tmp_path_factory):
+    """Each flavour's FMUs in turn, extracted."""
+    fmus = request.getfixturevalue("built_fmus" if request.param == "python" else "standalone_fmus")
+    folder = tmp_path_factory.mktemp(f"fuzz_{request.param}")
     out = []
-    for model, path in sorted(built_fmus.items()):
+    for model, path in sorted(fmus.items()):
         with zipfile.ZipFile(path) as z:
             z.extractall(folder / model)
         out.append(str(folder / model))

@@ -22,15 +22,18 @@ def _runtime(name):
 
 @pytest.fixture(scope="module")
 def sanitized(tmp_path_factory):
-    """The three FMUs (the suite's build, flags added) and the C host, compiled with the sanitizers."""
+    """The FMUs (the suite's build, flags added) and the C host, compiled with the sanitizers: the
+    Python FMUs, and the standalone ones (linux64) as ``fmus["standalone"]``."""
     if not (_runtime("libasan.so") and _runtime("libubsan.so")):
         pytest.skip("gcc's sanitizer runtimes are not installed")
     folder = tmp_path_factory.mktemp("sanitized")
     env = dict(os.environ, AFC_EXTRA_CFLAGS=" ".join(FLAGS))
-    done = subprocess.run([sys.executable, "-c", "import sys; from fmus.build import build_fmus; "
-                           "[print(p) for p in build_fmus(sys.argv[1])]", str(folder / "fmus")],
-                          capture_output=True, text=True, env=env, timeout=300, check=True)
-    fmus = {Path(p).stem: Path(p) for p in done.stdout.split()}
+    fmus = {}
+    for flavour, options in (("python", ""), ("standalone", ", standalone=True, platforms=('linux64',)")):
+        done = subprocess.run([sys.executable, "-c", "import sys; from fmus.build import build_fmus; "
+                               f"[print(p) for p in build_fmus(sys.argv[1]{options})]", str(folder / flavour)],
+                              capture_output=True, text=True, env=env, timeout=300, check=True)
+        fmus[flavour] = {Path(p).stem: Path(p) for p in done.stdout.split()}
     return fmus, compile_host(folder, FLAGS), folder
 
 
@@ -39,17 +42,20 @@ def clean(log):
 
 
 @pytest.mark.slow
-def test_c_host_runs_are_clean(sanitized, tmp_path):
+@pytest.mark.parametrize("flavour", ("python", "standalone"))
+def test_c_host_runs_are_clean(sanitized, tmp_path, flavour):
     """Each FMU alone (twice in one process; the aerodynamics on its compiled kernels), the closed
-    loop and a missing runtime, under ASan and UBSan: the results are right and the sanitizers
-    report nothing."""
-    fmus, host, _ = sanitized
+    loop and (Python FMUs) a missing runtime, under ASan and UBSan: the results are right and the
+    sanitizers report nothing."""
+    every, host, _ = sanitized
+    fmus = every[flavour]
     # The Aerodynamics FMU on its compiled kernels, shedding a wake from an impulsive start that
     # travels 24 chords in 60 steps: vortices near the body and far (its multipole), merged.
     aero = {"n_panels": 40, "kernels": "compiled", "start_mode": "impulsive", "u": 40.0, "w": 2.0}
     for model, start, rec, steps in [("Aerodynamics", aero, "CL", 60),
                                      ("BodyDynamics", {"CL": 0.3}, "h", 20),
-                                     ("Controller", {"mode": "pid", "theta": -0.01}, "delta", 20)]:
+                                     ("Controller", {"mode": "pid", "theta": -0.01}, "delta", 20),
+                                     ("TypicalSection", {"alpha0": 0.02, "L": 5.0}, "pitch", 20)]:
         plan = Plan(tmp_path / model)
         plan.folder.mkdir()
         plan = plan.fmu("m", fmus[model], **start).record("m", rec).run(0.0, 0.01, steps, 2)
@@ -63,6 +69,8 @@ def test_c_host_runs_are_clean(sanitized, tmp_path):
                                  sanitizer_env())
     assert status == 0 and len(runs[0]) == 21, log
     clean(log)
+    if flavour == "standalone":
+        return
     (tmp_path / "missing").mkdir()
     plan = Plan(tmp_path / "missing").fmu("m", fmus["Controller"]).run(0.0, 0.01, 1)
     runs, status, log = run_host(host, plan, dict(sanitizer_env(), AFC_PYTHON_LIBRARY="/nonexistent/libpython.so"))
@@ -71,14 +79,15 @@ def test_c_host_runs_are_clean(sanitized, tmp_path):
 
 
 @pytest.mark.slow
-def test_random_calls_are_clean(sanitized):
+@pytest.mark.parametrize("flavour", ("python", "standalone"))
+def test_random_calls_are_clean(sanitized, flavour):
     """The fuzz driver (tests/fuzz_fmi.py) against the sanitized binaries: no finding."""
-    fmus, _, folder = sanitized
+    every, _, folder = sanitized
     unzipped = []
-    for model, path in sorted(fmus.items()):
+    for model, path in sorted(every[flavour].items()):
         with zipfile.ZipFile(path) as z:
-            z.extractall(folder / "fuzz" / model)
-        unzipped.append(str(folder / "fuzz" / model))
+            z.extractall(folder / "fuzz" / flavour / model)
+        unzipped.append(str(folder / "fuzz" / flavour / model))
     preload = f"{_runtime('libasan.so')}:{_runtime('libubsan.so')}"
     env = dict(os.environ, LD_PRELOAD=preload, **{k: v for k, v in sanitizer_env().items() if k != "PATH"})
     done = subprocess.run([sys.executable, "-W", "ignore", "-m", "tests.fuzz_fmi", "7", "2000", *unzipped],
@@ -124,7 +133,8 @@ def test_compiled_master_loop_is_clean(sanitized, monkeypatch):
     inside a chunk. The runs end as expected and the sanitizers report nothing."""
     from airfoil_model.kernel_build import compile_kernels
     from orchestrator import fixed_steps
-    fmus, _, folder = sanitized
+    every, _, folder = sanitized
+    fmus = every["python"]
     monkeypatch.setenv("AFC_EXTRA_CFLAGS", " ".join(FLAGS))
     lib = compile_kernels(folder / "loop" / fixed_steps.LIBRARY, fixed_steps.SOURCE)
     preload = f"{_runtime('libasan.so')}:{_runtime('libubsan.so')}"

@@ -92,7 +92,7 @@ void afc_matvec(const double *m, const double *x, double *out, long rows, long c
 /* -------------------------------------------------------------- byte buffers */
 static void put(afc_writer *w, const void *v, size_t n)
 {
-    if (w->failed)
+    if (w->failed || n == 0)  /* an empty array may come as NULL: memcpy must not see it */
         return;
     if (w->n + n > w->cap) {
         size_t cap = w->cap ? w->cap : 256;
