@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import AirfoilError
+from .errors import AirfoilError, saved_numbers
 
 
 def _finite(name: str, value: float) -> float:
@@ -60,13 +60,11 @@ class Controller:
 
     def set_state(self, saved) -> None:
         """Restore memory saved by :meth:`get_state`."""
-        saved = np.asarray(saved, dtype=float)
-        expected = 1 + len(self._memory())
-        if saved.shape != (expected,):
-            raise AirfoilError(f"{type(self).__name__} state must have {expected} entries, "
-                               f"got shape {saved.shape}")
+        saved = saved_numbers(saved, 1 + len(self._memory()), "the controller's state")
+        if saved[0] < 0 or saved[0] != math.floor(saved[0]) or saved[0] > 2.0**53:
+            raise AirfoilError(f"the controller's sample count {saved[0]!r} is not a count")
         self.samples = int(saved[0])
-        self._restore(saved[1:])
+        self._restore(np.array(saved[1:]))
 
     def _memory(self) -> list[float]:
         return []

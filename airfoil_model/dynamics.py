@@ -20,9 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import AirfoilError
+from .errors import AirfoilError, saved_numbers
 
-MAX_SUBSTEPS = 1_000_000  # RK4 substeps in one step: more is a unit mistake, not a simulation
+MAX_SUBSTEPS = 100_000  # RK4 substeps in one step: more is a unit mistake (AFC_MAX_SUBSTEPS in the core)
 
 STATE_NAMES = ("u", "w", "q", "theta", "x_e", "z_e")
 OUTPUT_NAMES = ("u", "w", "q", "theta", "x", "z", "h", "h_dot", "alpha", "V")  # RigidBody2D.output_values
@@ -246,8 +246,6 @@ class RigidBody2D:
 
     def set_state(self, saved) -> None:
         """Restore a state from :meth:`get_state`."""
-        saved = np.asarray(saved, dtype=float)
-        if saved.shape != (7,):
-            raise AirfoilError(f"body state must have 7 entries, got shape {saved.shape}")
-        self.time = float(saved[0])
-        self.state = saved[1:].copy()
+        saved = saved_numbers(saved, 7, "the body's state")
+        self.time = saved[0]
+        self.state = np.array(saved[1:])

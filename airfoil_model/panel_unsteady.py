@@ -972,6 +972,7 @@ class UnsteadyPanelSolver:
         for k, v in state.items():
             restore = _RESTORE.get(k)
             setattr(s, k, restore(v) if restore else v.copy() if isinstance(v, np.ndarray) else v)
+        _check_fields(s, self.airfoil.n_panels)
         self._s = s
 
     @property
@@ -1022,6 +1023,36 @@ def _saved_impulses(value) -> list[list[float]]:
     if not isinstance(value, (list, tuple)) or not 1 <= len(value) <= 2:
         raise AirfoilError(f"saved state: impulses must hold the records of one or two instants, got {value!r:.100}")
     return [_numbers(v, _SIZES["impulses_last"], "impulses") for v in value]
+
+
+def _finite_numbers(value) -> bool:
+    """Whether a saved field is numbers only (nested in tuples, lists or arrays), all finite."""
+    if isinstance(value, bool) or value is None:
+        return True
+    if isinstance(value, (int, float)):
+        return math.isfinite(value)
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind in "biuf" and bool(np.isfinite(value).all())
+    if isinstance(value, (tuple, list)):
+        return all(_finite_numbers(v) for v in value)
+    return False
+
+
+def _check_fields(s: _State, n: int) -> None:
+    """A restored state's fields are finite numbers, and its panel arrays hold the solver's ``n``
+    panels: AirfoilError naming the first that is not."""
+    for k, v in vars(s).items():
+        if isinstance(v, (Wake, Gust)):
+            continue
+        if not _finite_numbers(v):
+            raise AirfoilError(f"saved state: {k} = {v!r:.100} is not made of finite numbers")
+    for k, shape in (("phi", (n,)), ("phi_prev", (n,)), ("mid", (2, n))):
+        v = getattr(s, k)
+        if v is not None and (not isinstance(v, np.ndarray) or v.shape != shape):
+            raise AirfoilError(f"saved state: {k} has shape {getattr(v, 'shape', None)}, this solver's "
+                               f"{n} panels need {shape}")
+    if not np.isfinite(s.wake.data).all():
+        raise AirfoilError("saved state: the wake holds a non-finite position or circulation")
 
 
 _SIZES = {"impulses_last": 12, "wake_change_last": 6}  # the floats of Impulses.to_list, WakeChange.to_list

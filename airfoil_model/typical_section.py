@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .dynamics import integrate_held
-from .errors import AirfoilError
+from .errors import AirfoilError, saved_numbers
 
 STATE_NAMES = ("h", "alpha", "h_dot", "alpha_dot")
 
@@ -145,8 +145,6 @@ class TypicalSection:
 
     def set_state(self, saved) -> None:
         """Restore a state from :meth:`get_state`."""
-        saved = np.asarray(saved, dtype=float)
-        if saved.shape != (5,) or not np.all(np.isfinite(saved)):
-            raise AirfoilError(f"typical section state must be 5 finite numbers, got {saved!r}")
-        self.time = float(saved[0])
-        self.state = saved[1:].copy()
+        saved = saved_numbers(saved, 5, "typical section state")
+        self.time = saved[0]
+        self.state = np.array(saved[1:])

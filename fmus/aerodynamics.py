@@ -154,9 +154,14 @@ class Aerodynamics(ModelSlave):
         return {"flowing": self._flowing, "solver": self.model.get_state() if self._flowing else None}
 
     def restore_model(self, saved):
-        self._flowing = bool(saved["flowing"])
-        if self._flowing:
+        if not isinstance(saved, dict) or set(saved) != {"flowing", "solver"} or \
+                not isinstance(saved["flowing"], bool):
+            raise ValueError("the state's model is not a flow flag and a solver state")
+        if saved["flowing"]:
             self.model.set_state(saved["solver"])
+        elif saved["solver"] is not None:
+            raise ValueError("the state holds a solver state but no flow")
+        self._flowing = saved["flowing"]
 
     def _publish(self, r, u, w):
         if r is None:  # at rest, or the impulsive start at t = 0: no flow yet

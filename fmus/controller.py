@@ -7,7 +7,7 @@ from ._lib import lib
 from .glue import ModelSlave, Var
 
 R, DEG = "rad", "deg"
-MAX_SAMPLES_PER_STEP = 1_000_000  # more in one communication step is a unit mistake
+MAX_SAMPLES_PER_STEP = 100_000  # more in one communication step is a unit mistake (as in native/controller.c)
 VARIABLES = (
     Var("mode", 1, "fixed", "String", "bangbang", description="bangbang | pid | altitude"),
     Var("sample_time", 2, "fixed", start=0.01, unit="s", description="sample period", min=1e-9),

@@ -323,7 +323,27 @@ class ModelSlave(Fmi2Slave):
         """Make the model from the values set so far and publish its outputs (called by
         the binary in Initialization Mode, when an output is read after a change)."""
         self.model = None
-        self._guarded("initialization", self.build)
+        self._guarded("initialization", self._build_checked)
+
+    def _build_checked(self):
+        """build(), then the declared ranges (a model that fails them is dropped)."""
+        self.build()
+        try:
+            self.check_ranges()
+        except ValueError:
+            self.model = None
+            raise
+
+    def check_ranges(self) -> None:
+        """The declared range of every fixed Real parameter, checked after the model's own checks
+        (they name a physical reason first): ValueError naming the first outside it."""
+        for v in self.VARIABLES:
+            if v.kind == "fixed" and v.type == "Real":
+                x = self.values[v.name]
+                if v.min is not None and x < v.min:
+                    raise ValueError(f"parameter {v.name} = {x!r} is below its minimum {float(v.min)!r}")
+                if v.max is not None and x > v.max:
+                    raise ValueError(f"parameter {v.name} = {x!r} is above its maximum {float(v.max)!r}")
 
     # ----------------------------------------------------------- reporting
     def fail(self, message: str, status: int = ERROR) -> None:
@@ -375,21 +395,87 @@ class ModelSlave(Fmi2Slave):
 
     def _set_fmu_state(self, state):
         self.fmu_status = OK
-        self._real[:] = memoryview(state["real"]).cast("d")
-        self.values.other.update(state["other"])
-        self.time = state["time"]
-        if state["model"] is not None:
-            self._guarded("set FMU state", self.restore_model, state["model"])
+        self._guarded("set FMU state", self._adopt, state, True)
+
+    def _adopt(self, state, apply: bool) -> None:
+        """The state applied (``apply``) or only checked: every value passes the checks of a value
+        set (finite Reals, Integers in their range); a model state with this instance's own
+        parameters (a rollback) is restored into its model, else the state's parameters build a
+        model first, as at initialization, with every parameter check, and its model state is
+        restored into that. On any failure (raised) nothing of the instance has changed."""
+        self._check_values(state)
+        before = (self._real.tobytes(), dict(self.values.other), self.time, dict(self.__dict__))
+        rebuilt = None  # the model state saved before a build, which may reuse (and change) the model
+        try:
+            rollback = self.model is not None and self._same_parameters(state)
+            self._real[:] = memoryview(state["real"]).cast("d")
+            self.values.other.update(state["other"])
+            self.time = state["time"]
+            if state["model"] is None:
+                self.model = None
+            else:
+                if not rollback:
+                    rebuilt = None if self.model is None else (self.save_model(),)
+                    self.model = None
+                    self._build_checked()
+                    self._real[:] = memoryview(state["real"]).cast("d")  # build published its own outputs
+                self.restore_model(state["model"])
+        except BaseException:
+            self._revert(before, rebuilt)
+            raise
+        if not apply:
+            self._revert(before, rebuilt)
+
+    def _revert(self, before, rebuilt) -> None:
+        real, other, time, attributes = before
+        self._real[:] = memoryview(real).cast("d")
+        self.values.other.clear()
+        self.values.other.update(other)
+        self.time = time
+        self.__dict__.clear()
+        self.__dict__.update(attributes)
+        if rebuilt is not None:
+            self.restore_model(rebuilt[0])
+
+    def _same_parameters(self, state) -> bool:
+        """Whether the state's fixed parameters are this instance's (bit for bit)."""
+        real = memoryview(state["real"]).cast("d")
+        for v in self.VARIABLES:
+            if v.kind != "fixed":
+                continue
+            if v.type == "Real":
+                if struct.pack("<d", real[v.vr]) != struct.pack("<d", self._real[v.vr]):
+                    return False
+            elif state["other"][v.name] != self.values.other[v.name]:
+                return False
+        return True
+
+    def _check_values(self, state) -> None:
+        """A state's values pass the checks of values set: Reals finite, Integers in their range."""
+        real = memoryview(state["real"]).cast("d")
+        for v in self.VARIABLES:
+            if v.type == "Real":
+                if not math.isfinite(real[v.vr]):
+                    raise ValueError(f"the state's {v.name} = {real[v.vr]!r} is not finite")
+            elif v.type == "Integer":
+                x = state["other"][v.name]
+                if not -2**31 <= x < 2**31 or (v.min is not None and x < v.min) or (v.max is not None and x > v.max):
+                    if v.min is not None and v.max is not None:
+                        raise ValueError(f"the state's {v.name} = {x} is outside [{v.min:.0f}, {v.max:.0f}]")
+                    raise ValueError(f"the state's {v.name} = {x} is not a valid value")
 
     def _fmu_state_to_bytes(self, state) -> bytes:
         return state_format.dumps(state, self.fmu_guid)
 
     def _fmu_state_from_bytes(self, data: bytes):
-        """A state read back from bytes, or None with the reason logged (see state_format)."""
+        """A state read back from bytes, or None with the reason logged (see state_format): its
+        format, then its values and model state as :meth:`_adopt` checks them (nothing changes)."""
         self.fmu_status = OK
         try:
-            return self._state_from_bytes(data)
-        except state_format.StateFormatError as exc:
+            state = self._state_from_bytes(data)
+            self._adopt(state, apply=False)
+            return state
+        except (ValueError, ArithmeticError) as exc:  # StateFormatError and AirfoilError are ValueErrors
             self.fail(f"deserialize FMU state: {exc}")
             return None
 

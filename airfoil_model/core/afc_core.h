@@ -147,7 +147,7 @@ afc_status afc_solver_save(const afc_solver *s, unsigned char *buf, size_t size)
 afc_status afc_solver_restore(afc_solver *s, const unsigned char *buf, size_t size, afc_message *msg);
 
 /* ------------------------------------------ rigid body and typical section (RK4) */
-#define AFC_MAX_SUBSTEPS 1000000L  /* RK4 substeps in one step: more is a unit mistake */
+#define AFC_MAX_SUBSTEPS 100000L  /* RK4 substeps in one step: more is a unit mistake (dynamics.MAX_SUBSTEPS) */
 
 typedef struct {
     double mass, inertia, rho, chord, span, g;  /* [kg], [kg m^2], [kg/m^3], [m], [m], [m/s^2] */

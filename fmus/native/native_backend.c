@@ -170,6 +170,26 @@ static int enter_initialization(afc_instance *m)
     return OK;
 }
 
+/* The declared range of every fixed Real parameter (ModelSlave.check_ranges), checked after the
+   model's own checks, which name a physical reason first. */
+static afc_status check_ranges(const afc_native *n, afc_message *msg)
+{
+    char r[40], b[40];
+    for (unsigned i = 0; i < n->info->n_vars; i++) {
+        const afc_variable *v = &n->info->vars[i];
+        if (v->kind != AFC_K_FIXED || v->type != AFC_T_REAL)
+            continue;
+        const double x = n->real[v->vr];
+        if (v->has_min && x < v->min)
+            return afc_fail(msg, AFC_ERROR, "parameter %s = %s is below its minimum %s", v->name, afc_repr(x, r),
+                            afc_repr(v->min, b));
+        if (v->has_max && x > v->max)
+            return afc_fail(msg, AFC_ERROR, "parameter %s = %s is above its maximum %s", v->name, afc_repr(x, r),
+                            afc_repr(v->max, b));
+    }
+    return AFC_OK;
+}
+
 /* ModelSlave.initial_outputs: make the model from the values set so far and publish its outputs. */
 static int initial_outputs(afc_instance *m)
 {
@@ -177,6 +197,8 @@ static int initial_outputs(afc_instance *m)
     N->ints[0] = FLAG_OK;
     N->built = 0;  /* (the adapter keeps what it can reuse, the geometry for one) */
     afc_status st = AFC_NATIVE_MODEL.build(N, &msg);
+    if (!st)
+        st = check_ranges(N, &msg);
     if (st)
         return fail(N, st, "initialization", &msg);
     N->built = 1;
@@ -498,6 +520,8 @@ static afc_status adopt(afc_native *n, const saved_state *s, int apply, afc_mess
         memcpy(saved_real, t.real, n->info->n_values * sizeof(double));  /* build publishes into t.real */
         st = AFC_NATIVE_MODEL.build(&t, msg);
         t.built = st == AFC_OK;
+        if (!st)
+            st = check_ranges(&t, msg);
         afc_reader r = {model, model_size, 0, 0, ""};
         if (st || (st = AFC_NATIVE_MODEL.restore(&t, &r, msg)))
             goto done;
