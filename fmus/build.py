@@ -178,7 +178,8 @@ def _vendor(tmp: Path, package: str, kernels: Path, extra: tuple[Path, ...] = ()
     pkg = tmp / package
     pkg.mkdir()
     (pkg / "__init__.py").write_text('"""Model code vendored into an airfoil-cosim FMU."""\n')
-    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.so", "build.py", "guard")
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.so", "build.py", "guard", "native", "standalone.py",
+                                    "cgen.py")  # the build's own parts: not needed at run time
     shutil.copytree(ROOT / "airfoil_model", pkg / "airfoil_model", ignore=ignore)
     shutil.copy(kernels, pkg / "airfoil_model" / kernels.name)
     shutil.copytree(HERE, pkg / "fmus", ignore=ignore)

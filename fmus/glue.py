@@ -11,7 +11,7 @@ when a master reads an output after values were set, so every output read
 there is the value computed from the parameters and inputs set so far (the
 same the FMU reports after fmi2ExitInitializationMode).
 
-The FMU's binary (``fmus/guard/fmi2_guard.c``) enforces the FMI 2.0 state
+The FMU's binary (``fmus/guard/fmi2_front.c``) enforces the FMI 2.0 state
 machine and keeps the Real values, which this slave reads and writes in
 place (``inputs()``, ``publish()``, ``values``); the Python bridge
 (``fmus/guard/python_bridge.c``) calls the slave's methods. Model errors are

@@ -55,11 +55,11 @@ CASES += [pytest.param(name, False, None, id=f"{name}-whole-run", marks=pytest.m
 
 
 @pytest.mark.parametrize("name, step_given, stop", CASES)
-def test_libcosim_runs_the_archive_like_our_jacobi_master(built_fmus, tmp_path, name, step_given, stop):
+def test_libcosim_runs_the_archive_like_our_jacobi_master(flavour_fmus, tmp_path, name, step_given, stop):
     """libcosim's fixed-step run of the exported archive (the step size read from the archive, or
     given) equals our Jacobi master at every step to 1e-8 relative: the first second of every
     coupled scenario, the whole run of D and E2 (the whole runs of all are measured by
-    benchmarks/libcosim_equality.py).
+    benchmarks/libcosim_equality.py), through the Python FMUs and through the standalone ones.
 
     One exception, measured: a variable held near zero (E1's trimmed moment coefficient and
     pitch rate, E2's pitch held within 4e-6 rad) is a zero of roundoff size, and libcosim steps
@@ -69,7 +69,7 @@ def test_libcosim_runs_the_archive_like_our_jacobi_master(built_fmus, tmp_path, 
     compared to 1e-7 absolute. The far-field loads are rates of the flow's impulses: over E2's 30 s
     those ulps reach 6e-9 of its largest moment coefficient (the pressure moment: 1e-13)."""
     pytest.importorskip("libcosimpy")
-    system, info = scenario_system(name, built_fmus)
+    system, info = scenario_system(name, flavour_fmus)
     system.stop = stop or system.stop
     record, theirs, mine = libcosim_and_master(system, info["name"], tmp_path / f"{name}.ssp", step_given)
     scale = np.maximum(np.abs(mine).max(axis=0), 1e-6)  # a variable that stays ~0 (trim): 1e-6 SI

@@ -4,8 +4,8 @@
 
 #include "internal.h"
 
-#define MP_TERMS 27  /* terms of the body's multipole expansion (body.c) */
-#define MP_FAR 4.0   /* beyond MP_FAR radii of the body its influence is the expansion's */
+#define MP_TERMS 54  /* terms of the body's multipole expansion (body.c): (1/MP_FAR)^54 / (1 - 1/MP_FAR) < 2^-53 */
+#define MP_FAR 2.0   /* beyond MP_FAR radii of the body its influence is the expansion's */
 #define GL_POINTS 16 /* Gauss-Legendre points on the leading-edge ray */
 
 /* unsteady_body.UnsteadyBody: metres, chord frame (x aft, y up), n panels. */

@@ -1,5 +1,5 @@
 /*
- * The interface between the FMU binary (fmi2_guard.c: FMI 2.0 entry points,
+ * The interface between the FMU binary (fmi2_front.c: FMI 2.0 entry points,
  * state machine, Real values in C memory) and the Python bridge
  * (python_bridge.c: the slave object inside the host's interpreter).
  *

@@ -2,7 +2,7 @@
  * Starting a Python interpreter inside a host that has none running (a plain
  * C/C++ FMI host: the FMU Compliance Checker, libcosim's command line, ...).
  *
- * The FMU binary (fmi2_guard.c) has already made libpython's symbols global
+ * The FMU binary (fmi2_front.c) has already made libpython's symbols global
  * (dlopen RTLD_GLOBAL of the recorded or given library) before it loads this
  * library. Here, compiled against the full C API of the interpreter that
  * built the FMU, we check that the loaded runtime is that minor version
