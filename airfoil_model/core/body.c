@@ -78,6 +78,25 @@ static void body_moments(afc_body *b)
         sum_re[k] = afc_sum(re + k * n, n);
         sum_im[k] = afc_sum(im + k * n, n);
     }
+    /* The reach of k terms: the ratio q = radius / distance at which q^k / (1 - q) = 2^-53 (the
+       bound of afc_multipole_of), by bisection with products only (the same on every machine). */
+    const double eps = 1.0 / 9007199254740992.0;
+    b->mp_reach[0] = HUGE_VAL;
+    for (long k = 1; k <= MP_TERMS; k++) {
+        double lo = 0.0, hi = k == MP_TERMS ? 1.0 / MP_FAR : 1.0;
+        for (int it = 0; it < 60; it++) {
+            const double q = 0.5 * (lo + hi);
+            double qk = 1.0;
+            for (long j = 0; j < k; j++)
+                qk *= q;
+            if (qk <= eps * (1.0 - q))
+                lo = q;
+            else
+                hi = q;
+        }
+        const double reach = b->mp_radius / lo;
+        b->mp_reach[k] = k == MP_TERMS ? fmin(reach * reach, MP_FAR * MP_FAR * r2max) : reach * reach;
+    }
 }
 
 afc_status afc_body_new(const double *xc, const double *yc, long nodes, double chord, double delta, const char *name,
@@ -238,21 +257,35 @@ int afc_body_is_far(const afc_body *b, double px, double py)
  * numbers). Beyond MP_FAR radii of every node, MP_TERMS terms leave out less than
  * (1/MP_FAR)^MP_TERMS / (1 - 1/MP_FAR) < 2^-53 of sum_j |sigma_j + i gamma| len_j / r, below the
  * rounding of the direct sum of the panels' terms, which it replaces (and their atan2 and log). */
-void afc_multipole_of(const afc_body *b, const double *sigma, double gamma, afc_cplx *m)
+long afc_multipole_terms(const afc_body *b, double px, double py)
+{
+    const double dx = px - b->mp_x, dy = py - b->mp_y, r2 = dx * dx + dy * dy;
+    long lo = 1, hi = MP_TERMS;  /* the fewest terms whose reach the point is beyond */
+    while (lo < hi) {
+        const long mid = (lo + hi) / 2;
+        if (r2 >= b->mp_reach[mid])
+            hi = mid;
+        else
+            lo = mid + 1;
+    }
+    return lo;
+}
+
+void afc_multipole_of(const afc_body *b, const double *sigma, double gamma, long terms, afc_cplx *m)
 {
     const long n = b->n;
     const double *re = b->mp, *im = re + MP_TERMS * n, *sum_re = im + MP_TERMS * n, *sum_im = sum_re + MP_TERMS;
-    for (long k = 0; k < MP_TERMS; k++)
+    for (long k = 0; k < terms; k++)
         m[k] = (afc_cplx){INV_2PI * (afc_dot(sigma, re + k * n, n) - gamma * sum_im[k]),
                           INV_2PI * (afc_dot(sigma, im + k * n, n) + gamma * sum_re[k])};
 }
 
-void afc_multipole_at(const afc_body *b, const afc_cplx *m, double px, double py, double *u, double *v)
+void afc_multipole_at(const afc_body *b, const afc_cplx *m, long terms, double px, double py, double *u, double *v)
 {
     const double dx = px - b->mp_x, dy = py - b->mp_y, r2 = dx * dx + dy * dy;
     const afc_cplx t = {dx / r2, -dy / r2};
-    afc_cplx acc = m[MP_TERMS - 1];
-    for (long k = MP_TERMS - 2; k >= 0; k--)
+    afc_cplx acc = m[terms - 1];
+    for (long k = terms - 2; k >= 0; k--)
         acc = (afc_cplx){acc.re * t.re - acc.im * t.im + m[k].re, acc.re * t.im + acc.im * t.re + m[k].im};
     acc = (afc_cplx){acc.re * t.re - acc.im * t.im, acc.re * t.im + acc.im * t.re};
     *u = acc.re;

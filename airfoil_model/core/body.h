@@ -25,6 +25,7 @@ typedef struct {
     /* the multipole (afc_body_moments): moments of the panels and their sums, centre, radius */
     double *mp;
     double mp_x, mp_y, mp_radius;
+    double mp_reach[MP_TERMS + 1];  /* k terms suffice at squared distances >= mp_reach[k] */
 } afc_body;
 
 extern const double AFC_GL_T[GL_POINTS], AFC_GL_W[GL_POINTS];
@@ -43,10 +44,13 @@ int afc_body_is_far(const afc_body *b, double px, double py);
 typedef struct {
     double re, im;
 } afc_cplx;
-/* The expansion's coefficients for the strengths sigma, gamma (MP_TERMS of them). */
-void afc_multipole_of(const afc_body *b, const double *sigma, double gamma, afc_cplx *m);
-/* The body's velocity at a far point from the expansion m. */
-void afc_multipole_at(const afc_body *b, const afc_cplx *m, double px, double py, double *u, double *v);
+/* How many of the expansion's terms the far point (px, py) needs (at most MP_TERMS). */
+long afc_multipole_terms(const afc_body *b, double px, double py);
+/* The expansion's first `terms` coefficients for the strengths sigma, gamma. */
+void afc_multipole_of(const afc_body *b, const double *sigma, double gamma, long terms, afc_cplx *m);
+/* The body's velocity at a far point from the expansion m (its first `terms`, at least the
+   point's afc_multipole_terms). */
+void afc_multipole_at(const afc_body *b, const afc_cplx *m, long terms, double px, double py, double *u, double *v);
 /* The body's velocity at a near point from its panels (influence.panel_velocity); scratch: 5 n + 1
    doubles. */
 void afc_body_velocity_near(const afc_body *b, const double *sigma, double gamma, double px, double py, double *u,

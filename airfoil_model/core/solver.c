@@ -9,6 +9,8 @@
 #include "solver.h"
 #include "fastmath.h"
 
+static inline long imax(long a, long b) { return a > b ? a : b; }
+
 /* The kink test of the inputs (panel_unsteady.KINK, RATE_MEMORY, SIGNIFICANT). */
 #define KINK 0.5
 #define RATE_MEMORY 0.98
@@ -998,16 +1000,19 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
     double shed_u = 0.0, shed_v = 0.0;
     if (cfg->free_wake) {
         afc_cplx mp[MP_TERMS];
-        int have_mp = 0;
+        long terms = 0;  /* the expansion's terms the farthest-reaching far vortex needs */
+        for (long j = 0; j < kw; j++)
+            if (afc_body_is_far(b, wcx[j], wcy[j]))
+                terms = imax(terms, afc_multipole_terms(b, wcx[j], wcy[j]));
+        if (terms)
+            afc_multipole_of(b, sigma, sh.gamma, terms, mp);
         for (long j = 0; j <= kw; j++) {
             const double px = j < kw ? wcx[j] : sh.mx, py = j < kw ? wcy[j] : sh.my;
             double su = 0.0, sv = 0.0, vu = 0.0, vvv = 0.0, bu, bv;
             if (j < kw) {
                 vortex_panel_at(px, py, te_x, te_y, sh.ex, sh.ey, sh.pc, sh.ps, &su, &sv);
                 if (afc_body_is_far(b, px, py)) {
-                    if (!have_mp)
-                        afc_multipole_of(b, sigma, sh.gamma, mp), have_mp = 1;
-                    afc_multipole_at(b, mp, px, py, &bu, &bv);
+                    afc_multipole_at(b, mp, afc_multipole_terms(b, px, py), px, py, &bu, &bv);
                 } else {
                     afc_body_velocity_near(b, sigma, sh.gamma, px, py, &bu, &bv, scratch);
                 }
@@ -1189,10 +1194,15 @@ afc_status afc_solver_body_velocity(afc_solver *S, double delta, const double *s
     if (!scratch)
         return afc_fail(msg, AFC_NO_MEMORY, "out of memory");
     afc_cplx mp[MP_TERMS];
-    afc_multipole_of(b, sigma, gamma, mp);
+    long terms = 0;
+    for (long j = 0; j < m; j++)
+        if (afc_body_is_far(b, px[j], py[j]))
+            terms = imax(terms, afc_multipole_terms(b, px[j], py[j]));
+    if (terms)
+        afc_multipole_of(b, sigma, gamma, terms, mp);
     for (long j = 0; j < m; j++) {
         if (afc_body_is_far(b, px[j], py[j]))
-            afc_multipole_at(b, mp, px[j], py[j], u + j, v + j);
+            afc_multipole_at(b, mp, afc_multipole_terms(b, px[j], py[j]), px[j], py[j], u + j, v + j);
         else
             afc_body_velocity_near(b, sigma, gamma, px[j], py[j], u + j, v + j, scratch);
     }
