@@ -240,6 +240,34 @@ def test_e2_closed_loop_under_wine_equals_linux64(wine, host, tmp_path):
     assert relative_error(theirs[0], ours[0]) <= 1e-10
 
 
+def test_a_dat_file_at_a_non_ascii_path_reads_alike_on_windows(wine, host, tmp_path):
+    """The win64 DLL reads a Selig file named by a UTF-8 path with non-ASCII letters given in
+    Windows form (Z:\\...\\profil_ü.dat: FMI strings are UTF-8, Windows' fopen would take the ANSI
+    code page), and flies on it as the linux64 binary does."""
+    from airfoil_model import Airfoil
+    fmus, exe, env = wine
+    folder = tmp_path / "größe"
+    folder.mkdir()
+    section = Airfoil.naca("2412", 60)
+    path = folder / "profil_ü.dat"
+    path.write_text("NACA 2412 by points\n" + "".join(f"{x:.12f} {y:.12f}\n"
+                                                    for x, y in zip(section.x[::-1], section.y[::-1])),
+                    encoding="utf-8")
+    start = dict(WAGNER, airfoil=str(path))
+    runs = {}
+    for platform, program, airfoil in (("linux64", host, str(path)),
+                                       ("win64", exe, "Z:" + str(path).replace("/", "\\"))):
+        (tmp_path / platform).mkdir()
+        plan = Plan(tmp_path / platform, platform).fmu("m", fmus["Aerodynamics"], **dict(start, airfoil=airfoil)) \
+            .record("m", "CL", "CM").run(0.0, 0.005, 40)
+        # Wine names Unix files in the locale's encoding: a UTF-8 one, as Windows' NTFS holds UTF-16
+        rows, status, log = run_host(program, plan, dict(env, LANG="C.UTF-8") if platform == "win64" else None)
+        assert status == 0, log
+        runs[platform] = rows[0]
+    assert relative_error(runs["win64"], runs["linux64"]) <= 1e-10
+    assert runs["linux64"][-1][1] > 0.2  # a cambered section at 2.9 deg lifts
+
+
 # -- the same results as the Python FMUs, scenario by scenario ------------------------------------
 
 def every_output(system) -> list[tuple[str, str]]:

@@ -7,6 +7,9 @@
 
 #include <errno.h>
 #include <sys/stat.h>
+#if defined(_WIN32)
+#include <windows.h>
+#endif
 
 #define MIN_POINTS 5
 #define DUPLICATE_TOL 1e-10
@@ -773,6 +776,36 @@ typedef struct {
     long start, len, lineno;
 } line_span;
 
+/* The file at a UTF-8 path opened for reading (NULL with errno set), or *is_dir. FMI strings are
+   UTF-8: on Windows the path goes through UTF-16 (_wfopen), as fopen would read it in the ANSI
+   code page. */
+static FILE *open_path(const char *path, int *is_dir)
+{
+    errno = 0;
+#if defined(_WIN32)
+    wchar_t wide[4096];
+    if (!MultiByteToWideChar(CP_UTF8, MB_ERR_INVALID_CHARS, path, -1, wide, (int)(sizeof wide / sizeof *wide))) {
+        errno = ENOENT;
+        return NULL;
+    }
+    struct _stat64 info;
+    if (_wstat64(wide, &info) == 0 && (info.st_mode & _S_IFDIR)) {
+        *is_dir = 1;
+        return NULL;
+    }
+    errno = 0;
+    return _wfopen(wide, L"rb");
+#else
+    struct stat info;
+    if (stat(path, &info) == 0 && S_ISDIR(info.st_mode)) {
+        *is_dir = 1;
+        return NULL;
+    }
+    errno = 0;
+    return fopen(path, "rb");
+#endif
+}
+
 /* read_dat: the file's title (or stem), its points as one contour and their line numbers. */
 static afc_status read_dat(const char *path, char *name, size_t name_size, double **px, double **py, long **plines,
                            long *pn, afc_message *msg)
@@ -780,12 +813,10 @@ static afc_status read_dat(const char *path, char *name, size_t name_size, doubl
     char shown[4200];
     *px = *py = NULL;
     *plines = NULL;
-    struct stat info;
-    FILE *f = NULL;
-    if (stat(path, &info) == 0 && S_ISDIR(info.st_mode))
+    int is_dir = 0;
+    FILE *f = open_path(path, &is_dir);
+    if (is_dir)
         return afc_fail(msg, AFC_ERROR, "%s: cannot read airfoil file (%s)", path, strerror(EISDIR));
-    errno = 0;
-    f = fopen(path, "rb");
     if (!f)
         return afc_fail(msg, AFC_ERROR, "%s: cannot read airfoil file (%s)", path, strerror(errno ? errno : ENOENT));
     size_t cap = 1 << 16, n = 0;
