@@ -31,6 +31,22 @@ def flavour_fmus(request):
     return request.getfixturevalue("built_fmus" if request.param == "python" else "standalone_fmus")
 
 
+@pytest.fixture(scope="session")
+def scenario_runs(request):
+    """A built-in scenario's run with our master and every output of its FMUs recorded, through
+    the Python FMUs or the standalone ones, made once per session (the scenario tests and the
+    flavours' equality test share them): ``run(name, flavour="python") -> (names, table)``."""
+    cache = {}
+
+    def run(name: str, flavour: str = "python"):
+        if (name, flavour) not in cache:
+            from tests.factories import every_output_run
+            fmus = request.getfixturevalue("built_fmus" if flavour == "python" else "standalone_fmus")
+            cache[(name, flavour)] = every_output_run(name, fmus)
+        return cache[(name, flavour)]
+    return run
+
+
 def _opened(fmus, model):
     from tests.fmu_helpers import OpenFMU
     f = OpenFMU(fmus[model])

@@ -119,3 +119,25 @@ def scenario_system(name: str, built_fmus: dict, **overrides):
     for key, value in overrides.items():
         setattr(system, key, value)
     return system, info
+
+
+def every_output(system) -> list[tuple[str, str]]:
+    """Every output (Real and Integer) of every component of the system."""
+    from fmpy import read_model_description
+    return [(c.name, v.name) for c in system.components for v in read_model_description(str(c.fmu)).modelVariables
+            if v.causality == "output"]
+
+
+def every_output_run(name: str, fmus: dict):
+    """A built-in scenario through ``fmus`` with every output recorded (a sweep scenario: its
+    polar sweep): the master's Result."""
+    from orchestrator.master import Master
+    system, info = scenario_system(name, fmus)
+    if "sweep" in info:
+        from orchestrator.fmu_polar import run_polar_sweep
+        return run_polar_sweep(system, info["sweep"])
+    system.record = every_output(system)
+    result = Master(system).run()
+    if result.failure is not None:
+        raise AssertionError(f"{name}: {result.failure}")
+    return result

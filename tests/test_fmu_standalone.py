@@ -14,7 +14,6 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from orchestrator.master import Master
 from tests.factories import scenario_system
 from tests.fmi_hosts import FMI_HEADERS, Plan, compile_host, run_host, system_plan, wine_env
 
@@ -129,19 +128,32 @@ def rezip(folder: Path, target: Path) -> Path:
     return target
 
 
+@pytest.fixture(scope="module")
+def rebuilt_from_sources(standalone_fmus, tmp_path_factory):
+    """Each standalone FMU with its binary replaced by one gcc builds from its listed sources alone
+    with no flags of ours (-shared -fPIC -O2, warnings as errors), the four compiled at once."""
+    from concurrent.futures import ThreadPoolExecutor
+    folder = tmp_path_factory.mktemp("rebuilt")
+
+    def rebuild(model):
+        unzipped = unzip_without_binaries(standalone_fmus[model], folder / model)
+        listed = [unzipped / "sources" / f for f in listed_sources(standalone_fmus[model])]
+        (unzipped / "binaries" / "linux64").mkdir(parents=True)
+        subprocess.run(["gcc", "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror", "-o",
+                        str(unzipped / "binaries" / "linux64" / f"{model}.so"), *map(str, listed), "-lm"],
+                       check=True, capture_output=True, text=True, timeout=300)
+        return model, rezip(unzipped, folder / f"{model}.fmu")
+    with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        return dict(pool.map(rebuild, MODELS))
+
+
 @pytest.mark.parametrize("model", MODELS)
-def test_plain_gcc_on_the_listed_sources_builds_the_same_model(standalone_fmus, host, tmp_path, model):
-    """gcc with no flags of ours (-shared -fPIC -O2, warnings as errors) on the FMU's listed
-    sources alone builds a binary whose run equals the shipped binary's bit for bit."""
-    folder = unzip_without_binaries(standalone_fmus[model], tmp_path / "unzipped")
-    listed = [folder / "sources" / f for f in listed_sources(standalone_fmus[model])]
-    (folder / "binaries" / "linux64").mkdir(parents=True)
-    subprocess.run(["gcc", "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror", "-o",
-                    str(folder / "binaries" / "linux64" / f"{model}.so"), *map(str, listed), "-lm"],
-                   check=True, capture_output=True, text=True, timeout=300)
-    rebuilt = rezip(folder, tmp_path / f"{model}.fmu")
+def test_plain_gcc_on_the_listed_sources_builds_the_same_model(standalone_fmus, rebuilt_from_sources, host, tmp_path,
+                                                               model):
+    """gcc with no flags of ours on the FMU's listed sources alone builds a binary whose run
+    equals the shipped binary's bit for bit."""
     (tmp_path / "a").mkdir(), (tmp_path / "b").mkdir()
-    ours, s1, log1 = run_host(host, alone_plan(tmp_path / "a", rebuilt, model))
+    ours, s1, log1 = run_host(host, alone_plan(tmp_path / "a", rebuilt_from_sources[model], model))
     shipped, s2, log2 = run_host(host, alone_plan(tmp_path / "b", standalone_fmus[model], model))
     assert s1 == s2 == 0, log1 + log2
     np.testing.assert_array_equal(ours[0], shipped[0])
@@ -270,27 +282,6 @@ def test_a_dat_file_at_a_non_ascii_path_reads_alike_on_windows(wine, host, tmp_p
 
 # -- the same results as the Python FMUs, scenario by scenario ------------------------------------
 
-def every_output(system) -> list[tuple[str, str]]:
-    """Every output (Real and Integer) of every component of the system."""
-    return [(c.name, v.name) for c in system.components for v in read_model_description(str(c.fmu)).modelVariables
-            if v.causality == "output"]
-
-
-def run_scenario(name, fmus):
-    """The scenario through ``fmus`` with every output recorded: (names, table)."""
-    from orchestrator.cli import scenario_path
-    from orchestrator.fmu_polar import run_polar_sweep
-    from orchestrator.scenario import load
-    system, info = load(scenario_path(name), lambda fmu, base: fmus[fmu])
-    if "sweep" in info:
-        r = run_polar_sweep(system, info["sweep"])
-    else:
-        system.record = every_output(system)
-        r = Master(system).run()
-        assert r.failure is None, r.failure
-    return r.names, r.table()
-
-
 HEAVY = {"E1", "F1", "F2", "G3"}  # 3-9 s a flavour
 
 
@@ -301,12 +292,13 @@ def scenario_names():
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in HEAVY else n
                                   for n in scenario_names()])
-def test_every_output_of_every_scenario_equals_the_python_fmus(built_fmus, standalone_fmus, name):
+def test_every_output_of_every_scenario_equals_the_python_fmus(scenario_runs, name):
     """Every output of the scenario's every FMU at every recorded step equals the Python FMUs' run
     to 1e-12 relative (1e-12 absolute near zero); wake counts and shed-panel iterations are
     identical."""
-    names, ours = run_scenario(name, standalone_fmus)
-    names_py, theirs = run_scenario(name, built_fmus)
+    ours, theirs = scenario_runs(name, "standalone"), scenario_runs(name, "python")
+    names, names_py = ours.names, theirs.names
+    ours, theirs = ours.table(), theirs.table()
     assert names == names_py and ours.shape == theirs.shape
     counts = [k for k, n in enumerate(names) if n.endswith((".n_wake", ".shed_iterations"))]
     np.testing.assert_array_equal(ours[:, counts], theirs[:, counts])

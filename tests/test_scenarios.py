@@ -6,22 +6,15 @@ import pytest
 
 from airfoil_model import Airfoil, SteadyPanelSolver
 from orchestrator.cli import SCENARIO_DIR
-from orchestrator.master import Master
-from tests.factories import scenario_system
 
 H0 = 1000.0
 
 
 @pytest.fixture(scope="module")
-def runs(built_fmus):
-    cache = {}
-
-    def run(name, **overrides):
-        key = (name, tuple(sorted(overrides.items())))
-        if key not in cache:
-            cache[key] = Master(scenario_system(name, built_fmus, **overrides)[0]).run()
-        return cache[key]
-    return run
+def runs(scenario_runs):
+    """A built-in scenario's whole run through the Python FMUs (shared with the flavours'
+    equality test: every output recorded)."""
+    return scenario_runs
 
 
 def test_the_built_in_set():
