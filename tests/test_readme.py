@@ -15,9 +15,17 @@ EXAMPLES = re.findall(r"^\$ airfoil-cosim (.+)$", README, flags=re.MULTILINE)
 
 @pytest.mark.slow
 @pytest.mark.parametrize("line", EXAMPLES)
-def test_cli_example_runs(line, tmp_path, monkeypatch, capsys):
-    """Every '$ airfoil-cosim ...' example in the README exits 0."""
+def test_cli_example_runs(line, tmp_path, monkeypatch, capsys, request):
+    """Every '$ airfoil-cosim ...' example in the README exits 0 (an example that runs FMUs finds
+    the session's, current, where it looks for them: the build examples build their own)."""
+    import shutil
     monkeypatch.chdir(tmp_path)
+    if not line.startswith("build"):
+        for fixture, folder in (("built_fmus", "build/fmus"), ("standalone_fmus", "build/fmus-standalone")):
+            if fixture == "built_fmus" or "--standalone" in line:
+                (tmp_path / folder).mkdir(parents=True)
+                for path in request.getfixturevalue(fixture).values():
+                    shutil.copy(path, tmp_path / folder)
     assert main(shlex.split(line)) == 0, capsys.readouterr().err
 
 
@@ -42,15 +50,18 @@ def test_main_job_command_has_no_arguments():
     assert os.path.exists(ROOT / "pyproject.toml")
 
 
-def test_fmpy_example_runs(tmp_path):
-    """The README's `fmpy simulate` example runs on a fresh build and writes its CSV."""
+def test_fmpy_example_runs(tmp_path, built_fmus):
+    """The README's `fmpy simulate` example runs on the FMUs its build line makes (the session's
+    build; the build line is an example of its own) and writes its CSV."""
     import shutil
     import subprocess
     import sys
     line = re.findall(r"^\$ (fmpy simulate .+)$", README, flags=re.MULTILINE)[0]
     (tmp_path / "examples").mkdir()
     shutil.copy(ROOT / "examples" / "aerodynamics_input.csv", tmp_path / "examples")
-    assert main(["build", "--out", str(tmp_path / "build" / "fmus")]) == 0
+    (tmp_path / "build" / "fmus").mkdir(parents=True)
+    for path in built_fmus.values():
+        shutil.copy(path, tmp_path / "build" / "fmus")
     args = shlex.split(line)
     done = subprocess.run([sys.executable, "-m", "fmpy"] + args[1:], cwd=tmp_path,
                           capture_output=True, text=True, timeout=300)
