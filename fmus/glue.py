@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import functools
 import math
+import operator
 import struct
 from array import array
 from dataclasses import dataclass
@@ -192,6 +193,13 @@ def _block(refs: list[int]) -> tuple[struct.Struct, int] | None:
     return None
 
 
+def _values_at(refs: list[int]):
+    """A function of a buffer returning its values at ``refs`` (a tuple, however many)."""
+    if len(refs) == 1:
+        return lambda buffer: (buffer[refs[0]],)
+    return operator.itemgetter(*refs) if refs else (lambda buffer: ())
+
+
 def _reader(real, refs: list[int]):
     """A function of no arguments returning the values of ``refs`` in the Real buffer ``real`` (a tuple)."""
     block = _block(refs)
@@ -261,6 +269,12 @@ class ModelSlave(Fmi2Slave):
         self.inputs = _reader(buffer, [v.vr for v in self.VARIABLES if v.type == "Real" and v.kind == "input"])
         self._out = {v.name: v.vr for v in self.VARIABLES if v.type == "Real" and v.kind == "output"}
         self._by_vr = {v.vr: v for v in self.VARIABLES}
+        # What a state's values are compared with and checked against (_same_parameters, _check_values).
+        fixed = [v.vr for v in self.VARIABLES if v.kind == "fixed" and v.type == "Real"]
+        self._fixed = (_values_at(fixed), struct.Struct(f"<{len(fixed)}d").pack,
+                       [v.name for v in self.VARIABLES if v.kind == "fixed" and v.type != "Real"])
+        reals = {v.name: v.vr for v in self.VARIABLES if v.type == "Real"}
+        self._checked = (reals, _values_at(list(reals.values())), [v for v in self.VARIABLES if v.type == "Integer"])
 
     def publish(self, **values: float) -> None:
         """Set Real outputs by name (SI units)."""
@@ -402,67 +416,66 @@ class ModelSlave(Fmi2Slave):
         set (finite Reals, Integers in their range); a model state with this instance's own
         parameters (a rollback) is restored into its model, else the state's parameters build a
         model first, as at initialization, with every parameter check, and its model state is
-        restored into that. On any failure (raised) nothing of the instance has changed."""
+        restored into that. On any failure (raised) nothing of the instance has changed, nor when
+        the state is only checked."""
         self._check_values(state)
-        before = (self._real.tobytes(), dict(self.values.other), self.time, dict(self.__dict__))
-        rebuilt = None  # the model state saved before a build, which may reuse (and change) the model
+        model = state["model"]
+        if apply and model is not None and self.model is not None and self._same_parameters(state):
+            self.restore_model(model)  # a rollback: the model's restore checks all before it changes anything
+            self._take_values(state)
+            return
+        before = (self._real.tobytes(), dict(self.values.other), self.time, dict(self.__dict__),
+                  None if self.model is None else (self.save_model(),))  # a build may reuse (and change) it
         try:
-            rollback = self.model is not None and self._same_parameters(state)
-            self._real[:] = memoryview(state["real"]).cast("d")
-            self.values.other.update(state["other"])
-            self.time = state["time"]
-            if state["model"] is None:
-                self.model = None
-            else:
-                if not rollback:
-                    rebuilt = None if self.model is None else (self.save_model(),)
-                    self.model = None
-                    self._build_checked()
-                    self._real[:] = memoryview(state["real"]).cast("d")  # build published its own outputs
-                self.restore_model(state["model"])
+            self._take_values(state)
+            self.model = None
+            if model is not None:
+                self._build_checked()
+                self._real[:] = memoryview(state["real"]).cast("d")  # build published its own outputs
+                self.restore_model(model)
         except BaseException:
-            self._revert(before, rebuilt)
+            self._revert(before)
             raise
         if not apply:
-            self._revert(before, rebuilt)
+            self._revert(before)
 
-    def _revert(self, before, rebuilt) -> None:
-        real, other, time, attributes = before
+    def _take_values(self, state) -> None:
+        self._real[:] = memoryview(state["real"]).cast("d")
+        self.values.other.update(state["other"])
+        self.time = state["time"]
+
+    def _revert(self, before) -> None:
+        real, other, time, attributes, saved = before
         self._real[:] = memoryview(real).cast("d")
         self.values.other.clear()
         self.values.other.update(other)
         self.time = time
         self.__dict__.clear()
         self.__dict__.update(attributes)
-        if rebuilt is not None:
-            self.restore_model(rebuilt[0])
+        if saved is not None:
+            self.restore_model(saved[0])
 
     def _same_parameters(self, state) -> bool:
-        """Whether the state's fixed parameters are this instance's (bit for bit)."""
-        real = memoryview(state["real"]).cast("d")
-        for v in self.VARIABLES:
-            if v.kind != "fixed":
-                continue
-            if v.type == "Real":
-                if struct.pack("<d", real[v.vr]) != struct.pack("<d", self._real[v.vr]):
-                    return False
-            elif state["other"][v.name] != self.values.other[v.name]:
-                return False
-        return True
+        """Whether the state's fixed parameters are this instance's (the Reals bit for bit)."""
+        fixed_reals, pack, fixed_others = self._fixed
+        if pack(*fixed_reals(memoryview(state["real"]).cast("d"))) != pack(*fixed_reals(self._real)):
+            return False
+        other, own = state["other"], self.values.other
+        return all(other[name] == own[name] for name in fixed_others)
 
     def _check_values(self, state) -> None:
         """A state's values pass the checks of values set: Reals finite, Integers in their range."""
         real = memoryview(state["real"]).cast("d")
-        for v in self.VARIABLES:
-            if v.type == "Real":
-                if not math.isfinite(real[v.vr]):
-                    raise ValueError(f"the state's {v.name} = {real[v.vr]!r} is not finite")
-            elif v.type == "Integer":
-                x = state["other"][v.name]
-                if not -2**31 <= x < 2**31 or (v.min is not None and x < v.min) or (v.max is not None and x > v.max):
-                    if v.min is not None and v.max is not None:
-                        raise ValueError(f"the state's {v.name} = {x} is outside [{v.min:.0f}, {v.max:.0f}]")
-                    raise ValueError(f"the state's {v.name} = {x} is not a valid value")
+        reals, read, integers = self._checked
+        if not all(map(math.isfinite, read(real))):
+            name = next(n for n, vr in reals.items() if not math.isfinite(real[vr]))
+            raise ValueError(f"the state's {name} = {real[reals[name]]!r} is not finite")
+        for v in integers:
+            x = state["other"][v.name]
+            if not -2**31 <= x < 2**31 or (v.min is not None and x < v.min) or (v.max is not None and x > v.max):
+                if v.min is not None and v.max is not None:
+                    raise ValueError(f"the state's {v.name} = {x} is outside [{v.min:.0f}, {v.max:.0f}]")
+                raise ValueError(f"the state's {v.name} = {x} is not a valid value")
 
     def _fmu_state_to_bytes(self, state) -> bytes:
         return state_format.dumps(state, self.fmu_guid)

@@ -141,3 +141,27 @@ def test_a_state_with_other_parameters_rebuilds_its_model(flavour_fmus):
     finally:
         a.close()
         b.close()
+
+
+@pytest.mark.parametrize("model, start, outputs", [
+    ("Aerodynamics", {"n_panels": 40, "u": 10.0, "w": 0.5}, ("CL", "Gamma", "n_wake")),
+    ("BodyDynamics", {"CL": 0.3}, ("h", "theta")),
+])
+def test_deserializing_a_state_does_not_apply_it(flavour_fmus, model, start, outputs):
+    """fmi2DeSerializeFMUstate of a valid state of this instance's parameters only makes a state:
+    the instance steps on exactly as its twin that never read it."""
+    f = OpenFMU(flavour_fmus[model]).initialize(**start)
+    twin = OpenFMU(flavour_fmus[model], instance="twin").initialize(**start)
+    try:
+        for g in (f, twin):
+            g.fmu.doStep(0.0, 0.01)
+        blob = f.fmu.serializeFMUstate(f.fmu.getFMUstate())
+        for g in (f, twin):
+            g.fmu.doStep(0.01, 0.01)
+        f.fmu.deSerializeFMUstate(blob)
+        for g in (f, twin):
+            g.fmu.doStep(0.02, 0.01)
+        assert f.get(*outputs) == twin.get(*outputs)
+    finally:
+        f.close()
+        twin.close()
