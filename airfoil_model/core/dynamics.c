@@ -6,26 +6,6 @@
 
 #define G0 9.80665  /* standard gravity [m/s^2] (dynamics.G0) */
 
-/* integrate_held's checks and substep count: 0 and n set, or a message. */
-static afc_status substeps(double dt, double max_substep, const char *const *names, const double *held, int n_held,
-                           long *n_out, afc_message *msg)
-{
-    char r1[40], r2[40];
-    if (!(isfinite(dt) && dt > 0))
-        return afc_fail(msg, AFC_ERROR, "step dt = %s must be finite and > 0", afc_repr(dt, r1));
-    for (int i = 0; i < n_held; i++)
-        if (!isfinite(held[i]))
-            return afc_fail(msg, AFC_ERROR, "input %s = %s is not finite", names[i], afc_repr(held[i], r1));
-    double n = ceil(dt / max_substep - 1e-12);
-    if (n < 1)
-        n = 1;
-    if (n > (double)AFC_MAX_SUBSTEPS)
-        return afc_fail(msg, AFC_ERROR, "step dt = %s s needs %.0f RK4 substeps of at most max_substep = %s s "
-                        "(limit %ld)", afc_repr(dt, r1), n, afc_repr(max_substep, r2), AFC_MAX_SUBSTEPS);
-    *n_out = (long)n;
-    return AFC_OK;
-}
-
 /* rk4_step for a state of m <= 6 values */
 typedef void (*rates_fn)(const double *y, double *dy, const void *ctx);
 
@@ -45,6 +25,37 @@ static void rk4(rates_fn f, const void *ctx, double *y, int m, double dt)
     f(t, k4, ctx);
     for (int i = 0; i < m; i++)
         y[i] = y[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+}
+
+/* integrate_held: the state y (m <= 6 values, changed only on success) after dt of dy/dt = f(y)
+   with the inputs held (named, checked finite), in ceil(dt / max_substep) equal RK4 substeps;
+   `what` names the model and `time` is the step's start in the message of a failure. */
+static afc_status integrate_held(rates_fn f, const void *ctx, double *y, int m, double dt, double max_substep,
+                                 const char *const *names, const double *held, int n_held, const char *what,
+                                 double time, afc_message *msg)
+{
+    char r1[40], r2[40];
+    if (!(isfinite(dt) && dt > 0))
+        return afc_fail(msg, AFC_ERROR, "step dt = %s must be finite and > 0", afc_repr(dt, r1));
+    for (int i = 0; i < n_held; i++)
+        if (!isfinite(held[i]))
+            return afc_fail(msg, AFC_ERROR, "input %s = %s is not finite", names[i], afc_repr(held[i], r1));
+    double n = ceil(dt / max_substep - 1e-12);
+    if (n < 1)
+        n = 1;
+    if (n > (double)AFC_MAX_SUBSTEPS)
+        return afc_fail(msg, AFC_ERROR, "step dt = %s s needs %.0f RK4 substeps of at most max_substep = %s s "
+                        "(limit %ld)", afc_repr(dt, r1), n, afc_repr(max_substep, r2), AFC_MAX_SUBSTEPS);
+    const double h = dt / n;
+    double z[6];
+    memcpy(z, y, (size_t)m * sizeof(double));
+    for (long i = 0; i < (long)n; i++)
+        rk4(f, ctx, z, m, h);
+    for (int i = 0; i < m; i++)
+        if (!isfinite(z[i]))
+            return afc_fail(msg, AFC_ERROR, "%s state became non-finite at t = %g s", what, time + dt);
+    memcpy(y, z, (size_t)m * sizeof(double));
+    return AFC_OK;
 }
 
 /* ------------------------------------------------------------ the rigid body */
@@ -109,22 +120,12 @@ afc_status afc_rigid_body_step(afc_rigid_body *b, double dt, double cl, double c
 {
     static const char *const names[3] = {"CL", "CD", "CM"};
     const double held[3] = {cl, cd, cm};
-    long n = 1;
-    afc_status st = substeps(dt, b->max_substep, names, held, 3, &n, msg);
-    if (st)
-        return st;
-    const double h = dt / (double)n;
     const body_loads loads = {&b->p, cl, cd, cm};
-    double y[6];
-    memcpy(y, b->state, sizeof y);
-    for (long i = 0; i < n; i++)
-        rk4(body_rates, &loads, y, 6, h);
-    for (int i = 0; i < 6; i++)
-        if (!isfinite(y[i]))
-            return afc_fail(msg, AFC_ERROR, "body state became non-finite at t = %g s", b->time + dt);
-    memcpy(b->state, y, sizeof y);
-    b->time += dt;
-    return AFC_OK;
+    afc_status st = integrate_held(body_rates, &loads, b->state, 6, dt, b->max_substep, names, held, 3, "body",
+                                   b->time, msg);
+    if (!st)
+        b->time += dt;
+    return st;
 }
 
 void afc_rigid_body_outputs(const afc_rigid_body *b, double out[10])
@@ -211,22 +212,12 @@ afc_status afc_section_step(afc_typical_section *ts, double dt, double lift, dou
 {
     static const char *const names[3] = {"L", "M", "D"};
     const double held[3] = {lift, moment, drag};
-    long n = 1;
-    afc_status st = substeps(dt, ts->max_substep, names, held, 3, &n, msg);
-    if (st)
-        return st;
-    const double h = dt / (double)n;
     const section_loads loads = {&ts->p, lift, moment, drag};
-    double y[4];
-    memcpy(y, ts->state, sizeof y);
-    for (long i = 0; i < n; i++)
-        rk4(section_rates, &loads, y, 4, h);
-    for (int i = 0; i < 4; i++)
-        if (!isfinite(y[i]))
-            return afc_fail(msg, AFC_ERROR, "typical section state became non-finite at t = %g s", ts->time + dt);
-    memcpy(ts->state, y, sizeof y);
-    ts->time += dt;
-    return AFC_OK;
+    afc_status st = integrate_held(section_rates, &loads, ts->state, 4, dt, ts->max_substep, names, held, 3,
+                                   "typical section", ts->time, msg);
+    if (!st)
+        ts->time += dt;
+    return st;
 }
 
 void afc_section_outputs(const afc_typical_section *ts, double out[8])

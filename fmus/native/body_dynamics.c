@@ -53,12 +53,9 @@ static afc_status restore(afc_native *n, afc_reader *r, afc_message *msg)
 {
     body *b = n->data;
     double v[7];
-    char text[40];
-    if (!afc_get_f64s(r, v, 7) || r->pos != r->n)
-        return afc_fail(msg, AFC_ERROR, "the body's state must be 7 numbers");
-    for (int i = 0; i < 7; i++)
-        if (!isfinite(v[i]))
-            return afc_fail(msg, AFC_ERROR, "the body's state value %s is not finite", afc_repr(v[i], text));
+    afc_status st = afc_read_numbers(r, v, 7, "the body's state", msg);
+    if (st)
+        return st;
     b->body.time = v[0];
     memcpy(b->body.state, v + 1, sizeof b->body.state);
     return AFC_OK;

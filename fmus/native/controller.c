@@ -71,11 +71,9 @@ static afc_status restore(afc_native *n, afc_reader *r, afc_message *msg)
     afc_controller *c = &((controller *)n->data)->c;
     double v[5];
     char text[40];
-    if (!afc_get_f64s(r, v, 5) || r->pos != r->n)
-        return afc_fail(msg, AFC_ERROR, "the controller's state must be 5 numbers");
-    for (int i = 0; i < 5; i++)
-        if (!isfinite(v[i]))
-            return afc_fail(msg, AFC_ERROR, "the controller's state value %s is not finite", afc_repr(v[i], text));
+    afc_status st = afc_read_numbers(r, v, 5, "the controller's state", msg);
+    if (st)
+        return st;
     if (v[0] < 0 || v[0] != floor(v[0]) || v[0] > 9007199254740992.0)
         return afc_fail(msg, AFC_ERROR, "the controller's sample count %s is not a count", afc_repr(v[0], text));
     c->samples = (long)v[0], c->integral = v[1], c->last = v[2], c->h_integral = v[3], c->theta_cmd = v[4];

@@ -51,6 +51,9 @@ struct afc_native {
    else AFC_ERROR with the Python FMU's message. */
 afc_status afc_param(const afc_native *n, unsigned vr, int positive, int has_range, double low, double high,
                      double *out, afc_message *msg);
+/* errors.saved_numbers: a saved model state of exactly `count` finite numbers read into v, else
+   AFC_ERROR naming `what` (and the first value that is not finite). */
+afc_status afc_read_numbers(afc_reader *r, double *v, int count, const char *what, afc_message *msg);
 /* The variable's name. */
 const char *afc_var_name(const afc_native *n, unsigned vr);
 /* Log a warning (the model's own). */

@@ -84,6 +84,17 @@ afc_status afc_param(const afc_native *n, unsigned vr, int positive, int has_ran
     return AFC_OK;
 }
 
+afc_status afc_read_numbers(afc_reader *r, double *v, int count, const char *what, afc_message *msg)
+{
+    char text[40];
+    if (!afc_get_f64s(r, v, (size_t)count) || r->pos != r->n)
+        return afc_fail(msg, AFC_ERROR, "%s must be %d numbers", what, count);
+    for (int i = 0; i < count; i++)
+        if (!isfinite(v[i]))
+            return afc_fail(msg, AFC_ERROR, "%s value %s is not finite", what, afc_repr(v[i], text));
+    return AFC_OK;
+}
+
 /* ------------------------------------------------------------- instances */
 static void free_values(afc_native *n)
 {

@@ -50,12 +50,9 @@ static afc_status restore(afc_native *n, afc_reader *r, afc_message *msg)
 {
     section *s = n->data;
     double v[5];
-    char text[40];
-    if (!afc_get_f64s(r, v, 5) || r->pos != r->n)
-        return afc_fail(msg, AFC_ERROR, "typical section state must be 5 finite numbers");
-    for (int i = 0; i < 5; i++)
-        if (!isfinite(v[i]))
-            return afc_fail(msg, AFC_ERROR, "typical section state value %s is not finite", afc_repr(v[i], text));
+    afc_status st = afc_read_numbers(r, v, 5, "typical section state", msg);
+    if (st)
+        return st;
     s->section.time = v[0];
     memcpy(s->section.state, v + 1, sizeof s->section.state);
     return AFC_OK;
