@@ -48,7 +48,7 @@ class Config(ctypes.Structure):
                 ("core_radius", ctypes.c_double), ("vatistas", ctypes.c_int), ("tol", ctypes.c_double),
                 ("max_iter", ctypes.c_long), ("merge", ctypes.c_int), ("merge_near", ctypes.c_double),
                 ("merge_spacing", ctypes.c_double), ("merge_power", ctypes.c_double), ("merge_far", ctypes.c_double),
-                ("merge_every", ctypes.c_long), ("cache_size", ctypes.c_long)]
+                ("merge_every", ctypes.c_long), ("cache_size", ctypes.c_long), ("extrapolated", ctypes.c_int)]
 
 
 class Kinematics(ctypes.Structure):

@@ -36,17 +36,25 @@ trailing edges (2.4 % in CL at 200 panels on a cusped Kármán–Trefftz section
 converging as N^-0.7): a uniform vortex sheet carries a finite loading to the
 trailing edge, which the sources must cancel there with a strength that grows
 without bound as the edge thins. ``cl`` and ``cm`` are therefore computed
-twice more with a vortex sheet whose strength vanishes at the trailing edge
-as the square root of the arc length to it (the flat plate's loading near
-its edge), once on these panels and once on panels merged in pairs (the same
-nodes, every other one): the error of that sheet is first order on every
-section, and Richardson extrapolation, 2 X_N - X_N/2, removes the first-order
-term. Measured on a grid of exact sections (6-22 % thick, camber 0-4 %,
-trailing-edge angles 0-15 deg, alpha -5 to 12 deg, 200 panels):
-CL within 0.12 % and CM within 3e-4, against 2.4 % and 0.012 for the uniform
-sheet (``benchmarks/accuracy_steady.py``). The pressure integrals are
-reported as ``cl_pressure``, ``cm_pressure`` and ``cd`` (the pressure drag,
-zero in exact potential flow, is the discretisation check).
+with a vortex sheet whose strength vanishes at the trailing edge as the square
+root of the arc length to it (the flat plate's loading near its edge), on
+these panels, on them merged in pairs and merged again (the same nodes): the
+error of that sheet is first order on every section, and Richardson
+extrapolation with the weights ``RICHARDSON`` removes the first- and
+second-order terms. Measured on a grid of exact sections (6-21 % thick, camber
+0-7 %, trailing-edge angles 0-15 deg, alpha -5 to 12 deg, 200 panels): CL
+within 0.1 % and CM within 2e-4, against 2.5 % and 0.016 for the uniform sheet
+(``benchmarks/accuracy_steady.py``). The unsteady solver's default method
+solves the same three levels at every step, so that its steady loads are these.
+
+The surface solution — ``sigma``, ``gamma``, ``vt``, ``cp`` and their pressure
+integrals ``cl_pressure``, ``cm_pressure`` and ``cd`` (the pressure drag, zero
+in exact potential flow, is the discretisation check) — is that of the
+trailing-edge sheet on these panels where the loads are extrapolated (the flow
+the unsteady solver's default method reports on these panels; its pressure
+lift converges at first order on every section, the uniform sheet's from
+N^-0.7 on cusped edges to about N^-1.4 on thick ones), and the Hess–Smith one
+below ``MIN_EXTRAPOLATED`` panels.
 """
 from __future__ import annotations
 
@@ -82,11 +90,13 @@ class SteadySolution:
         Moment reference point on the chord line [chord].
     cp, vt : ndarray, shape (N,)
         Pressure coefficient [1] and tangential velocity / V (positive along
-        the panel direction, clockwise) [1] at the panel midpoints.
+        the panel direction, clockwise) [1] at the panel midpoints, of the
+        surface solution (module docstring).
     sigma : ndarray, shape (N,)
-        Source strengths / V [1].
+        Source strengths / V [1] of the surface solution.
     gamma : float
-        Vortex strength / V [1]; circulation Gamma / (V c) = gamma * perimeter.
+        Vortex strength / V [1] of its sheet; its circulation Gamma / (V c) is
+        gamma * ``SteadyPanelSolver.sheet_circulation``.
     x_mid, y_mid : ndarray, shape (N,)
         Panel midpoints [chord].
     """
@@ -114,7 +124,8 @@ class SteadySolution:
 
     @property
     def circulation(self) -> float:
-        """Circulation Gamma / (V c) of the panel solution, clockwise positive [1]."""
+        """Circulation Gamma / (V c) of the Hess–Smith solution, clockwise positive [1]
+        (Kutta–Joukowski: half of ``cl_panels``)."""
         return 0.5 * self.cl_panels
 
 
@@ -149,19 +160,21 @@ def vortex_velocity(a_n: np.ndarray, a_t: np.ndarray, shape: np.ndarray | None =
     return -(a_t @ shape), a_n @ shape
 
 
-def kutta_system(a_n: np.ndarray, a_t: np.ndarray) -> np.ndarray:
+def kutta_system(a_n: np.ndarray, a_t: np.ndarray, shape: np.ndarray | None = None) -> np.ndarray:
     """The (N + 1)-square Hess–Smith system: flow tangency at the N midpoints from the panel
-    sources and one uniform vortex strength, and the Kutta condition (equal tangential speed on
-    the two trailing-edge panels, vt_1 + vt_N = 0).
+    sources and one vortex strength, and the Kutta condition (equal tangential speed on the two
+    trailing-edge panels, vt_1 + vt_N = 0).
 
     Parameters
     ----------
     a_n, a_t : ndarray, shape (N, N)
         Normal and tangential velocity at the midpoints per unit source strength of each panel
         (``influence.normal_tangential_source``; the vortex's from :func:`vortex_velocity`).
+    shape : ndarray, shape (N,), optional
+        The vortex sheet's strength on each panel per unit unknown [1]; uniform by default.
     """
     n = a_n.shape[0]
-    vortex_n, vortex_t = vortex_velocity(a_n, a_t)
+    vortex_n, vortex_t = vortex_velocity(a_n, a_t, shape)
     a = np.empty((n + 1, n + 1))
     a[:n, :n] = a_n
     a[:n, n] = vortex_n
@@ -247,10 +260,13 @@ class _FarField:
 
     @classmethod
     def combination(cls, terms) -> _FarField:
-        """The far field sum(weight * field) of (field, weight) pairs (Richardson)."""
+        """The far field of the singularities sum(weight * solution) of (field, weight) pairs
+        (Richardson): its moments are the weighted sums, and its Q Gamma the product of the
+        combined Q and Gamma (as the unsteady solver's far field of its combined panel levels)."""
         def combined(name):
             return tuple(sum(w * getattr(f, name)[k] for f, w in terms) for k in range(len(getattr(terms[0][0], name))))
-        return cls(*(combined(name) for name in ("circ", "q_sum", "a2", "qg")))
+        (c0, c1), (q0, q1) = combined("circ"), combined("q_sum")
+        return cls((c0, c1), (q0, q1), combined("a2"), (q0 * c0, q0 * c1 + q1 * c0, q1 * c1))
 
     def loads(self, ca, sa, x_ref: float):
         """(cl, cm about (x_ref, 0)) at cos/sin of the angle of attack (floats or arrays)."""
@@ -314,15 +330,20 @@ class SteadyPanelSolver:
         shape = trailing_edge_shape(p.length)
         extrapolated = n >= MIN_EXTRAPOLATED
         sol, *sol_shaped = _solve_streams(p, airfoil.name, (None, shape) if extrapolated else (None,))
-        self._sigma_x, self._sigma_y = sol[:n, 0].copy(), sol[:n, 1].copy()
-        self._gamma = sol[n].copy()
+        # The surface solution (module docstring): the trailing-edge sheet's where extrapolated.
+        surface, self.sheet = (sol_shaped[0], shape) if extrapolated else (sol, None)
+        self._sigma_x, self._sigma_y = surface[:n, 0].copy(), surface[:n, 1].copy()
+        self._gamma = surface[n].copy()
         # Tangential velocity at the midpoints for each unit free stream.
-        vt = p.a_t @ sol[:n] + np.outer(vortex_velocity(p.a_n, p.a_t)[1], sol[n]) + np.stack([p.cos_t, p.sin_t], 1)
+        vt = p.a_t @ surface[:n] + np.outer(vortex_velocity(p.a_n, p.a_t, self.sheet)[1], surface[n]) \
+            + np.stack([p.cos_t, p.sin_t], 1)
         self._vt_x, self._vt_y = vt[:, 0].copy(), vt[:, 1].copy()
         self.x_mid, self.y_mid = p.xm, p.ym
         self.length = p.length
         self.cos_t, self.sin_t = p.cos_t, p.sin_t
         self.perimeter = float(p.length.sum())
+        # The circulation of the surface solution's sheet per unit gamma [chord].
+        self.sheet_circulation = self.perimeter if self.sheet is None else float(self.sheet @ p.length)
         self._panels = _FarField.of(p, sol)
         self._extrapolated = self._extrapolate(p, sol_shaped[0], shape) if extrapolated else self._panels
         # Pressure integrals are quadratic in (cos a, sin a) since cp = 1 - vt^2:

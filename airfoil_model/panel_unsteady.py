@@ -60,7 +60,7 @@ from .geometry import Airfoil
 from .gust import Gust
 from .influence import panels_at_point, vortex_panel_at_points
 from .panel_steady import kutta_system
-from .unsteady_body import UnsteadyBody
+from .unsteady_body import METHODS, UnsteadyBody, level_panels
 from .unsteady_loads import (
     Impulses,
     WakeChange,
@@ -99,7 +99,8 @@ class UnsteadyStep:
     cp : ndarray
         Pressure coefficient at the panel midpoints [1].
     gamma_bound : float
-        Bound circulation gamma * perimeter, clockwise positive [m^2/s].
+        Bound circulation, clockwise positive [m^2/s]: the weighted sum of the
+        panel levels' sheets (their gamma times their sheet's circulation).
     gamma_shed : float
         Circulation of the shed panel this step [m^2/s].
     iterations : int
@@ -139,13 +140,16 @@ class _State:
     pending: float = 0.0
     phi: np.ndarray | None = None
     phi_prev: np.ndarray | None = None  # the step before (BDF2); None: first order
+    # The coarser panel levels' potential differences Phi_N - Phi_1 [m^2/s], the last and the one
+    # before (the same when there is none) of each in turn: their unsteady Kutta conditions.
+    level_dphi: tuple = ()
     last_dt: float = 0.0
     motion: tuple | None = None  # the inputs (u, w, q, theta, delta, w_gust) of the last step
     motion_rate: tuple | None = None  # their rate over it; None: unknown (just started)
     motion_accel: tuple | None = None  # the change of that rate from the step before, per second
     rate_scale: tuple = (0.0,) * 6  # recent largest |rate|
     smooth: bool = False  # the last step's motion continued the one before smoothly
-    mid: np.ndarray | None = None  # (2, N) chord-frame midpoints of the last step
+    mid: np.ndarray | None = None  # (2, M) chord-frame midpoints of the last step, every level's (UnsteadyBody.mid_all)
     shed_len: float = 0.0
     shed_hist: tuple | None = None
     shed_ang: float = 0.0
@@ -283,6 +287,8 @@ class _Shed(NamedTuple):
     gamma_w: float  # its strength g_shed / length [m/s]
     s_t: np.ndarray | None  # tangential velocity it induces at the midpoints per unit strength [1]
     iterations: int
+    levels: tuple = ()  # (sigma, gamma, s_t) of each panel level, the given panels' first
+    g_bound: float = 0.0  # the bound circulation, the levels' weighted [m^2/s]
 
 
 class _Flow(NamedTuple):
@@ -293,16 +299,17 @@ class _Flow(NamedTuple):
     inputs, and the rates of the impulses with the far-field loads they give in still air."""
 
     sh: _Shed
-    qt: np.ndarray | None  # tangential velocity relative to the body [m/s] (as sigma)
+    qt: np.ndarray  # tangential velocity relative to the body [m/s]
     phi: np.ndarray  # surface potential [m^2/s]
+    level_dphi: list  # the coarser panel levels' Phi_N - Phi_1 [m^2/s]
     cp: np.ndarray  # pressure coefficient [1]
     pressure: tuple  # cl, cd, cm of the pressure [1]
     imp: list  # the impulses (Impulses.to_list)
-    g_b: np.ndarray | None  # the body's equivalent sheet, circulation per panel [m^2/s] (as sigma)
-    zy: np.ndarray | None  # inertial heights of the midpoints above the reference point [m] (as sigma)
+    # per panel level: the body's equivalent sheet, circulation per panel [m^2/s], and the inertial
+    # heights of the midpoints above the reference point [m]
+    sheets: list
     wake_u: np.ndarray | None  # [m/s]
     wake_v: np.ndarray | None
-    wake: np.ndarray | None  # the compiled route: the wake's block with them (Wake.data), else None
     shed_vel: tuple  # [m/s]
     smooth: bool  # the inputs continued the last steps smoothly (_motion_step) ...
     motion_rate: tuple | None  # ... their rates, the change of those per second, the rate scale
@@ -351,6 +358,16 @@ class UnsteadyPanelSolver:
         Flap angles whose geometry and factored matrices are kept (least
         recently used dropped first); a bang-bang controller needs 3, a
         continuous controller benefits little from more.
+    method : {"extrapolated", "hess-smith"}
+        The body's vortex sheet. "extrapolated" (the default): the sheet that vanishes at the
+        trailing edge as a flat plate's loading, on the given panels and on them merged in pairs
+        and in fours, each solved at every step with the same wake and shed panel (flow
+        tangency and the unsteady Kutta condition on each, Kelvin's theorem on their
+        combination), their singularities combined with the Richardson weights 8/3, -2, 1/3 of
+        the steady solver's loads: steady flow then gives the steady solver's extrapolated
+        ``cl`` and ``cm`` (below 64 panels, as there, the Hess–Smith sheet). "hess-smith": the
+        paper's uniform sheet on the given panels (steady flow gives ``cl_panels``,
+        ``cm_panels``), about 0.75 times the cost of a step.
     kernels : {"compiled", "numpy"}, optional
         How a step is computed: by the compiled model core (:mod:`airfoil_model.compiled`, the
         default where it is installed) or by the numpy stages (the reference; the default
@@ -361,7 +378,7 @@ class UnsteadyPanelSolver:
                  chord: float = 1.0, rho: float = RHO_SEA_LEVEL, start: str = "steady",
                  wake: str = "free", core_radius: float = 0.02, core_model: str = "lamb-oseen",
                  tol: float = 1e-9, max_iter: int = 50, merge: MergeSettings | None = None,
-                 cache_size: int = 32, kernels: str | None = None):
+                 cache_size: int = 32, kernels: str | None = None, method: str = "extrapolated"):
         if not isinstance(airfoil, Airfoil):
             raise AirfoilError(f"UnsteadyPanelSolver needs an Airfoil, got {type(airfoil).__name__}")
         checks = {"chord": chord, "rho": rho, "core_radius": core_radius, "tol": tol}
@@ -378,6 +395,9 @@ class UnsteadyPanelSolver:
             raise AirfoilError(f"core_model = {core_model!r}: expected 'lamb-oseen' or 'vatistas'")
         if int(max_iter) < 1:
             raise AirfoilError(f"max_iter = {max_iter!r} must be >= 1")
+        if method not in METHODS:
+            raise AirfoilError(f"method = {method!r}: expected one of {', '.join(map(repr, METHODS))}")
+        self.method = method
         kernels = compiled.default_kernels() if kernels is None else kernels
         if kernels not in ("compiled", "numpy"):
             raise AirfoilError(f"kernels = {kernels!r}: expected 'compiled' or 'numpy'")
@@ -398,7 +418,8 @@ class UnsteadyPanelSolver:
         self.tol = float(tol)
         self.max_iter = int(max_iter)
         self.merge = merge if merge is not None else MergeSettings()
-        self._bodies = FlapCache(self.airfoil, self.hinge_x, lambda shape: UnsteadyBody(shape, self.chord), cache_size)
+        self._bodies = FlapCache(self.airfoil, self.hinge_x, lambda shape: UnsteadyBody(shape, self.chord, method),
+                                 cache_size)
         self._pivot = self.x_ref * self.chord  # chord-frame abscissa of the reference point [m]
         m = self.merge
         self._s = _State()
@@ -409,7 +430,8 @@ class UnsteadyPanelSolver:
                 impulsive=start == "impulsive", free_wake=wake == "free", core_radius=float(core_radius),
                 vatistas=core_model == "vatistas", tol=self.tol, max_iter=self.max_iter, merge=m.enabled,
                 merge_near=m.near, merge_spacing=m.spacing, merge_power=m.power, merge_far=m.far,
-                merge_every=int(m.every), cache_size=self.cache_size), ShedPanelConvergenceError)
+                merge_every=int(m.every), cache_size=self.cache_size, extrapolated=method == "extrapolated"),
+            ShedPanelConvergenceError)
 
     def _core_step(self, values) -> UnsteadyStep:
         """The UnsteadyStep of the core's result (its scalars and cp)."""
@@ -475,11 +497,12 @@ class UnsteadyPanelSolver:
         s.v_ref = tuple(float(v) for v in inertial_velocity(u, w, theta))
         s.delta = float(delta)
         body = self.body(delta)
-        s.mid = body.mid
+        s.mid = body.mid_all
         s.started = True
         s.gust.uniform(self._frame().to_inertial(body.x[body.le], body.y[body.le])[0], float(w_gust))
         if self.start == "impulsive":  # the fluid starts with the first step: a kink
             s.phi = np.zeros(body.xm.size)
+            s.level_dphi = (0.0,) * (2 * len(body.levels) - 2)
             s.gamma_bound = 0.0
             s.gamma_total = 0.0
             s.impulses = [at_rest(complex(*s.x_ref)).to_list()]  # the fluid and the body at rest before t = 0
@@ -491,28 +514,34 @@ class UnsteadyPanelSolver:
         s.motion_rate = s.motion_accel = (0.0,) * 6
         s.smooth = True
         kinematics = (u, w, q)
-        ku, kv = self._air(body.xm, body.ym, kinematics)
-        if s.gust.active:
-            gu, gv = self._gust_on_panels(body)
-            ku, kv = ku + gu, kv + gv
-        kn = ku * body.nx + kv * body.ny
-        kt = ku * body.cos_t + kv * body.sin_t
-        n = body.xm.size
-        rhs = np.concatenate([-kn, [-(kt[0] + kt[-1])]])
-        sol = np.linalg.solve(kutta_system(body.a_n, body.a_t), rhs)  # the steady solver's system
-        sigma, gamma = sol[:n], sol[n]
-        s.gamma_bound = gamma * body.perimeter
+        flows, boundary = [], []  # per panel level: (qt, sigma, gamma), and (ku, kv, kt)
+        for lv in body.levels:
+            ku, kv = self._air(lv.xm, lv.ym, kinematics)
+            if s.gust.active:
+                gu, gv = self._gust_on_panels(lv)
+                ku, kv = ku + gu, kv + gv
+            kn = ku * lv.nx + kv * lv.ny
+            kt = ku * lv.cos_t + kv * lv.sin_t
+            n = lv.xm.size
+            rhs = np.concatenate([-kn, [-(kt[0] + kt[-1])]])
+            sol = np.linalg.solve(kutta_system(lv.a_n, lv.a_t, lv.shape), rhs)  # the steady solver's system
+            sigma, gamma = sol[:n], sol[n]
+            flows.append((kt + lv.a_t @ sigma + gamma * lv.vt, sigma, gamma))
+            boundary.append((ku, kv, kt))
+        (qt, sigma, gamma), (ku, kv, kt) = flows[0], boundary[0]
+        s.gamma_bound = _bound_circulation(body, [f[2] for f in flows])
         s.gamma_total = s.gamma_bound
-        qt = kt + body.a_t @ sigma + gamma * body.vt
         ray_u = body.ray_velocity(sigma, gamma)
         s.phi = body.potential(qt - kt, ray_u)
+        s.level_dphi = tuple(v for lv, f, b in zip(body.levels[1:], flows[1:], boundary[1:])
+                             for v in (lv.w_path @ (f[0] - b[2]),) * 2)
         v_te = body.te_velocity(qt)
         s.shed_len = math.hypot(*v_te)  # speed [m/s]: the first guess is this times dt
         s.shed_ang = math.atan2(v_te[1], v_te[0])
-        self.last = self._loads(body, u, w, qt, ku, kv, np.zeros(n), 0.0, gamma, 0, 0)
+        self.last = self._loads(body, u, w, qt, ku, kv, np.zeros(qt.size), 0.0, s.gamma_bound, 0, 0)
         frame = self._frame()
-        imp, g_b, zy = self._impulses(body, frame, qt, sigma, gamma, None, q)
-        gust = self._gust_loads(body, frame, g_b, zy, sigma, self._free_vorticity(frame, None)) \
+        imp, sheets = self._impulses(body, frame, flows, None, q)
+        gust = self._gust_loads(body, frame, sheets, [f[1] for f in flows], self._free_vorticity(frame, None)) \
             if s.gust.active else _NO_GUST
         s.impulses = [imp.to_list()]
         # The steady flow turns rigidly with the body (q) about the reference point moving at V_a,
@@ -600,15 +629,16 @@ class UnsteadyPanelSolver:
         flow = self._flow_numpy(body, dt, kinematics, motion, frame, release)
         sh = flow.sh
         # 6. Bookkeeping and loads at t + dt.
-        self._commit(body, frame, dt, delta, body.mid, flow.phi, sh)
+        self._commit(body, frame, dt, delta, flow.phi, flow.level_dphi, sh)
         s.motion, s.motion_rate, s.motion_accel, s.rate_scale = motion, flow.motion_rate, flow.motion_accel, \
             flow.rate_scale
         s.smooth = flow.smooth
         u, w = kinematics[0], kinematics[1]
         result = UnsteadyStep(s.time, *flow.far, *flow.pressure, math.atan2(w, u), math.sqrt(u * u + w * w), flow.cp,
-                              float(sh.gamma * body.perimeter), float(sh.g_shed), int(sh.iterations), int(s.wake.size))
+                              float(sh.g_bound), float(sh.g_shed), int(sh.iterations), int(s.wake.size))
         if s.gust.active:  # the far-field loads with what the gust adds
-            gust = self._gust_loads(body, frame, flow.g_b, flow.zy, sh.sigma, self._free_vorticity(frame, sh))
+            gust = self._gust_loads(body, frame, flow.sheets, [lv[0] for lv in sh.levels],
+                                    self._free_vorticity(frame, sh))
             result.cl, result.cd, result.cm = self._far_field(Impulses.from_list(flow.imp), flow.d_pi, flow.d_b, gust,
                                                               result.alpha, result.speed)
         s.impulses, s.wake_change = [s.impulses[-1], flow.imp], flow.change
@@ -640,20 +670,26 @@ class UnsteadyPanelSolver:
         # BDF2 reaches two steps back: both this step and the last must be smooth.
         rate = _PotentialRate.of(s, dt, smooth and s.smooth)
         wcx, wcy = frame.to_chord(s.wake.x, s.wake.y)  # the wake as the body sees it
-        # 3. The known part of the boundary conditions: the air's motion relative to the
-        #    surface (a moving flap included) and the wake's velocity at the midpoints.
-        bc = self._boundary(body, kinematics, (body.mid - s.mid) / dt, wcx, wcy)
+        # 3. The known part of the boundary conditions of each panel level: the air's motion
+        #    relative to the surface (a moving flap included) and the wake's velocity at the midpoints.
+        last_mid = np.split(s.mid, np.cumsum([lv.xm.size for lv in body.levels])[:-1], axis=1)
+        bcs = [self._boundary(lv, kinematics, (lv.mid - mid) / dt, wcx, wcy) for lv, mid in zip(body.levels, last_mid)]
+        bc = bcs[0]
         # 4. Shed panel iterations (Basu & Hancock): fixed point on its length and angle.
-        sh = self._shed_panel(body, bc, rate, dt, kinematics, wcx, wcy)
-        # 5. Surface velocity, potential and its rate, pressure; impulses; the field velocities.
-        qt = bc.kt + bc.wt + body.a_t @ sh.sigma + sh.gamma * body.vt + sh.gamma_w * sh.s_t
+        sh = self._shed_panel(body, bcs, rate, dt, kinematics, wcx, wcy)
+        # 5. Surface velocity, potential and its rate, pressure (on the given panels); impulses;
+        #    the field velocities.
+        flows = [(b.kt + b.wt + lv.a_t @ sigma + gamma * lv.vt + sh.gamma_w * s_t, sigma, gamma)
+                 for lv, b, (sigma, gamma, s_t) in zip(body.levels, bcs, sh.levels)]
+        qt = flows[0][0]
+        level_dphi = [lv.w_path @ (f[0] - b.kt) for lv, b, f in zip(body.levels[1:], bcs[1:], flows[1:])]
         fu, fv, shed_self = self._field(body, sh, wcx, wcy)
         nr = body.ray_x.size
         phi = body.potential(qt - bc.kt, fu[:nr])
         dphi = rate.of_values(phi, rate.phi_1, rate.phi_0)
         cp, cl, cd, cm, _, _ = pressure_loads(body, self.chord, self.x_ref, kinematics[0], kinematics[1], qt,
                                               bc.ku, bc.kv, dphi)
-        imp, g_b, zy = self._impulses(body, frame, qt, sh.sigma, sh.gamma, sh, kinematics[2])
+        imp, sheets = self._impulses(body, frame, flows, sh, kinematics[2])
         wake_u = wake_v = None
         shed_vel = (0.0, 0.0)
         if self.wake_model == "free":
@@ -668,8 +704,8 @@ class UnsteadyPanelSolver:
         d_pi, d_b = self._impulse_rates(imp, change, rate)
         u, w = kinematics[0], kinematics[1]
         far = self._far_field(imp, d_pi, d_b, _NO_GUST, math.atan2(w, u), math.sqrt(u * u + w * w))
-        return _Flow(sh, qt, phi, cp, (cl, cd, cm), imp.to_list(), g_b, zy, wake_u, wake_v, None, shed_vel, smooth,
-                     motion_rate, motion_accel, rate_scale, change.to_list(), d_pi, d_b, far)
+        return _Flow(sh, qt, phi, level_dphi, cp, (cl, cd, cm), imp.to_list(), sheets, wake_u, wake_v, shed_vel,
+                     smooth, motion_rate, motion_accel, rate_scale, change.to_list(), d_pi, d_b, far)
 
     def _move(self, dt, kinematics, theta) -> Frame:
         """Move the reference point to t + dt (trapezoidal rule on its inertial velocity)."""
@@ -681,21 +717,22 @@ class UnsteadyPanelSolver:
         s.x_ref, s.v_ref, s.theta = (x, y), (vx_new, vy_new), theta
         return Frame(x, y, theta, self._pivot)
 
-    def _boundary(self, body, kinematics, v_flap, wcx, wcy) -> _Boundary:
-        """Terms of the boundary conditions that do not depend on the shed panel."""
-        ku, kv = self._air(body.xm, body.ym, kinematics)
+    def _boundary(self, lv, kinematics, v_flap, wcx, wcy) -> _Boundary:
+        """Terms of the boundary conditions of the panel level ``lv`` that do not depend on the
+        shed panel."""
+        ku, kv = self._air(lv.xm, lv.ym, kinematics)
         ku, kv = ku - v_flap[0], kv - v_flap[1]
         if self._s.gust.active:  # the gust's air moves with the rest of the air at infinity
-            gu, gv = self._gust_on_panels(body)
+            gu, gv = self._gust_on_panels(lv)
             ku, kv = ku + gu, kv + gv
-        kn = ku * body.nx + kv * body.ny
-        kt = ku * body.cos_t + kv * body.sin_t
-        wu, wv = vortex_velocity(body.xm, body.ym, wcx, wcy, self._s.wake.g, self.core, self.core_model)
-        wn = wu * body.nx + wv * body.ny
-        wt = wu * body.cos_t + wv * body.sin_t
+        kn = ku * lv.nx + kv * lv.ny
+        kt = ku * lv.cos_t + kv * lv.sin_t
+        wu, wv = vortex_velocity(lv.xm, lv.ym, wcx, wcy, self._s.wake.g, self.core, self.core_model)
+        wn = wu * lv.nx + wv * lv.ny
+        wt = wu * lv.cos_t + wv * lv.sin_t
         # |V_p|^2 of the two trailing-edge panels (V_p = -(relative velocity)).
         dvp2 = (ku[-1] ** 2 + kv[-1] ** 2) - (ku[0] ** 2 + kv[0] ** 2)
-        return _Boundary(ku, kv, kt, wt, body.minv @ (-kn - wn), dvp2)
+        return _Boundary(ku, kv, kt, wt, lv.minv @ (-kn - wn), dvp2)
 
     def _first_guess(self, body, dt, kinematics):
         """The shed panel's length [m] and angle [rad] to start the iterations from: the last
@@ -710,50 +747,73 @@ class UnsteadyPanelSolver:
             return (2.0 * s.shed_len - sp0) * dt, 2.0 * s.shed_ang - an0
         return s.shed_len * dt, s.shed_ang
 
-    def _shed_panel(self, body, bc, rate, dt, kinematics, wcx, wcy) -> _Shed:
+    def _shed_panel(self, body, bcs, rate, dt, kinematics, wcx, wcy) -> _Shed:
         """Solve the body with the shed panel, iterating its geometry to the local flow.
 
         For a trial length and angle the flow tangency, Kelvin's theorem and the unsteady
-        Kutta condition give the body's strengths in closed form; the panel is then aligned
-        with the relative velocity at its midpoint times dt, until both move by < tol.
+        Kutta condition give the body's strengths (in closed form on one panel level, by
+        :func:`_kutta_levels` on several); the panel is then aligned with the relative velocity
+        at its midpoint times dt, until both move by < tol.
         """
         s = self._s
         te = body.te
         length, ang = self._first_guess(body, dt, kinematics)
         g_c = s.gamma_bound + s.pending  # circulation available to the body and the shed panel
-        perim = body.perimeter
-        kt_wt_ends = np.array([bc.kt[0] + bc.wt[0], bc.kt[-1] + bc.wt[-1]])
-        w_wt = body.w_path @ bc.wt
+        levels, weights = body.levels, body.weights
+        rests = (rate.rest, *[rate.c_1 * s.level_dphi[2 * k] + rate.c_0 * s.level_dphi[2 * k + 1]
+                              for k in range(len(levels) - 1)])
+        # The parts of each level's trailing-edge speeds (a) and potential difference (phi) that do
+        # not depend on the shed panel, and their rates per unit body vortex strength (b).
+        known = []
+        for lv, bc in zip(levels, bcs):
+            kt_wt_ends = np.array([bc.kt[0] + bc.wt[0], bc.kt[-1] + bc.wt[-1]])
+            known.append((kt_wt_ends, lv.w_path @ bc.wt, kt_wt_ends + lv.a_t_ends @ bc.b0,
+                          lv.w_path @ bc.wt + lv.w_at @ bc.b0, lv.vt_ends - lv.a_t_ends @ lv.minv_vn,
+                          lv.w_vt - lv.w_at @ lv.minv_vn))
         for it in range(1, self.max_iter + 1):  # noqa: B007 - the count is reported after the loop
             ex, ey = te[0] + length * math.cos(ang), te[1] + length * math.sin(ang)
-            su, sv = vortex_panel_at_points(body.xm, body.ym, te[0], te[1], ex, ey)
-            s_n = su * body.nx + sv * body.ny
-            s_t = su * body.cos_t + sv * body.sin_t
-            ms = body.minv @ s_n
             inv_len = 1.0 / length
-            # Strengths linear in gamma: sigma = q0 + gamma q1 (tangency and Kelvin).
-            q0 = bc.b0 - (g_c * inv_len) * ms
-            q1 = (perim * inv_len) * ms - body.minv_vn
-            st_ends = s_t[[0, -1]]
-            a_ends = kt_wt_ends + body.a_t_ends @ q0 + (g_c * inv_len) * st_ends
-            b_ends = body.a_t_ends @ q1 + body.vt_ends - (perim * inv_len) * st_ends
-            w_st = body.w_path @ s_t
-            phi_a = w_wt + body.w_at @ q0 + (g_c * inv_len) * w_st
-            phi_b = body.w_at @ q1 + body.w_vt - (perim * inv_len) * w_st
-            gamma = _kutta_root(a_ends, b_ends, phi_a, phi_b, rate.c_now, rate.rest, bc.dvp2)
-            sigma = q0 + gamma * q1
-            g_shed = g_c - gamma * perim
+            shed = []  # per level: s_t, ms (its tangential velocity and the sources cancelling its normal one)
+            for lv in levels:
+                su, sv = vortex_panel_at_points(lv.xm, lv.ym, te[0], te[1], ex, ey)
+                s_t = su * lv.cos_t + sv * lv.sin_t
+                shed.append((s_t, lv.minv @ (su * lv.nx + sv * lv.ny)))
+            if len(levels) == 1:
+                lv, bc, (s_t, ms), (kt_wt_ends, w_wt, *_) = levels[0], bcs[0], shed[0], known[0]
+                # Strengths linear in gamma: sigma = q0 + gamma q1 (tangency and Kelvin).
+                q0 = bc.b0 - (g_c * inv_len) * ms
+                q1 = (lv.circ * inv_len) * ms - lv.minv_vn
+                st_ends = s_t[[0, -1]]
+                a_ends = kt_wt_ends + lv.a_t_ends @ q0 + (g_c * inv_len) * st_ends
+                b_ends = lv.a_t_ends @ q1 + lv.vt_ends - (lv.circ * inv_len) * st_ends
+                w_st = lv.w_path @ s_t
+                phi_a = w_wt + lv.w_at @ q0 + (g_c * inv_len) * w_st
+                phi_b = lv.w_at @ q1 + lv.w_vt - (lv.circ * inv_len) * w_st
+                gamma = _kutta_root(a_ends, b_ends, phi_a, phi_b, rate.c_now, rate.rest, bc.dvp2)
+                gammas = (gamma,)
+                sigmas = (q0 + gamma * q1,)
+                g_shed = g_c - gamma * lv.circ
+            else:
+                terms = [(a, b, s_t[[0, -1]] - lv.a_t_ends @ ms, phi_a, phi_b, lv.w_path @ s_t - lv.w_at @ ms)
+                         for lv, (s_t, ms), (_, _, a, phi_a, b, phi_b) in zip(levels, shed, known)]
+                gammas = _kutta_levels(terms, rests, [bc.dvp2 for bc in bcs], weights,
+                                       [lv.circ for lv in levels], length, g_c, rate.c_now)
+                g_shed = g_c - _bound_circulation(body, gammas)
+                sigmas = tuple(bc.b0 - (g_shed * inv_len) * ms - g * lv.minv_vn
+                               for lv, bc, (_, ms), g in zip(levels, bcs, shed, gammas))
             gamma_w = g_shed * inv_len
             # Relative velocity at the shed panel's midpoint (its own influence excluded).
             mx, my = 0.5 * (te[0] + ex), 0.5 * (te[1] + ey)
-            pu, pv = panels_at_point(mx, my, body.x, body.y, body.cos_t, body.sin_t)
-            vu, vv = vortex_velocity_at(mx, my, wcx, wcy, s.wake.g, self.core, self.core_model)
             kmx, kmy = self._air(mx, my, kinematics)
             if s.gust.active:
                 gu, gv = self._gust(np.array([mx]), np.array([my]))
                 kmx, kmy = kmx + gu[0], kmy + gv[0]
-            rel_x = kmx + pu @ sigma + gamma * pv.sum() + vu
-            rel_y = kmy + pv @ sigma - gamma * pu.sum() + vv
+            vu, vv = vortex_velocity_at(mx, my, wcx, wcy, s.wake.g, self.core, self.core_model)
+            rel_x, rel_y = kmx + vu, kmy + vv
+            for lv, wt, sigma, gamma in zip(levels, weights, sigmas, gammas):
+                pu, pv = panels_at_point(mx, my, lv.x, lv.y, lv.cos_t, lv.sin_t)
+                bu, bv = pu @ sigma + gamma * lv.sheet_sum(pv), pv @ sigma - gamma * lv.sheet_sum(pu)
+                rel_x, rel_y = rel_x + wt * bu, rel_y + wt * bv
             new_len = math.hypot(rel_x, rel_y) * dt
             new_ang = math.atan2(rel_y, rel_x)
             if abs(new_len - length) <= self.tol * length and abs(new_ang - ang) <= self.tol:
@@ -761,13 +821,15 @@ class UnsteadyPanelSolver:
             length, ang = new_len, new_ang
         else:
             raise _not_converged(self.max_iter, s.time + dt, length, ang)
-        return _Shed(length, ang, ex, ey, mx, my, sigma, gamma, g_shed, gamma_w, s_t, it)
+        return _Shed(length, ang, ex, ey, mx, my, sigmas[0], gammas[0], g_shed, gamma_w, shed[0][0], it,
+                     tuple(zip(sigmas, gammas, (st for st, _ in shed))), _bound_circulation(body, gammas))
 
     def _field(self, body, sh, wcx, wcy):
         """Perturbation velocity [m/s] from body, shed panel and wake at the leading-edge ray (for
-        the potential; only its x component is used, and the body's part there has its matrix
-        cached in ``body.ray_velocity``) and, with a free wake, at the vortices and the shed
-        panel's midpoint (chord frame)."""
+        the potential of the given panels' flow; only its x component is used, and the body's
+        part there has its matrix cached in ``body.ray_velocity``) and, with a free wake, at the
+        vortices and the shed panel's midpoint (chord frame; the body's part from every panel
+        level, weighted)."""
         if self.wake_model == "free":
             px = np.concatenate([body.ray_x, wcx, [sh.mx]])
             py = np.concatenate([body.ray_y, wcy, [sh.my]])
@@ -777,25 +839,29 @@ class UnsteadyPanelSolver:
         nr = body.ray_x.size
         su, sv = vortex_panel_at_points(px, py, te[0], te[1], sh.ex, sh.ey)
         vu, vv = vortex_velocity(px, py, wcx, wcy, self._s.wake.g, self.core, self.core_model)
-        bu, bv = np.empty(px.size), np.zeros(px.size)
+        bu, bv = np.zeros(px.size), np.zeros(px.size)
         bu[:nr] = body.ray_velocity(sh.sigma, sh.gamma)
         if px.size > nr:  # the body's part off the ray
-            bu[nr:], bv[nr:] = body.panel_velocity(px[nr:], py[nr:], sh.sigma, sh.gamma)
+            for lv, wt, (sigma, gamma, _) in zip(body.levels, body.weights, sh.levels):
+                lu, lw = lv.panel_velocity(px[nr:], py[nr:], sigma, gamma)
+                bu[nr:] += wt * lu
+                bv[nr:] += wt * lw
         # The last point (free wake) is the shed panel's midpoint: its own induction there, per unit
         # strength, for _flow_numpy to take out again.
         return bu + sh.gamma_w * su + vu, bv + sh.gamma_w * sv + vv, (su[-1], sv[-1])
 
-    def _commit(self, body, frame, dt, delta, mid, phi, sh):
+    def _commit(self, body, frame, dt, delta, phi, level_dphi, sh):
         """The state at t + dt."""
         s = self._s
         s.time += dt
         s.steps += 1
         s.delta = delta
-        s.mid = mid
+        s.mid = body.mid_all
         s.phi_prev = s.phi
         s.phi = phi
+        s.level_dphi = tuple(v for now, (last, _) in zip(level_dphi, _pairs(s.level_dphi)) for v in (now, last))
         s.last_dt = dt
-        s.gamma_bound = sh.gamma * body.perimeter
+        s.gamma_bound = sh.g_bound
         s.pending = 0.0
         s.shed_hist = ((s.shed_len, s.shed_ang), (sh.length / dt, sh.angle)) if s.steps > 1 else None
         s.shed_len, s.shed_ang, s.shed_gamma = sh.length / dt, sh.angle, sh.g_shed
@@ -815,38 +881,49 @@ class UnsteadyPanelSolver:
         wake.set_velocities(flow.wake_u, wake_v)
         self._s.shed_vel = (shed_u, shed_v)
 
-    def _loads(self, body, u, w, qt, ku, kv, dphi, g_shed, gamma, it, nw):
+    def _loads(self, body, u, w, qt, ku, kv, dphi, g_shed, gamma_bound, it, nw):
         """Pressure coefficients and load coefficients about the reference point."""
         cp, cl, cd, cm, alpha, speed = pressure_loads(body, self.chord, self.x_ref, u, w, qt, ku, kv, dphi)
         return UnsteadyStep(self._s.time, math.nan, math.nan, math.nan, cl, cd, cm, alpha, speed, cp,
-                            float(gamma * body.perimeter), float(g_shed), int(it), int(nw))
+                            float(gamma_bound), float(g_shed), int(it), int(nw))
 
-    def _impulses(self, body, frame, qt, sigma, gamma, shed, q_rate) -> tuple[Impulses, np.ndarray, np.ndarray]:
-        """The impulses of the flow now (``unsteady_loads.Impulses``), from the body's source
-        strengths sigma [m/s], vortex strength gamma [m/s] and tangential velocity relative to
-        the body qt [m/s] (its equivalent vortex sheet), the shed panel (or None) and the wake;
-        and that sheet's circulations [m^2/s] with the inertial heights of the midpoints above
-        the reference point [m] (what a gust moves through, :meth:`_gust_loads`)."""
+    def _impulses(self, body, frame, flows, shed, q_rate) -> tuple[Impulses, list]:
+        """The impulses of the flow now (``unsteady_loads.Impulses``): the body's, each panel
+        level's weighted, from its source strengths sigma [m/s], vortex strength gamma [m/s] and
+        tangential velocity relative to the body qt [m/s] (its equivalent vortex sheet), given
+        as ``flows`` = ((qt, sigma, gamma) of each level); the shed panel (or None) and the wake;
+        and, per level, that sheet's circulations [m^2/s] with the inertial heights of the
+        midpoints above the reference point [m] (what a gust moves through, :meth:`_gust_loads`)."""
         s = self._s
         a, v_a = complex(*s.x_ref), complex(*s.v_ref)
         omega = -q_rate  # counter-clockwise rotation rate of the body in the inertial frame
-        zx, zy = frame.vector_to_inertial(body.xm - frame.pivot, body.ym)
-        z = zx + 1j * zy
-        zc = complex(*frame.vector_to_inertial(body.xc - frame.pivot, body.yc))
-        # The sheet carries the bound circulation less the interior's exactly (Kelvin): the rest of
-        # the midpoint sum is spread evenly.
-        g_b = qt * body.length
-        g_int = 2.0 * q_rate * body.area  # clockwise circulation of the interior's rigid rotation
-        g_b += (gamma * body.perimeter - g_b.sum() - g_int) / body.perimeter * body.length
-        inertia = body.j_c + body.area * abs(zc) ** 2  # polar moment of the area about a
-        b_body = 0.5 * (g_b @ (zx * zx + zy * zy + body.length ** 2 / 12.0)) + q_rate * inertia
-        p_body = 1j * (g_b @ z + g_int * zc)
-        d_body = (sigma * body.length) @ z + 1j * gamma * (body.length @ z)
-        circulation = gamma * body.perimeter
-        # The interior fluid moving with the body: momentum A V_c, angular momentum about a.
-        momentum = body.area * (v_a + 1j * omega * zc)
-        b_body -= body.area * (zc.conjugate() * v_a).imag + omega * inertia
-        p_body -= momentum
+        pi = q_gamma = p_body = 0j
+        b_body = 0.0
+        sheets = []
+        for lv, weight, (qt, sigma, gamma) in zip(body.levels, body.weights, flows):
+            zx, zy = frame.vector_to_inertial(lv.xm - frame.pivot, lv.ym)
+            z = zx + 1j * zy
+            zc = complex(*frame.vector_to_inertial(lv.xc - frame.pivot, lv.yc))
+            # The sheet carries the bound circulation less the interior's exactly (Kelvin): the rest
+            # of the midpoint sum is spread evenly.
+            circulation = gamma * lv.circ
+            g_b = qt * lv.length
+            g_int = 2.0 * q_rate * lv.area  # clockwise circulation of the interior's rigid rotation
+            g_b += (circulation - g_b.sum() - g_int) / lv.perimeter * lv.length
+            inertia = lv.j_c + lv.area * abs(zc) ** 2  # polar moment of the area about a
+            b = 0.5 * (g_b @ (zx * zx + zy * zy + lv.length ** 2 / 12.0)) + q_rate * inertia
+            p = 1j * (g_b @ z + g_int * zc)
+            vortex = lv.length if lv.shape is None else lv.shape * lv.length
+            d = (sigma * lv.length) @ z + 1j * gamma * (vortex @ z)
+            # The interior fluid moving with the body: momentum A V_c, angular momentum about a.
+            momentum = lv.area * (v_a + 1j * omega * zc)
+            b -= lv.area * (zc.conjugate() * v_a).imag + omega * inertia
+            p -= momentum
+            pi += weight * (d - momentum)
+            q_gamma += weight * complex(sigma @ lv.length, circulation)
+            b_body += weight * b
+            p_body += weight * p
+            sheets.append((g_b, zy))
         # The free vorticity: the wake, and the shed panel as the point vortex it becomes.
         zx_w, zy_w = s.wake.x - s.x_ref[0], s.wake.y - s.x_ref[1]
         p_wake = 1j * complex(s.wake.g @ zx_w, s.wake.g @ zy_w)
@@ -855,9 +932,7 @@ class UnsteadyPanelSolver:
             zs = complex(*frame.vector_to_inertial(shed.mx - frame.pivot, shed.my))
             p_wake += 1j * shed.g_shed * zs
             g_wake += shed.g_shed
-        imp = Impulses(a, d_body - momentum, complex(sigma @ body.length, circulation), float(b_body), p_body,
-                       p_wake, g_wake)
-        return imp, g_b, zy
+        return Impulses(a, pi, q_gamma, float(b_body), p_body, p_wake, g_wake), sheets
 
     def _free_vorticity(self, frame, shed):
         """The free vorticity a gust moves through: circulations [m^2/s], inertial abscissae [m]
@@ -869,18 +944,23 @@ class UnsteadyPanelSolver:
             free = tuple(np.append(v, e) for v, e in zip(free, (shed.g_shed, frame.x0 + zs.real, zs.imag)))
         return free
 
-    def _gust_loads(self, body, frame, g_b, zy, sigma, free) -> _GustLoads:
+    def _gust_loads(self, body, frame, sheets, sigmas, free) -> _GustLoads:
         """What the impulses miss in a gust, the air at infinity not being at rest: the gust's air
-        moving through the vorticity (force i G v_g; the body sheet g_b at heights zy above the
-        reference point, and the free vorticity ``free`` = (G, inertial x, height)) and through the
-        sources (q v_g), per unit density."""
+        moving through the vorticity (force i G v_g; each panel level's sheet g_b at heights zy
+        above the reference point, ``sheets`` from :meth:`_impulses`, weighted, and the free
+        vorticity ``free`` = (G, inertial x, height)) and through the sources ``sigmas`` (q v_g),
+        per unit density."""
         gust = self._s.gust
-        xn = frame.to_inertial(body.x, body.y)[0]
-        w_b = gust.mean_over(xn[:-1], xn[1:])
+        force, moment = 0j, 0.0
+        for lv, weight, (g_b, zy), sigma in zip(body.levels, body.weights, sheets, sigmas):
+            xn = frame.to_inertial(lv.x, lv.y)[0]
+            w_b = gust.mean_over(xn[:-1], xn[1:])
+            force += weight * complex(-(g_b @ w_b), (sigma * lv.length) @ w_b)
+            moment += weight * float(g_b @ (w_b * zy))
         g_f, x_f, y_f = free
         w_f = gust.at(x_f)
-        force = complex(-(g_b @ w_b) - g_f @ w_f, (sigma * body.length) @ w_b)
-        moment = float(g_b @ (w_b * zy) + g_f @ (w_f * y_f))
+        force -= g_f @ w_f
+        moment += float(g_f @ (w_f * y_f))
         return _GustLoads(force, moment, 1j * float(gust.at(np.array([self._s.x_ref[0]]))[0]))
 
     def _far_field(self, imp: Impulses, d_pi: complex, d_b: float, gust: _GustLoads, alpha: float,
@@ -972,7 +1052,7 @@ class UnsteadyPanelSolver:
         for k, v in state.items():
             restore = _RESTORE.get(k)
             setattr(s, k, restore(v) if restore else v.copy() if isinstance(v, np.ndarray) else v)
-        _check_fields(s, self.airfoil.n_panels)
+        _check_fields(s, level_panels(self.airfoil, self.method))
         self._s = s
 
     @property
@@ -1038,19 +1118,26 @@ def _finite_numbers(value) -> bool:
     return False
 
 
-def _check_fields(s: _State, n: int) -> None:
-    """A restored state's fields are finite numbers, and its panel arrays hold the solver's ``n``
-    panels: AirfoilError naming the first that is not."""
+def _check_fields(s: _State, sizes: list[int]) -> None:
+    """A restored state's fields are finite numbers, and its panel arrays hold the solver's panels
+    (``sizes``: of each panel level, the given panels' first): AirfoilError naming the first that
+    is not."""
     for k, v in vars(s).items():
         if isinstance(v, (Wake, Gust)):
             continue
         if not _finite_numbers(v):
             raise AirfoilError(f"saved state: {k} = {v!r:.100} is not made of finite numbers")
-    for k, shape in (("phi", (n,)), ("phi_prev", (n,)), ("mid", (2, n))):
+    n = sizes[0]
+    for k, shape in (("phi", (n,)), ("phi_prev", (n,)), ("mid", (2, sum(sizes)))):
         v = getattr(s, k)
         if v is not None and (not isinstance(v, np.ndarray) or v.shape != shape):
             raise AirfoilError(f"saved state: {k} has shape {getattr(v, 'shape', None)}, this solver's "
                                f"{n} panels need {shape}")
+    levels = len(sizes)
+    if not (isinstance(s.level_dphi, (tuple, list)) and len(s.level_dphi) == 2 * levels - 2):
+        raise AirfoilError(f"saved state: level_dphi must hold {2 * levels - 2} numbers for this solver's "
+                           f"{levels} panel level(s), got {s.level_dphi!r:.100}")
+    s.level_dphi = tuple(float(v) for v in s.level_dphi)
     if not np.isfinite(s.wake.data).all():
         raise AirfoilError("saved state: the wake holds a non-finite position or circulation")
 
@@ -1059,6 +1146,62 @@ _SIZES = {"impulses_last": 12, "wake_change_last": 6}  # the floats of Impulses.
 _RESTORE = {"impulses": _saved_impulses,
             "wake_change": lambda v: _numbers(v, _SIZES["wake_change_last"], "wake_change"),
             "wake": Wake.from_dict, "gust": Gust.from_dict}
+
+
+def _bound_circulation(body, gammas) -> float:
+    """The bound circulation [m^2/s] of the body's panel levels with vortex strengths gammas [m/s]:
+    the weighted sum of each level's (one level: its own)."""
+    if len(gammas) == 1:
+        return float(gammas[0] * body.circ)
+    return float(sum(w * lv.circ * g for w, lv, g in zip(body.weights, body.levels, gammas)))
+
+
+def _pairs(values):
+    """(values[0], values[1]), (values[2], values[3]), ..."""
+    return list(zip(values[::2], values[1::2]))
+
+
+# Newton's iterations on the shed panel's strength over the panel levels (_kutta_levels): its step
+# relative to the strengths in play (the shed panel's, and those the levels' circulations and
+# trailing-edge speeds would give it), and the most iterations (it converges quadratically: 2-5).
+NEWTON_TOL, NEWTON_MAX = 1e-13, 50
+
+
+def _kutta_levels(terms, rests, dvp2s, weights, circs, length, g_c, c_now):
+    """The vortex strengths gamma_k [m/s] of the panel levels from their unsteady Kutta conditions
+    with one shed panel whose circulation Kelvin's theorem gives from their weighted sum.
+
+    Level k's trailing-edge speeds are Q = a + gamma_w c + gamma_k b and its potential difference
+    phi_a + gamma_w phi_c + gamma_k phi_b (``terms`` = (a, b, c, phi_a, phi_b, phi_c) per level,
+    the 2-vectors as arrays), gamma_w the shed panel's strength; Kelvin: sum_k w_k circ_k gamma_k +
+    gamma_w length = g_c. For a given gamma_w each level's condition is the quadratic of
+    :func:`_kutta_root`; Newton's method on gamma_w solves Kelvin with those roots, from the
+    solution with the linear Kutta condition on every level."""
+    sum_a = [a[0] + a[1] for a, *_ in terms]
+    sum_b = [b[0] + b[1] for _, b, *_ in terms]
+    sum_c = [c[0] + c[1] for _, _, c, *_ in terms]
+    lin = sum(w * k * sa / sb for w, k, sa, sb in zip(weights, circs, sum_a, sum_b))
+    slope = sum(w * k * sc / sb for w, k, sc, sb in zip(weights, circs, sum_c, sum_b))
+    gamma_w = (g_c + lin) / (length - slope)
+    for _ in range(NEWTON_MAX):
+        residual, derivative, scale = gamma_w * length - g_c, length, abs(g_c) / length
+        for (a, b, c, phi_a, phi_b, phi_c), rest, dvp2, w, k in zip(terms, rests, dvp2s, weights, circs):
+            g = _kutta_root(a + gamma_w * c, b, phi_a + gamma_w * phi_c, phi_b, c_now, rest, dvp2)
+            q = a + gamma_w * c + g * b
+            f_g = 2.0 * (q[1] * b[1] - q[0] * b[0]) + 2.0 * c_now * phi_b
+            f_w = 2.0 * (q[1] * c[1] - q[0] * c[0]) + 2.0 * c_now * phi_c
+            residual += w * k * g
+            derivative -= w * k * f_w / f_g
+            scale += abs(w * k) * (abs(g) + abs(a[0]) + abs(a[1])) / length  # (a: the speeds in play)
+        step = residual / derivative
+        if not math.isfinite(step):
+            break
+        gamma_w -= step
+        if abs(step) <= NEWTON_TOL * (abs(gamma_w) + scale):
+            return [_kutta_root(a + gamma_w * c, b, phi_a + gamma_w * phi_c, phi_b, c_now, rest, dvp2)
+                    for (a, b, c, phi_a, phi_b, phi_c), rest, dvp2 in zip(terms, rests, dvp2s)]
+    raise ShedPanelConvergenceError(f"the unsteady Kutta conditions of the {len(terms)} panel levels found no "
+                                    f"common shed circulation in {NEWTON_MAX} iterations")
 
 
 def _kutta_root(a, b, phi_a, phi_b, c_now, rest, dvp2):

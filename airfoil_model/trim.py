@@ -91,8 +91,9 @@ def trim_alpha_delta(airfoil: Airfoil, params: BodyParameters, speed: float, x_r
     max_iter : int
         Newton iterations allowed.
     loads : {"extrapolated", "panels", "pressure"}
-        Steady loads to trim with (see QuasiSteadyAero); "panels" matches the
-        unsteady solver and the Aerodynamics FMU exactly.
+        Steady loads to trim with (see QuasiSteadyAero); "extrapolated" matches the
+        unsteady solver and the Aerodynamics FMU exactly with their default method,
+        "panels" with ``method="hess-smith"``.
 
     Raises
     ------

@@ -59,8 +59,7 @@ def trim_inputs() -> list[str]:
     from airfoil_model.trim import trim_alpha_delta, trim_cg_speed
     from tests.factories import paper_body_parameters
     airfoil, params = Airfoil.naca("4415", 100), paper_body_parameters()
-    trim = trim_alpha_delta(airfoil, params, trim_cg_speed(airfoil, params, loads="panels").speed, 0.25,
-                            loads="panels")
+    trim = trim_alpha_delta(airfoil, params, trim_cg_speed(airfoil, params).speed, 0.25)
     return [repr(trim.u), repr(trim.w), repr(trim.theta), repr(trim.delta)]
 
 

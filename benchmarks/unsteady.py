@@ -3,10 +3,11 @@
 Run: ``python benchmarks/unsteady.py [--steps N] [--cases]``. ``--cases`` prints only the two
 reference cases of the speed work: trimmed flight (NACA 4415, 100 panels, E1's trim, dt 0.01 s,
 empty wake) and a fine step with a busy free wake (V 30 m/s, dt 0.002 s, 2 deg pitching at
-k = 0.2), each on both routes of the solver (the compiled model core and the numpy stages),
-interleaved: medians per step, the time inside the core's step (its own cost, what a C host sees
-of it), wake vortices and shed-panel iterations. Otherwise: default settings (free wake,
-Lamb–Oseen core, far-wake merging on), NACA 4415 with 100 panels, the paper's stepping (V = 55.7
+k = 0.2), each on both routes of the solver (the compiled model core and the numpy stages) and with
+both methods (the default extrapolated sheet and the paper's Hess-Smith sheet), interleaved:
+medians per step, the time inside the core's step (its own cost, what a C host sees of it), wake
+vortices, shed-panel iterations, and the default method's cost over the Hess-Smith sheet's.
+Otherwise: default settings (free wake, Lamb–Oseen core, far-wake merging on), NACA 4415 with 100 panels, the paper's stepping (V = 55.7
 m/s, dt = 0.01 s: 60,000 steps is its 600 s run), and a 2 deg pitch oscillation at k = 0.05 so
 that vorticity is shed all the time (at constant conditions nothing is shed and the wake stays
 empty). Prints median per-step times in windows of 500 steps, the mean, the ratio of late to
@@ -70,14 +71,13 @@ def _timing_core(solver):
     return solver
 
 
-def trimmed_case(kernels: str, steps: int = 3000, clock: bool = False):
+def trimmed_case(kernels: str, method: str = "extrapolated", steps: int = 3000, clock: bool = False):
     """Median step [s] in E1's trimmed flight (the loads it flies on), after 500 warm-up steps."""
     from airfoil_model.trim import trim_alpha_delta, trim_cg_speed
     from tests.factories import paper_body_parameters
     airfoil, params = Airfoil.naca("4415", 100), paper_body_parameters()
-    trim = trim_alpha_delta(airfoil, params, trim_cg_speed(airfoil, params, loads="panels").speed, 0.25,
-                            loads="panels")
-    solver = UnsteadyPanelSolver(airfoil, chord=1.0, rho=1.0, kernels=kernels)
+    trim = trim_alpha_delta(airfoil, params, trim_cg_speed(airfoil, params).speed, 0.25)
+    solver = UnsteadyPanelSolver(airfoil, chord=1.0, rho=1.0, kernels=kernels, method=method)
     inputs = (trim.u, trim.w, 0.0, trim.theta, trim.delta)
     solver.initialize(*inputs)
     if clock:
@@ -90,10 +90,10 @@ def trimmed_case(kernels: str, steps: int = 3000, clock: bool = False):
     return times[500:], r.n_wake, r.iterations, getattr(solver, "core_time", 0.0) / steps
 
 
-def busy_wake_case(kernels: str, steps: int = 2000, speed: float = 30.0, dt: float = 0.002, k: float = 0.2,
-                   clock: bool = False):
+def busy_wake_case(kernels: str, method: str = "extrapolated", steps: int = 2000, speed: float = 30.0,
+                   dt: float = 0.002, k: float = 0.2, clock: bool = False):
     """Median step [s] with a fine step and a busy free wake (2 deg pitch at k), after 1000 steps."""
-    solver = UnsteadyPanelSolver(Airfoil.naca("4415", 100), chord=1.0, kernels=kernels)
+    solver = UnsteadyPanelSolver(Airfoil.naca("4415", 100), chord=1.0, kernels=kernels, method=method)
     solver.initialize(speed, 0.0)
     if clock:
         _timing_core(solver)
@@ -113,26 +113,39 @@ def busy_wake_case(kernels: str, steps: int = 2000, speed: float = 30.0, dt: flo
         getattr(solver, "core_time", 0.0) / steps
 
 
+METHODS = ("extrapolated", "hess-smith")  # the default first
+
+
 def cases(repeats: int = 3) -> None:
-    """Both reference cases on both routes, interleaved; the compiled route's time inside its core."""
+    """Both reference cases on both routes and with both methods, interleaved; the compiled route's
+    time inside its core; the default method's cost over the Hess-Smith sheet's."""
     rows = {"trimmed": trimmed_case, "busy": busy_wake_case}
     label = {"trimmed": "trimmed flight (NACA 4415, 100 panels, dt 0.01 s, E1's trim)",
              "busy": "fine step, busy free wake (V 30 m/s, dt 0.002 s, 2 deg pitch, k = 0.2)"}
     goal = {"trimmed": 40, "busy": 250}
     for name, case in rows.items():
-        med = {"compiled": [], "numpy": []}
+        med = {(m, r): [] for m in METHODS for r in ("compiled", "numpy")}
+        info = {}
         for _ in range(repeats):
-            for route in med:
-                times, nw, it, _ = case(route)
-                med[route].append(statistics.median(times))
-        inside = [case("compiled", clock=True)[3] for _ in range(repeats)]  # separate runs: the clock costs
-        c, n = statistics.median(med["compiled"]), statistics.median(med["numpy"])
-        ratios = sorted(a / b for a, b in zip(med["numpy"], med["compiled"]))
-        print(f"{label[name]}: {nw:.0f} wake vortices, {it:.1f} shed-panel iterations")
-        print(f"  compiled core: median {c * 1e6:.0f} us/step through Python (goal <= {goal[name]}; repeats "
-              f"{min(med['compiled']) * 1e6:.0f}-{max(med['compiled']) * 1e6:.0f}), of which "
-              f"{statistics.median(inside) * 1e6:.0f} us inside the core's step (mean per step, median of repeats)")
-        print(f"  numpy stages:     median {n * 1e6:.0f} us/step; numpy / compiled {statistics.median(ratios):.1f}x")
+            for method, route in med:
+                times, nw, it, _ = case(route, method)
+                med[(method, route)].append(statistics.median(times))
+                info[method] = (nw, it)
+        print(label[name])
+        for method in METHODS:
+            inside = [case("compiled", method, clock=True)[3] for _ in range(repeats)]  # separate runs: the clock costs
+            c, n = statistics.median(med[(method, "compiled")]), statistics.median(med[(method, "numpy")])
+            ratios = sorted(a / b for a, b in zip(med[(method, "numpy")], med[(method, "compiled")]))
+            nw, it = info[method]
+            print(f"  method {method}: {nw:.0f} wake vortices, {it:.1f} shed-panel iterations")
+            print(f"    compiled core: median {c * 1e6:.0f} us/step through Python (goal <= {goal[name]}; repeats "
+                  f"{min(med[(method, 'compiled')]) * 1e6:.0f}-{max(med[(method, 'compiled')]) * 1e6:.0f}), of which "
+                  f"{statistics.median(inside) * 1e6:.0f} us inside the core's step (mean per step, median of repeats)")
+            print(f"    numpy stages:  median {n * 1e6:.0f} us/step; numpy / compiled {statistics.median(ratios):.1f}x")
+        for route in ("compiled", "numpy"):
+            ratio = sorted(a / b for a, b in zip(med[(METHODS[0], route)], med[(METHODS[1], route)]))
+            print(f"  {route}: {METHODS[0]} / {METHODS[1]} step cost {statistics.median(ratio):.2f} "
+                  f"(repeats {ratio[0]:.2f}-{ratio[-1]:.2f}; goal <= 1.5)")
 
 
 def main() -> None:
@@ -147,7 +160,7 @@ def main() -> None:
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     mean, rows = run(args.steps, True, marks)
     rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    print(f"Unsteady Hess-Smith, NACA 4415, 100 panels, free wake, merging on, {args.steps} steps")
+    print(f"Unsteady panel method (default), NACA 4415, 100 panels, free wake, merging on, {args.steps} steps")
     print(f"{'step':>7} {'median ms/step (last 500)':>26} {'wake vortices':>14}")
     for at, (med, nw) in rows.items():
         print(f"{at:7d} {med * 1e3:26.3f} {nw:14d}")

@@ -15,6 +15,6 @@ from orchestrator.sweep import Metric, grid, sweep
 if __name__ == "__main__":
     ensure_built("build/fmus")
     system, _ = load(SCENARIO_DIR / "D_uncontrolled.toml", lambda name, base: f"build/fmus/{name}.fmu")
-    rows = sweep(system, grid({"aero.x_cg": [0.2, 0.25, 0.3], "body.u0": [50.0, 55.69]}), workers=2,
+    rows = sweep(system, grid({"aero.x_cg": [0.2, 0.25, 0.3], "body.u0": [50.0, 55.67]}), workers=2,
                  metrics=[Metric("pitch_3s", "body.theta", "final")])
     print([(r["aero.x_cg"], r["body.u0"], r["pitch_3s"]) for r in rows])

@@ -57,6 +57,10 @@ VARIABLES = (
     Var("Gamma", 32, "output", **LOADS, unit="m2/s", description="bound circulation, clockwise (lifting) positive"),
     Var("n_wake", 33, "output", "Integer", 0, description="free wake vortices", **LOADS),
     Var("shed_iterations", 34, "output", "Integer", 0, description="shed-panel iterations of the last step", **LOADS),
+    Var("method", 35, "fixed", "String", "extrapolated",
+        description="the body's vortex sheet: extrapolated (vanishing at the trailing edge, on the panels and on "
+                    "them merged in pairs and in fours, Richardson-combined: steady loads = the polar's cl, cm) | "
+                    "hess-smith (the paper's uniform sheet: steady loads = the polar's cl_panels, cm_panels)"),
 )
 
 
@@ -70,7 +74,7 @@ class Aerodynamics(ModelSlave):
     """
 
     VARIABLES = VARIABLES
-    description = "Unsteady Hess-Smith panel aerodynamics with a shed wake and a moving flap"
+    description = "Unsteady panel aerodynamics with a shed wake and a moving flap"
 
     _solver_key = None
     _write = None  # sets the Real outputs, in _publish's order
@@ -80,7 +84,8 @@ class Aerodynamics(ModelSlave):
                                           "V", "L", "D", "M", "Gamma"))
         v = self.values
         key = (v["airfoil"], v["n_panels"], v["hinge_x"], v["x_cg"], v["chord"], v["rho"], v["start_mode"],
-               v["wake_model"], v["core_radius"], v["wake_merge"], v["shed_tol"], v["shed_max_iter"], v["kernels"])
+               v["wake_model"], v["core_radius"], v["wake_merge"], v["shed_tol"], v["shed_max_iter"], v["kernels"],
+               v["method"])
         if key != self._solver_key:  # a master may iterate in Initialization Mode: geometry once
             kernels = None if v["kernels"] == "auto" else v["kernels"]
             if (kernels or lib.compiled.default_kernels()) == "compiled" and lib.compiled.available():
@@ -95,7 +100,8 @@ class Aerodynamics(ModelSlave):
                 chord=self.param("chord", positive=True), rho=self.param("rho", positive=True),
                 start=v["start_mode"], wake=v["wake_model"],
                 core_radius=self.param("core_radius", positive=True),
-                tol=self.param("shed_tol", positive=True), max_iter=v["shed_max_iter"], merge=merge, kernels=kernels)
+                tol=self.param("shed_tol", positive=True), max_iter=v["shed_max_iter"], merge=merge, kernels=kernels,
+                method=v["method"])
             self._solver_key = key
             if v["kernels"] == "auto" and self._solver.kernels == "numpy" and lib.compiled.why_not():
                 self.log(f"the compiled model core did not load ({lib.compiled.why_not()}): the numpy "

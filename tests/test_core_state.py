@@ -39,10 +39,12 @@ def test_a_round_trip_continues_bit_for_bit():
     (lambda d: d[:8] + struct.pack("<I", 7) + d[12:], "format version 7"),
     (lambda d: d[:12] + struct.pack("<I", 41) + d[16:], "41 panels, this solver has 40"),
     (lambda d: d[:16] + struct.pack("<I", 1 << 20) + d[20:], "unknown flags"),
-    (lambda d: d[:20] + struct.pack("<d", math.nan) + d[28:], "time = nan is not finite"),
-    (lambda d: d[:20 + 8 * 6] + struct.pack("<d", 1.0) + d[28 + 8 * 6:], "flap angle delta"),
-    (lambda d: d[:20 + 8 * 10] + struct.pack("<d", -1.0) + d[28 + 8 * 10:], "last_dt = -1.0"),
-], ids=["short", "end cut", "extra byte", "magic", "version", "panels", "flags", "NaN time", "delta", "last_dt"])
+    (lambda d: d[:20] + struct.pack("<I", 41) + d[24:], "41 midpoints over 1 panel level"),
+    (lambda d: d[:28] + struct.pack("<d", math.nan) + d[36:], "time = nan is not finite"),
+    (lambda d: d[:28 + 8 * 6] + struct.pack("<d", 1.0) + d[36 + 8 * 6:], "flap angle delta"),
+    (lambda d: d[:28 + 8 * 10] + struct.pack("<d", -1.0) + d[36 + 8 * 10:], "last_dt = -1.0"),
+], ids=["short", "end cut", "extra byte", "magic", "version", "panels", "flags", "midpoints", "NaN time", "delta",
+        "last_dt"])
 def test_damaged_states_are_refused_by_name_and_change_nothing(damage, match):
     """Truncated, extended or altered states are AirfoilError naming the field; the solver goes on
     from the state it had."""
@@ -87,3 +89,17 @@ def test_another_solvers_state_is_refused():
         s.set_state(flown(n=60).get_state())
     with pytest.raises(AirfoilError, match="compiled route"):
         s.set_state(UnsteadyPanelSolver(Airfoil.naca("2412", 40), kernels="numpy").get_state())
+
+
+def test_a_state_of_the_other_method_is_refused_by_name():
+    """A state saved by the extrapolated method (three panel levels) is refused by a Hess–Smith solver of
+    the same airfoil, and the reverse, naming the levels; each goes on from its own state."""
+    def made(method):
+        s = UnsteadyPanelSolver(Airfoil.naca("2412", 100), kernels="compiled", method=method)
+        s.step(0.01, 30.0, 1.0, 0.0, 0.0)
+        return s
+    for method, other in (("extrapolated", "hess-smith"), ("hess-smith", "extrapolated")):
+        s, twin = made(method), made(method)
+        with pytest.raises(AirfoilError, match="midpoints over 1 panel level|midpoints over 3 panel level"):
+            s.set_state(made(other).get_state())
+        assert next_loads(s) == next_loads(twin)

@@ -35,7 +35,7 @@ def test_wagner_step_follows_wagner_function(aero):
     """CL(s)/CL_steady through the FMU follows Wagner's function within 0.02 (s = 1..10)."""
     dt = 0.0025
     aero.initialize(**PARAMS, u=V * math.cos(A), w=V * math.sin(A))
-    steady = SteadyPanelSolver(Airfoil.naca("0002", 160)).solve(1.0).cl_panels
+    steady = SteadyPanelSolver(Airfoil.naca("0002", 160)).solve(1.0).cl
     for k in range(200):
         aero.fmu.doStep(k * dt, dt)
         s = 2 * V * (k + 1) * dt
@@ -100,7 +100,7 @@ def test_simulate_fmu_with_an_input_table(flavour_fmus):
                           start_values={"airfoil": "NACA0004", "n_panels": 80, "u": V,
                                         "wake_model": "prescribed"})
     late = result["time"] > 0.2
-    steady = SteadyPanelSolver(Airfoil.naca("0004", 80)).solve(1.0).cl_panels
+    steady = SteadyPanelSolver(Airfoil.naca("0004", 80)).solve(1.0).cl
     assert np.all(np.abs(result["CL"][result["time"] < 0.04]) < 1e-9)
     assert 0.6 * steady < result["CL"][late][0] < result["CL"][-1] < steady
     assert np.all(np.diff(result["CL"][late]) > 0)

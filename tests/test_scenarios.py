@@ -28,8 +28,8 @@ def test_A_steady_flow_stays_constant(runs):
     r = runs("A")
     steady = SteadyPanelSolver(Airfoil.naca("4415", 100)).solve(3.0)
     assert np.ptp(r.column("aero.CL")) < 1e-12 and np.ptp(r.column("aero.CM")) < 1e-12
-    assert r.column("aero.CL")[0] == pytest.approx(steady.cl_panels, rel=1e-12)
-    assert r.column("aero.CM")[0] == pytest.approx(steady.cm_panels, rel=1e-12)
+    assert r.column("aero.CL")[0] == pytest.approx(steady.cl, rel=1e-12)
+    assert r.column("aero.CM")[0] == pytest.approx(steady.cm, rel=1e-12)
     assert r.column("aero.CL_pressure")[0] == pytest.approx(steady.cl_pressure, rel=1e-12)
 
 
@@ -38,7 +38,7 @@ def test_B1_sudden_change_rises_to_the_new_value(runs):
     r = runs("B1")
     t, cl = r.time, r.column("aero.CL")
     solver = SteadyPanelSolver(Airfoil.naca("4415", 100))
-    lo, hi = solver.solve(3.0).cl_panels, solver.solve(5.0).cl_panels
+    lo, hi = solver.solve(3.0).cl, solver.solve(5.0).cl
     after = t > 0.05 + 0.05 + 1e-9  # s > 1 after the change
     assert np.all(np.diff(cl[after]) > -1e-4)
     assert 0.95 < (cl[-1] - lo) / (hi - lo) < 1.0
@@ -50,7 +50,7 @@ def test_B2_circular_flapping_between_steady_extremes(runs):
     last = r.time > 2 * math.pi
     alpha, cl = r.column("aero.alpha")[last], r.column("aero.CL")[last]
     solver = SteadyPanelSolver(Airfoil.naca("4415", 100))
-    lo, hi = (solver.solve(alpha_rad=a).cl_panels for a in (alpha.min(), alpha.max()))
+    lo, hi = (solver.solve(alpha_rad=a).cl for a in (alpha.min(), alpha.max()))
     assert lo - 1e-3 < cl.min() and cl.max() < hi + 1e-3
     assert cl.max() - cl.min() > 0.7 * (hi - lo)  # |C(0.1)| and the circle's phases
 
@@ -97,7 +97,7 @@ def test_E2_bang_bang_holds_pitch_and_loses_altitude(runs):
     assert np.abs(r.column("body.theta")).max() < math.radians(0.05)
     h = r.column("body.h")
     assert h[-1] < H0 - 100 and np.all(np.diff(h[100:]) < 0)
-    assert set(np.round(np.degrees(r.column("ctrl.delta")), 3)) <= {0.0, 8.830, 13.830}
+    assert set(np.round(np.degrees(r.column("ctrl.delta")), 3)) <= {0.0, 8.770, 13.770}
 
 
 @pytest.mark.slow
@@ -120,8 +120,8 @@ def test_F2_altitude_hold_holds_altitude(runs):
 
 
 def test_trim_values_in_the_scenario_files_follow_from_the_library():
-    """The start states written in the scenario files are the library's trims (the Hess–Smith far-field
-    loads the Aerodynamics FMU reports), not numbers pasted from elsewhere: the level start of D,
+    """The start states written in the scenario files are the library's trims (the extrapolated steady
+    loads the Aerodynamics FMU reports with its default method), not numbers pasted from elsewhere: the level start of D,
     E2, F1, F2 (lift = weight at alpha = delta = 0) and E1's trimmed alpha, delta at that speed."""
     from airfoil_model import Airfoil
     from airfoil_model.trim import flap_for_zero_moment, trim_alpha_delta, trim_cg_speed
@@ -129,8 +129,8 @@ def test_trim_values_in_the_scenario_files_follow_from_the_library():
     from orchestrator.scenario import load
     from tests.factories import paper_body_parameters
     airfoil, params = Airfoil.naca("4415", 100), paper_body_parameters()
-    level = trim_cg_speed(airfoil, params, loads="panels")
-    trimmed = trim_alpha_delta(airfoil, params, speed=level.speed, x_ref=0.25, loads="panels")
+    level = trim_cg_speed(airfoil, params)
+    trimmed = trim_alpha_delta(airfoil, params, speed=level.speed, x_ref=0.25)
     for name in ("D", "E2", "F1", "F2", "E1"):
         system, _ = load(scenario_path(name), lambda fmu, base: fmu)
         body = next(c for c in system.components if c.name == "body").parameters
@@ -142,7 +142,7 @@ def test_trim_values_in_the_scenario_files_follow_from_the_library():
         if name == "E1":
             assert aero["delta"] == pytest.approx(trimmed.delta, rel=1e-12)
     # The controllers' trims and E2's zero-moment band follow from the same loads.
-    band = flap_for_zero_moment(airfoil, 0.0, 0.25, loads="panels")
+    band = flap_for_zero_moment(airfoil, 0.0, 0.25)
     for name in ("E2", "F1", "F2", "G3"):
         system, _ = load(scenario_path(name), lambda fmu, base: fmu)
         ctrl = next(c for c in system.components if c.name == "ctrl").parameters

@@ -45,13 +45,13 @@ def test_G3_gust_load_factor_follows_pratts_alleviation(built_fmus):
     body = next(c for c in system.components if c.name == "body").parameters
     aero = next(c for c in system.components if c.name == "aero").parameters
     # The section's own lift slope near its trimmed incidence (the steady solver, same panels).
-    af = Airfoil.naca("4415", aero["n_panels"]).with_flap(0.75, 9.69)
+    af = Airfoil.naca("4415", aero["n_panels"]).with_flap(0.75, 9.72)
     polar = SteadyPanelSolver(af).polar([5.0, 7.0])
     slope = (polar["cl"][1] - polar["cl"][0]) / math.radians(2.0)
     wing_loading = body["m"] * body["g"] / (aero["chord"] * aero["span"])
     mu_g = 2 * wing_loading / (aero["rho"] * aero["chord"] * slope * body["g"])
     k_g = 0.88 * mu_g / (5.3 + mu_g)
-    v = 55.69
+    v = 55.67
     dn_pratt = k_g * aero["rho"] * v * slope * 5.0 / (2 * wing_loading)
     before = (t > 95.0) & (t < 100.0)
     dn = n[t >= 100.0].max() - n[before].mean()

@@ -72,11 +72,19 @@ def test_cusped_edge_extrapolated_converges():
 
 
 def test_far_field_beats_pressure_integration(kt, solvers):
-    """The extrapolated loads beat the Hess-Smith far-field loads, which beat mid-panel pressure integration."""
+    """The extrapolated loads beat the Hess-Smith far-field loads 4-fold; the surface solution's (trailing-edge
+    sheet's) pressure lift is first order, and within 2 % of its error of the sheet's Kutta-Joukowski lift."""
     a = np.radians(5.0)
     sol = solvers[200].solve(5.0)
-    assert abs(sol.cl - kt.cl(a)) * 4 < abs(sol.cl_panels - kt.cl(a)) * 1 < abs(sol.cl_pressure - kt.cl(a)) / 4
-    assert abs(sol.cm - kt.cm(a)) * 4 < abs(sol.cm_panels - kt.cm(a)) < abs(sol.cm_pressure - kt.cm(a)) / 2.5
+    assert abs(sol.cl - kt.cl(a)) * 4 < abs(sol.cl_panels - kt.cl(a))
+    assert abs(sol.cm - kt.cm(a)) * 4 < abs(sol.cm_panels - kt.cm(a))
+    err = []
+    for n in (100, 200, 400):
+        s = solvers[n].solve(5.0)
+        err.append(s.cl_pressure - kt.cl(a))
+        lift_kj = 2 * s.gamma * solvers[n].sheet_circulation
+        assert abs(s.cl_pressure - lift_kj) < 0.02 * abs(err[-1])
+    assert 1.8 < err[0] / err[1] < 2.2 and 1.8 < err[1] / err[2] < 2.2
 
 
 def test_few_panels_are_not_extrapolated():
@@ -130,13 +138,20 @@ def test_circle_without_lift():
 
 
 def test_solution_fields_are_consistent():
-    """cp = 1 - vt^2, the circulation is gamma times the perimeter, and the Hess-Smith CL = 2 Gamma."""
-    solver = SteadyPanelSolver(kt_airfoil(120))
-    sol = solver.solve(3.0)
-    assert_allclose(sol.cp, 1 - sol.vt**2, atol=1e-15)
-    assert_allclose(sol.cl_panels, 2 * sol.gamma * solver.perimeter, rtol=1e-14)
-    assert_allclose(sol.circulation, sol.gamma * solver.perimeter, rtol=1e-14)
-    assert sol.sigma.shape == (120,) and sol.alpha_deg == pytest.approx(3.0)
+    """cp = 1 - vt^2 of the surface solution, which is the trailing-edge sheet's from 64 panels on (its
+    steady lift on these panels equals the unsteady solver's given-panel level) and the Hess-Smith one
+    below, whose circulation is gamma times the perimeter and half of cl_panels."""
+    for n in (120, 48):
+        solver = SteadyPanelSolver(kt_airfoil(n))
+        sol = solver.solve(3.0)
+        assert_allclose(sol.cp, 1 - sol.vt**2, atol=1e-15)
+        assert (solver.sheet is None) == (n < 64)
+        if solver.sheet is None:
+            assert_allclose(sol.circulation, sol.gamma * solver.perimeter, rtol=1e-14)
+        else:
+            assert_allclose(solver.sheet_circulation, solver.sheet @ solver.length, rtol=1e-15)
+        assert_allclose(sol.cl_panels, 2 * sol.circulation, rtol=1e-15)
+        assert sol.sigma.shape == (n,) and sol.alpha_deg == pytest.approx(3.0)
 
 
 def test_polar_matches_single_solves():

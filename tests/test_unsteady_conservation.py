@@ -55,7 +55,7 @@ def test_steady_start_keeps_constant_conditions_constant():
     cl = [s.step(0.01, V * math.cos(a), V * math.sin(a), 0.0, 0.0).cl for _ in range(10000)]
     assert np.abs(np.array(cl) - first.cl).max() < 1e-6
     steady = SteadyPanelSolver(Airfoil.naca("4415", 80)).solve(3.0)
-    assert first.cl == pytest.approx(steady.cl_panels, rel=1e-12)
+    assert first.cl == pytest.approx(steady.cl, rel=1e-12)
     assert first.cl_pressure == pytest.approx(steady.cl_pressure, rel=1e-12)
 
 

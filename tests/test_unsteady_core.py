@@ -180,7 +180,8 @@ def _panels_in_extended_precision(body, sigma, gamma, px, py):
     angle = np.arctan2(y[1:] - y[:-1], x[1:] - x[:-1])
     c, s = np.cos(angle) / (2 * np.pi), np.sin(angle) / (2 * np.pi)
     ui, vi = log_ratio * c - beta * s, log_ratio * s + beta * c
-    return ui @ sigma.astype(ld) + ld(gamma) * vi.sum(axis=1), vi @ sigma.astype(ld) - ld(gamma) * ui.sum(axis=1)
+    sheet = (np.ones(body.xm.size) if body.shape is None else body.shape).astype(ld)  # the vortex sheet's shape
+    return ui @ sigma.astype(ld) + ld(gamma) * (vi @ sheet), vi @ sigma.astype(ld) - ld(gamma) * (ui @ sheet)
 
 
 @needs_kernels

@@ -33,8 +33,8 @@ def test_sudden_angle_change_settles_on_new_steady_value(naca4415):
     (Wagner's delta function); from s = 1 on the lift is circulatory.
     """
     s, cl = sudden_change(naca4415)
-    steady = SteadyPanelSolver(naca4415).solve(5.0).cl_panels  # the far-field lift of these panels
-    start = SteadyPanelSolver(naca4415).solve(3.0).cl_panels
+    steady = SteadyPanelSolver(naca4415).solve(5.0).cl  # the steady lift of these panels (the solver's default method)
+    start = SteadyPanelSolver(naca4415).solve(3.0).cl
     k1 = int(np.argmin(np.abs(s - 1.0)))
     assert start < cl[k1] < steady
     assert np.all(np.diff(cl[k1:]) > -1e-4)  # far-wake mergers nudge it by ~5e-5
@@ -58,8 +58,8 @@ def test_circular_flapping_is_bounded_by_steady_extremes(naca4415):
     t, cl, alpha = map(np.array, (t, cl, alpha))
     last = t > 2 * 2 * math.pi / omega
     steady = SteadyPanelSolver(naca4415)
-    lo = steady.solve(alpha_rad=alpha[last].min()).cl_panels
-    hi = steady.solve(alpha_rad=alpha[last].max()).cl_panels
+    lo = steady.solve(alpha_rad=alpha[last].min()).cl
+    hi = steady.solve(alpha_rad=alpha[last].max()).cl
     assert lo - 1e-3 < cl[last].min() and cl[last].max() < hi + 1e-3
     a = np.column_stack([np.sin(omega * t[last]), np.cos(omega * t[last]), np.ones(last.sum())])
     coef, *_ = np.linalg.lstsq(a, cl[last], rcond=None)
@@ -89,8 +89,8 @@ def test_moving_flap_reaches_the_steady_deflected_value(naca4415):
     for i in range(1, 1201):
         d = math.radians(5.0) * min(1.0, i / 100)
         r = s.step(dt, V, 0.0, 0.0, 0.0, d)
-    steady = SteadyPanelSolver(naca4415.with_flap(0.75, 5.0)).solve(0.0).cl_panels
-    start = SteadyPanelSolver(naca4415).solve(0.0).cl_panels
+    steady = SteadyPanelSolver(naca4415.with_flap(0.75, 5.0)).solve(0.0).cl
+    start = SteadyPanelSolver(naca4415).solve(0.0).cl
     # s = 120 after the ramp: Wagner's function is within 2 % of 1 there.
     assert (r.cl - start) / (steady - start) == pytest.approx(1.0, abs=0.02)
     assert s.cached_bodies == s.cache_size  # 101 shapes seen, the cache stays bounded

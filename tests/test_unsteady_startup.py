@@ -70,5 +70,5 @@ def test_loads_are_the_steady_far_field_loads_from_the_start():
     rows = [s.initialize(55.7 * math.cos(a), 55.7 * math.sin(a))]
     rows += [s.step(0.01, 55.7 * math.cos(a), 55.7 * math.sin(a), 0.0, 0.0) for _ in range(5)]
     steady = SteadyPanelSolver(af).solve(6.0, x_ref=0.25)
-    np.testing.assert_allclose([r.cl for r in rows], steady.cl_panels, rtol=1e-9)
-    np.testing.assert_allclose([r.cm for r in rows], steady.cm_panels, rtol=1e-9)
+    np.testing.assert_allclose([r.cl for r in rows], steady.cl, rtol=1e-9)
+    np.testing.assert_allclose([r.cm for r in rows], steady.cm, rtol=1e-9)

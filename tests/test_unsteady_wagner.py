@@ -22,7 +22,7 @@ def wagner_run(designation="0002", n_panels=160, ds=0.05, s_end=20.0, wake="pres
     rows = [solver.step(dt, SPEED * math.cos(a), SPEED * math.sin(a), 0.0, 0.0)
             for _ in range(int(round(s_end / ds)))]
     s = np.array([2 * SPEED * r.time for r in rows])
-    return s, np.array([r.cl for r in rows]) / steady.cl_panels, \
+    return s, np.array([r.cl for r in rows]) / steady.cl, \
         np.array([r.cl_pressure for r in rows]) / steady.cl_pressure
 
 

@@ -78,6 +78,8 @@ typedef struct {
     double merge_near, merge_spacing, merge_power, merge_far;  /* [chords], wake.MergeSettings */
     long merge_every;    /* steps between merging passes */
     long cache_size;     /* flap angles whose bodies are kept */
+    int extrapolated;    /* 1: the trailing-edge sheet on three panel levels, extrapolated (the
+                            default); 0: the Hess-Smith sheet (unsteady_body.METHODS) */
 } afc_solver_config;
 
 /* The library's defaults (UnsteadyPanelSolver's keyword defaults). */

@@ -20,6 +20,8 @@ void afc_body_free(afc_body *b)
 {
     if (!b)
         return;
+    for (long k = 1; k < b->n_levels; k++)
+        afc_body_free(b->level[k]);
     free(b->x);  /* one allocation holds every array */
     free(b->piv);
     free(b);
@@ -46,8 +48,10 @@ static void panel_terms_row(const double *x, const double *y, long n, double px,
         log_ratio[j] = 0.5 * (lr[j] - lr[j + 1]);
 }
 
-/* The panels' moments len h_k / (k + 1) of the multipole (see afc_multipole_of). */
-static void body_moments(afc_body *b)
+/* The panels' moments len h_k / (k + 1) of the multipole (see afc_multipole_of), about the
+   centre of the nodes' bounding box, or about `centre`'s centre with its radius (a coarser level,
+   whose nodes are some of its nodes). */
+static void body_moments(afc_body *b, const afc_body *centre)
 {
     const long n = b->n;
     double xmin = b->x[0], xmax = b->x[0], ymin = b->y[0], ymax = b->y[0], r2max = 0.0;
@@ -61,6 +65,9 @@ static void body_moments(afc_body *b)
         r2max = fmax(r2max, dx * dx + dy * dy);
     }
     b->mp_radius = sqrt(r2max);
+    if (centre)
+        b->mp_x = centre->mp_x, b->mp_y = centre->mp_y, b->mp_radius = centre->mp_radius,
+        r2max = centre->mp_radius * centre->mp_radius;
     double *re = b->mp, *im = re + MP_TERMS * n, *sum_re = im + MP_TERMS * n, *sum_im = sum_re + MP_TERMS;
     for (long i = 0; i < n; i++) {
         const afc_cplx bb = {b->x[i] - b->mp_x, b->y[i] - b->mp_y}, a = {b->x[i + 1] - b->mp_x, b->y[i + 1] - b->mp_y};
@@ -74,9 +81,9 @@ static void body_moments(afc_body *b)
             im[k * n + i] = b->length[i] * h.im / (double)(k + 1);
         }
     }
-    for (long k = 0; k < MP_TERMS; k++) {
-        sum_re[k] = afc_sum(re + k * n, n);
-        sum_im[k] = afc_sum(im + k * n, n);
+    for (long k = 0; k < MP_TERMS; k++) {  /* over the vortex sheet */
+        sum_re[k] = afc_sheet_sum(b, re + k * n);
+        sum_im[k] = afc_sheet_sum(b, im + k * n);
     }
     /* The reach of k terms: the ratio q = radius / distance at which q^k / (1 - q) = 2^-53 (the
        bound of afc_multipole_of), by bisection with products only (the same on every machine). */
@@ -99,15 +106,116 @@ static void body_moments(afc_body *b)
     }
 }
 
+/* panel_steady.trailing_edge_shape: sqrt(s / (P / 2)) at the midpoints, s the arc length to the
+   nearer end of the contour, P the perimeter. */
+static void trailing_edge_shape(const double *length, long n, double *shape)
+{
+    const double half = 0.5 * afc_sum(length, n);
+    double s = 0.0;
+    for (long i = 0; i < n; i++) {
+        s += length[i];
+        const double m = s - 0.5 * length[i];
+        shape[i] = sqrt(fmin(m, 2.0 * half - m) / half);
+    }
+}
+
+/* panel_steady.paired_nodes: the nodes of the contour x, y (nodes) with its panels merged in pairs
+   from each trailing edge forward, the leading edge the node nearest (0, 0), into ox, oy; their
+   number. */
+static long paired_nodes(const double *x, const double *y, long nodes, double *ox, double *oy)
+{
+    const long n = nodes - 1;
+    long le = 0, count = 0;
+    double best = INFINITY;
+    for (long i = 0; i <= n; i++) {
+        const double d = hypot(x[i], y[i]);
+        if (d < best)
+            best = d, le = i;
+    }
+    for (long i = 0; i <= n; i++)
+        if ((i <= le && i % 2 == 0) || (i >= le && (n - i) % 2 == 0)) {
+            if (ox)
+                ox[count] = x[i], oy[count] = y[i];
+            count++;
+        }
+    return count;
+}
+
+static const double RICHARDSON[AFC_LEVELS] = {8.0 / 3.0, -2.0, 1.0 / 3.0};  /* panel_steady.RICHARDSON */
+
+long afc_body_level_sizes(const double *x, const double *y, long nodes, int extrapolated, long sizes[AFC_LEVELS])
+{
+    sizes[0] = nodes - 1;
+    if (!extrapolated || nodes - 1 < AFC_MIN_EXTRAPOLATED)
+        return 1;
+    double *buf = malloc((size_t)(4 * nodes) * sizeof(double));
+    if (!buf)
+        return 0;
+    double *cx = buf, *cy = buf + nodes, *nx = buf + 2 * nodes, *ny = buf + 3 * nodes;
+    memcpy(cx, x, (size_t)nodes * sizeof(double));
+    memcpy(cy, y, (size_t)nodes * sizeof(double));
+    long m = nodes;
+    for (long k = 1; k < AFC_LEVELS; k++) {
+        m = paired_nodes(cx, cy, m, nx, ny);
+        sizes[k] = m - 1;
+        memcpy(cx, nx, (size_t)m * sizeof(double));
+        memcpy(cy, ny, (size_t)m * sizeof(double));
+    }
+    free(buf);
+    return AFC_LEVELS;
+}
+
+static afc_status body_make(const double *xc, const double *yc, long nodes, double chord, double delta,
+                            const char *name, int shaped, const afc_body *centre, afc_body **out, afc_message *msg);
+
 afc_status afc_body_new(const double *xc, const double *yc, long nodes, double chord, double delta, const char *name,
-                        afc_body **out, afc_message *msg)
+                        int extrapolated, afc_body **out, afc_message *msg)
+{
+    const int levelled = extrapolated && nodes - 1 >= AFC_MIN_EXTRAPOLATED;
+    afc_body *b;
+    afc_status st = body_make(xc, yc, nodes, chord, delta, name, levelled, NULL, &b, msg);
+    if (st || !levelled) {
+        *out = st ? NULL : b;
+        return st;
+    }
+    *out = NULL;
+    double *buf = malloc((size_t)(4 * nodes) * sizeof(double));
+    if (!buf) {
+        afc_body_free(b);
+        return afc_fail(msg, AFC_NO_MEMORY, "out of memory for the panel levels of %ld nodes", nodes);
+    }
+    double *cx = buf, *cy = buf + nodes, *nx = buf + 2 * nodes, *ny = buf + 3 * nodes;
+    memcpy(cx, xc, (size_t)nodes * sizeof(double));
+    memcpy(cy, yc, (size_t)nodes * sizeof(double));
+    long m = nodes;
+    b->weight[0] = RICHARDSON[0];
+    for (long k = 1; k < AFC_LEVELS; k++) {
+        m = paired_nodes(cx, cy, m, nx, ny);
+        afc_body *level;
+        if ((st = body_make(nx, ny, m, chord, delta, name, 1, b, &level, msg))) {
+            free(buf);
+            afc_body_free(b);
+            return st;
+        }
+        b->level[k] = level, b->weight[k] = RICHARDSON[k], b->n_levels = k + 1;
+        memcpy(cx, nx, (size_t)m * sizeof(double));
+        memcpy(cy, ny, (size_t)m * sizeof(double));
+    }
+    free(buf);
+    *out = b;
+    return AFC_OK;
+}
+
+static afc_status body_make(const double *xc, const double *yc, long nodes, double chord, double delta,
+                            const char *name, int shaped, const afc_body *centre, afc_body **out, afc_message *msg)
 {
     const long n = nodes - 1, nr = GL_POINTS;
     *out = NULL;
     afc_body *b = calloc(1, sizeof *b);
     /* arrays: x, y (n + 1 each); xm ym nx ny cos_t sin_t length src_c src_s vt minv_vn w_path w_at
-       ell (n each); a_t, minv (n x n); ray_us (nr x n); ray_vs_sum (nr); mp (2 MP_TERMS (n + 1)); 2 n scratch */
-    const size_t count = (size_t)(2 * (n + 1) + 18 * n + 1 + 2 * n * n + nr * n + nr + 2 * MP_TERMS * (n + 1));
+       ell shape (n each); a_t, minv (n x n); ray_us (nr x n); ray_vs_sum (nr); mp (2 MP_TERMS (n + 1));
+       2 n scratch */
+    const size_t count = (size_t)(2 * (n + 1) + 19 * n + 1 + 2 * n * n + nr * n + nr + 2 * MP_TERMS * (n + 1));
     double *mem = b ? malloc(count * sizeof(double)) : NULL;
     long *piv = mem ? malloc((size_t)n * sizeof(long)) : NULL;
     if (!piv) {
@@ -120,11 +228,13 @@ afc_status afc_body_new(const double *xc, const double *yc, long nodes, double c
     TAKE(x, n + 1), TAKE(y, n + 1);
     TAKE(xm, n), TAKE(ym, n), TAKE(nx, n), TAKE(ny, n), TAKE(cos_t, n), TAKE(sin_t, n), TAKE(length, n);
     TAKE(src_c, n), TAKE(src_s, n), TAKE(vt, n), TAKE(minv_vn, n), TAKE(w_path, n), TAKE(w_at, n), TAKE(ell, n);
+    TAKE(shape, n);
     TAKE(a_t, n * n), TAKE(minv, n * n), TAKE(ray_us, nr * n), TAKE(ray_vs_sum, nr);
     TAKE(mp, 2 * MP_TERMS * (n + 1));
     double *beta = p, *log_ratio = p + n, *scratch = p + 2 * n;  /* scratch rows: the last 4 n + 1 */
 #undef TAKE
     b->piv = piv, b->n = n, b->nr = nr, b->delta = delta;
+    b->n_levels = 1, b->level[0] = b, b->weight[0] = 1.0;
     double *x = b->x, *y = b->y;
     for (long i = 0; i <= n; i++)
         x[i] = xc[i] * chord, y[i] = yc[i] * chord;
@@ -152,10 +262,16 @@ afc_status afc_body_new(const double *xc, const double *yc, long nodes, double c
             at[j] = s * beta[j] + c * log_ratio[j];
         }
     }
-    /* vn = -a_t.sum(1), vt = a_n.sum(1) (a uniform unit vortex); minv = inv(a_n); minv @ vn */
+    /* The vortex sheet: vn = -a_t @ shape, vt = a_n @ shape (vortex_velocity; sums for the uniform
+       sheet); minv = inv(a_n); minv @ vn */
+    if (shaped)
+        trailing_edge_shape(b->length, n, b->shape);
+    else
+        b->shape = NULL;
+    b->circ = b->shape ? afc_dot(b->shape, b->length, n) : afc_sum(b->length, n);
     for (long i = 0; i < n; i++) {
-        b->vt[i] = afc_sum(b->minv + i * n, n);
-        beta[i] = -afc_sum(b->a_t + i * n, n);
+        b->vt[i] = afc_sheet_sum(b, b->minv + i * n);
+        beta[i] = -afc_sheet_sum(b, b->a_t + i * n);
     }
     if (!afc_invert(b->minv, b->piv, n)) {
         afc_body_free(b);
@@ -208,9 +324,9 @@ afc_status afc_body_new(const double *xc, const double *yc, long nodes, double c
             b->ray_us[r * n + j] = log_ratio[j] * b->src_c[j] - beta[j] * b->src_s[j];
             beta[j] = log_ratio[j] * b->src_s[j] + beta[j] * b->src_c[j];  /* vs, in the row it came from */
         }
-        b->ray_vs_sum[r] = afc_sum(beta, n);
+        b->ray_vs_sum[r] = afc_sheet_sum(b, beta);
     }
-    body_moments(b);
+    body_moments(b, centre);
     *out = b;
     return AFC_OK;
 }
@@ -303,6 +419,6 @@ void afc_body_velocity_near(const afc_body *b, const double *sigma, double gamma
         ui[i] = log_ratio * b->src_c[i] - beta * b->src_s[i];
         vi[i] = log_ratio * b->src_s[i] + beta * b->src_c[i];
     }
-    *u = afc_dot(ui, sigma, n) + gamma * afc_sum(vi, n);
-    *v = afc_dot(vi, sigma, n) - gamma * afc_sum(ui, n);
+    *u = afc_dot(ui, sigma, n) + gamma * afc_sheet_sum(b, vi);
+    *v = afc_dot(vi, sigma, n) - gamma * afc_sheet_sum(b, ui);
 }

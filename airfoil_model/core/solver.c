@@ -21,7 +21,7 @@ static inline long imax(long a, long b) { return a > b ? a : b; }
 struct afc_solver {
     afc_solver_config cfg;
     afc_airfoil base;
-    long n;
+    long n, m;  /* panels; the midpoints of every panel level */
     double pivot, core, neg_inv_core2, core4;
     afc_state s, next;  /* the state; the step's working copy */
     afc_body **cache;   /* most recently used last */
@@ -34,14 +34,21 @@ struct afc_solver {
 };
 
 /* ------------------------------------------------------------------ state */
-afc_status afc_state_alloc(afc_state *s, long n, afc_message *msg)
+static size_t state_block(long n, long m, long nd) { return (size_t)(2 * n + 2 * m + nd); }
+
+static void state_arrays(afc_state *s, double *block)
+{
+    s->phi = block, s->phi_prev = block + s->n, s->mid = block + 2 * s->n, s->ldphi = block + 2 * s->n + 2 * s->m;
+}
+
+afc_status afc_state_alloc(afc_state *s, long n, long m, long nd, afc_message *msg)
 {
     memset(s, 0, sizeof *s);
-    s->n = n;
-    s->phi = calloc((size_t)(4 * n), sizeof(double));
-    if (!s->phi)
+    s->n = n, s->m = m, s->nd = nd;
+    double *block = calloc(state_block(n, m, nd), sizeof(double));
+    if (!block)
         return afc_fail(msg, AFC_NO_MEMORY, "out of memory for the solver's state");
-    s->phi_prev = s->phi + n, s->mid = s->phi + 2 * n;
+    state_arrays(s, block);
     return AFC_OK;
 }
 
@@ -56,13 +63,14 @@ void afc_state_free(afc_state *s)
 /* The state of a new start (panel_unsteady._State()): arrays kept, values cleared. */
 void afc_state_clear(afc_state *s)
 {
-    double *phi = s->phi;
-    const long n = s->n;
+    double *block = s->phi;
+    const long n = s->n, m = s->m, nd = s->nd;
     afc_wake wake = s->wake;
     afc_gust gust = s->gust;
     memset(s, 0, sizeof *s);
-    s->n = n, s->phi = phi, s->phi_prev = phi + n, s->mid = phi + 2 * n;
-    memset(phi, 0, (size_t)(4 * n) * sizeof(double));
+    s->n = n, s->m = m, s->nd = nd;
+    state_arrays(s, block);
+    memset(block, 0, state_block(n, m, nd) * sizeof(double));
     s->wake = wake, s->wake.k = 0;
     s->gust = gust, s->gust.m = 0, s->gust.before = 0.0;
 }
@@ -71,12 +79,12 @@ int afc_state_copy(afc_state *dst, const afc_state *src)
 {
     if (!afc_wake_copy(&dst->wake, &src->wake) || !afc_gust_copy(&dst->gust, &src->gust))
         return 0;
-    double *phi = dst->phi;
+    double *block = dst->phi;
     afc_wake wake = dst->wake;
     afc_gust gust = dst->gust;
     *dst = *src;
-    dst->phi = phi, dst->phi_prev = phi + src->n, dst->mid = phi + 2 * src->n;
-    memcpy(phi, src->phi, (size_t)(4 * src->n) * sizeof(double));
+    state_arrays(dst, block);
+    memcpy(block, src->phi, state_block(src->n, src->m, src->nd) * sizeof(double));
     dst->wake = wake, dst->gust = gust;
     return 1;
 }
@@ -88,7 +96,7 @@ void afc_solver_config_default(afc_solver_config *c)
     c->impulsive = 0, c->free_wake = 1, c->core_radius = 0.02, c->vatistas = 0;
     c->tol = 1e-9, c->max_iter = 50;
     c->merge = 1, c->merge_near = 4.0, c->merge_spacing = 0.25, c->merge_power = 1.5, c->merge_far = 60.0;
-    c->merge_every = 10, c->cache_size = 32;
+    c->merge_every = 10, c->cache_size = 32, c->extrapolated = 1;
 }
 
 static afc_status check_config(const afc_solver_config *c, afc_message *msg)
@@ -136,8 +144,13 @@ afc_status afc_solver_new(const afc_solver_config *config, const afc_airfoil *ai
     S->base.y = malloc((size_t)airfoil->n * sizeof(double));
     snprintf(S->base.name, sizeof S->base.name, "%s", airfoil->name);
     S->cp = malloc((size_t)S->n * sizeof(double));
-    if (!S->base.x || !S->base.y || !S->cp || afc_state_alloc(&S->s, S->n, msg) ||
-        afc_state_alloc(&S->next, S->n, msg)) {
+    long sizes[AFC_LEVELS], levels = afc_body_level_sizes(airfoil->x, airfoil->y, airfoil->n, config->extrapolated,
+                                                          sizes), m = 0;
+    for (long k = 0; k < levels; k++)
+        m += sizes[k];
+    S->m = m;
+    if (!levels || !S->base.x || !S->base.y || !S->cp || afc_state_alloc(&S->s, S->n, m, 2 * levels - 2, msg) ||
+        afc_state_alloc(&S->next, S->n, m, 2 * levels - 2, msg)) {
         afc_solver_free(S);
         return afc_fail(msg, AFC_NO_MEMORY, "out of memory for the solver");
     }
@@ -190,11 +203,21 @@ static afc_status body_at(afc_solver *S, double delta, afc_body **out, afc_messa
     }
     afc_body *b = NULL;
     if (!st)
-        st = afc_body_new(x, x + nodes, nodes, S->cfg.chord, delta, S->base.name, &b, msg);
+        st = afc_body_new(x, x + nodes, nodes, S->cfg.chord, delta, S->base.name, S->cfg.extrapolated, &b, msg);
     free(x);
     if (st)
         return st;
-    const double bytes = (double)(2 * S->n * S->n + 40 * S->n) * sizeof(double);
+    long m = 0;
+    for (long k = 0; k < b->n_levels; k++)
+        m += b->level[k]->n;
+    if (m != S->m) {  /* the state holds the levels' midpoints: the flap must not change their counts */
+        afc_body_free(b);
+        return afc_fail(msg, AFC_ERROR, "%s: the flap angle %g deg changes the panel levels' sizes (%ld midpoints, "
+                        "not %ld)", S->base.name, DEGREES(delta), m, S->m);
+    }
+    double bytes = 0.0;
+    for (long k = 0; k < b->n_levels; k++)
+        bytes += (double)(2 * b->level[k]->n * b->level[k]->n + 40 * b->level[k]->n) * sizeof(double);
     long keep = S->cfg.cache_size;
     if (keep * bytes > MAX_CACHE_BYTES)
         keep = (long)(MAX_CACHE_BYTES / bytes) > 1 ? (long)(MAX_CACHE_BYTES / bytes) : 1;
@@ -244,15 +267,64 @@ static void inertial_velocity(double u, double w, double theta, double *vx, doub
 /* ---------------------------------------------------------- the workspace */
 enum { WS_KU, WS_KV, WS_KT, WS_WT, WS_B0, WS_SN, WS_ST, WS_MS, WS_Q0, WS_Q1, WS_PU, WS_PV, WS_SIGMA, WS_QT,
        WS_PHI, WS_GB, WS_ZY, WS_GU, WS_GV, WS_SCRATCH, WS_ROWS = WS_SCRATCH + 6 };  /* rows of n + 1 */
+/* the rows of each coarser panel level (the given panels' are WS_KU ... WS_GV) */
+enum { L_KU, L_KV, L_KT, L_WT, L_B0, L_SN, L_ST, L_MS, L_PU, L_PV, L_SIGMA, L_QT, L_GB, L_ZY, L_GU, L_GV, L_ROWS };
 
 typedef struct {
     double *row[WS_ROWS];  /* n + 1 each; from WS_SCRATCH on, the panel loops' scratch */
+    double *lrow[AFC_LEVELS - 1][L_ROWS];  /* n + 1 each */
     double *wcx, *wcy, *wu, *wv, *gs;  /* k + 1 each */
 } workspace;
 
+/* One panel level of a step: its body, weight, the offset of its midpoints in the state's mid
+   block, its rows, and the terms of its Kutta condition (_kutta_levels: Q = a + gamma_w c + gamma b,
+   Phi_N - Phi_1 = phi_a + gamma_w phi_c + gamma phi_b). */
+typedef struct {
+    const afc_body *b;
+    double w;
+    long off;
+    double *ku, *kv, *kt, *wt, *b0, *s_n, *s_t, *ms, *pu, *pv, *sigma, *qt, *g_b, *zy, *gu, *gv;
+    double dvp2, rest, kt_wt_ends[2], w_wt, a[2], bb[2], c[2], phi_a, phi_b, phi_c, gamma;
+} level_t;
+
+static void levels_of(const afc_body *b, workspace *w, level_t *lv)
+{
+    long off = 0;
+    for (long k = 0; k < b->n_levels; k++) {
+        level_t *l = lv + k;
+        memset(l, 0, sizeof *l);
+        l->b = b->level[k], l->w = b->weight[k], l->off = off;
+        off += l->b->n;
+        if (k == 0) {
+            double **r = w->row;
+            l->ku = r[WS_KU], l->kv = r[WS_KV], l->kt = r[WS_KT], l->wt = r[WS_WT], l->b0 = r[WS_B0];
+            l->s_n = r[WS_SN], l->s_t = r[WS_ST], l->ms = r[WS_MS], l->pu = r[WS_PU], l->pv = r[WS_PV];
+            l->sigma = r[WS_SIGMA], l->qt = r[WS_QT], l->g_b = r[WS_GB], l->zy = r[WS_ZY], l->gu = r[WS_GU];
+            l->gv = r[WS_GV];
+        } else {
+            double **r = w->lrow[k - 1];
+            l->ku = r[L_KU], l->kv = r[L_KV], l->kt = r[L_KT], l->wt = r[L_WT], l->b0 = r[L_B0];
+            l->s_n = r[L_SN], l->s_t = r[L_ST], l->ms = r[L_MS], l->pu = r[L_PU], l->pv = r[L_PV];
+            l->sigma = r[L_SIGMA], l->qt = r[L_QT], l->g_b = r[L_GB], l->zy = r[L_ZY], l->gu = r[L_GU];
+            l->gv = r[L_GV];
+        }
+    }
+}
+
+/* The bound circulation of the levels' vortex strengths (_bound_circulation). */
+static double bound_circulation(const level_t *lv, long levels)
+{
+    if (levels == 1)
+        return lv[0].gamma * lv[0].b->circ;
+    double g = 0.0;
+    for (long k = 0; k < levels; k++)
+        g += lv[k].w * lv[k].b->circ * lv[k].gamma;
+    return g;
+}
+
 static afc_status reserve_workspace(afc_solver *S, long k, workspace *w, afc_message *msg)
 {
-    const long n = S->n, need = WS_ROWS * (n + 1) + 5 * (k + 1);
+    const long n = S->n, need = (WS_ROWS + (AFC_LEVELS - 1) * L_ROWS) * (n + 1) + 5 * (k + 1);
     if (need > S->ws_cap) {
         long cap = 2 * need;
         double *grown = realloc(S->ws, (size_t)cap * sizeof(double));
@@ -263,6 +335,9 @@ static afc_status reserve_workspace(afc_solver *S, long k, workspace *w, afc_mes
     for (int r = 0; r < WS_ROWS; r++)
         w->row[r] = S->ws + r * (n + 1);
     double *p = S->ws + WS_ROWS * (n + 1);
+    for (int l = 0; l < AFC_LEVELS - 1; l++)
+        for (int r = 0; r < L_ROWS; r++)
+            w->lrow[l][r] = p, p += n + 1;
     w->wcx = p, w->wcy = p + (k + 1), w->wu = p + 2 * (k + 1), w->wv = p + 3 * (k + 1), w->gs = p + 4 * (k + 1);
     return AFC_OK;
 }
@@ -543,13 +618,16 @@ typedef struct {
     long iterations;
 } shed_t;
 
-/* The flow's impulses now (_impulses) and the body's equivalent sheet g_b with the inertial
-   heights of the midpoints above the reference point zy (what a gust moves through). */
-static void impulses(const afc_solver *S, const afc_state *s, const afc_body *b, const frame *f, const double *qt,
-                     const double *sigma, double gamma, const shed_t *shed, double q, afc_impulses *imp, double *g_b,
-                     double *zy)
+/* One panel level's part of the body's impulses (_impulses), weighted into acc (pi, q_gamma,
+   b_body, p_body: re, im, re, im, b, re, im), and its equivalent sheet g_b with the inertial heights
+   of the midpoints above the reference point zy (what a gust moves through). */
+static void level_impulses(const afc_solver *S, const afc_state *s, const level_t *l, const frame *f, double q,
+                           double acc[7])
 {
+    const afc_body *b = l->b;
     const long n = b->n;
+    const double *qt = l->qt, *sigma = l->sigma, gamma = l->gamma;
+    double *g_b = l->g_b, *zy = l->zy;
     const double pivot = S->pivot, cth = f->c, sth = f->s;
     const double omega = -q, area = b->area;
     const double zc_re = cth * (b->xc - pivot) + sth * b->yc, zc_im = -sth * (b->xc - pivot) + cth * b->yc;
@@ -559,18 +637,19 @@ static void impulses(const afc_solver *S, const afc_state *s, const afc_body *b,
         g_b[i] = qt[i] * b->length[i];
         g_sum += g_b[i];
     }
-    const double g_int = 2.0 * q * area, circulation = gamma * b->perimeter;
+    const double circulation = gamma * b->circ, g_int = 2.0 * q * area;
     const double spread = (circulation - g_sum - g_int) / b->perimeter;
     double b_sum = 0.0, pzx = 0.0, pzy = 0.0, dzx = 0.0, dzy = 0.0, lzx = 0.0, lzy = 0.0, q_sum = 0.0;
     for (long i = 0; i < n; i++) {
         const double li = b->length[i], zxi = cth * (b->xm[i] - pivot) + sth * b->ym[i];
         const double zyi = -sth * (b->xm[i] - pivot) + cth * b->ym[i];
+        const double vi = b->shape ? b->shape[i] * li : li;  /* the vortex sheet's circulation per unit gamma */
         g_b[i] += spread * li;
         zy[i] = zyi;
         b_sum += g_b[i] * (zxi * zxi + zyi * zyi + li * li / 12.0);
         pzx += g_b[i] * zxi, pzy += g_b[i] * zyi;
         dzx += sigma[i] * li * zxi, dzy += sigma[i] * li * zyi;
-        lzx += li * zxi, lzy += li * zyi;
+        lzx += vi * zxi, lzy += vi * zyi;
         q_sum += sigma[i] * li;
     }
     const double zc2 = hypot(zc_re, zc_im);
@@ -581,6 +660,22 @@ static void impulses(const afc_solver *S, const afc_state *s, const afc_body *b,
     const double mom_re = area * (va_re - omega * zc_im), mom_im = area * (va_im + omega * zc_re);
     b_body -= area * (zc_re * va_im + -zc_im * va_re) + omega * inertia;
     pb_re -= mom_re, pb_im -= mom_im;
+    const double w = l->w;
+    acc[0] += w * (db_re - mom_re), acc[1] += w * (db_im - mom_im);
+    acc[2] += w * q_sum, acc[3] += w * circulation;
+    acc[4] += w * b_body;
+    acc[5] += w * pb_re, acc[6] += w * pb_im;
+}
+
+/* The flow's impulses now (_impulses): the panel levels' (weighted), the wake's and the shed
+   panel's (or NULL) as the point vortex it becomes. */
+static void impulses(const afc_solver *S, const afc_state *s, const level_t *lv, long levels, const frame *f,
+                     const shed_t *shed, double q, afc_impulses *imp)
+{
+    const double pivot = S->pivot, cth = f->c, sth = f->s;
+    double acc[7] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    for (long k = 0; k < levels; k++)
+        level_impulses(S, s, lv + k, f, q, acc);
     double wgx = 0.0, wgy = 0.0, g_wake = 0.0;
     for (long j = 0; j < s->wake.k; j++) {
         wgx += s->wake.g[j] * (s->wake.x[j] - s->x_ref[0]);
@@ -593,26 +688,32 @@ static void impulses(const afc_solver *S, const afc_state *s, const afc_body *b,
         pw_re = pw_re + -shed->g_shed * zs_im, pw_im = pw_im + shed->g_shed * zs_re;
         g_wake += shed->g_shed;
     }
-    *imp = (afc_impulses){s->x_ref[0], s->x_ref[1], db_re - mom_re, db_im - mom_im, q_sum, circulation, b_body,
-                          pb_re, pb_im, pw_re, pw_im, g_wake};
+    *imp = (afc_impulses){s->x_ref[0], s->x_ref[1], acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], acc[6], pw_re,
+                          pw_im, g_wake};
 }
 
 /* _gust_loads: what the impulses miss in a gust (per unit density): force, moment, and the air's
-   velocity at the reference point (upward). free_*: the free vorticity (_free_vorticity). */
-static void gust_loads(const afc_solver *S, const afc_state *s, const afc_body *b, const frame *f, const double *g_b,
-                       const double *zy, const double *sigma, const shed_t *shed, double out[4])
+   velocity at the reference point (upward); the panel levels' sheets and sources weighted, then
+   the free vorticity (_free_vorticity). */
+static void gust_loads(const afc_solver *S, const afc_state *s, const level_t *lv, long levels, const frame *f,
+                       const shed_t *shed, double out[4])
 {
-    const long n = b->n;
-    double sx = 0.0, sy = 0.0, sm = 0.0;
-    double x0, y0, x1, y1;
-    to_inertial(f, S->pivot, b->x[0], b->y[0], &x0, &y0);
-    for (long i = 0; i < n; i++) {
-        to_inertial(f, S->pivot, b->x[i + 1], b->y[i + 1], &x1, &y1);
-        const double wb = afc_gust_mean_over(&s->gust, x0, x1);
-        sx += g_b[i] * wb;
-        sy += (sigma[i] * b->length[i]) * wb;
-        sm += g_b[i] * (wb * zy[i]);
-        x0 = x1;
+    double ax = 0.0, ay = 0.0, am = 0.0;
+    for (long k = 0; k < levels; k++) {
+        const afc_body *b = lv[k].b;
+        const double *g_b = lv[k].g_b, *zy = lv[k].zy, *sigma = lv[k].sigma;
+        double sx = 0.0, sy = 0.0, sm = 0.0;
+        double x0, y0, x1, y1;
+        to_inertial(f, S->pivot, b->x[0], b->y[0], &x0, &y0);
+        for (long i = 0; i < b->n; i++) {
+            to_inertial(f, S->pivot, b->x[i + 1], b->y[i + 1], &x1, &y1);
+            const double wb = afc_gust_mean_over(&s->gust, x0, x1);
+            sx += g_b[i] * wb;
+            sy += (sigma[i] * b->length[i]) * wb;
+            sm += g_b[i] * (wb * zy[i]);
+            x0 = x1;
+        }
+        ax += lv[k].w * -sx, ay += lv[k].w * sy, am += lv[k].w * sm;
     }
     double fx = 0.0, fm = 0.0;
     for (long j = 0; j < s->wake.k; j++) {
@@ -627,7 +728,7 @@ static void gust_loads(const afc_solver *S, const afc_state *s, const afc_body *
         fx += shed->g_shed * wf;
         fm += shed->g_shed * (wf * zs_im);
     }
-    out[0] = -sx - fx, out[1] = sy, out[2] = sm + fm, out[3] = afc_gust_at(&s->gust, s->x_ref[0]);
+    out[0] = ax - fx, out[1] = ay, out[2] = am + fm, out[3] = afc_gust_at(&s->gust, s->x_ref[0]);
 }
 
 /* _far_field: cl, cd, cm from the rates of the impulses (d_pi, d_b) and the gust's terms */
@@ -672,6 +773,19 @@ static void potential(const afc_body *b, const double *g, double ray_int, double
 }
 
 /* ------------------------------------------------------------- the steady start */
+/* The state's midpoints of every panel level: those of the body b. */
+static void keep_midpoints(afc_state *s, const afc_body *b)
+{
+    long off = 0;
+    for (long k = 0; k < b->n_levels; k++) {
+        const afc_body *l = b->level[k];
+        memcpy(s->mid + off, l->xm, (size_t)l->n * sizeof(double));
+        memcpy(s->mid + s->m + off, l->ym, (size_t)l->n * sizeof(double));
+        off += l->n;
+    }
+    s->mid_delta = b->delta;
+}
+
 afc_status afc_solver_initialize(afc_solver *S, const afc_kinematics *k, afc_step_result *res, int *has_result,
                                  afc_message *msg)
 {
@@ -683,13 +797,11 @@ afc_status afc_solver_initialize(afc_solver *S, const afc_kinematics *k, afc_ste
         return st;
     afc_state *s = &S->next;  /* built aside: a failed start leaves the solver as it was */
     afc_state_clear(s);
-    const long n = S->n;
+    const long n = S->n, levels = b->n_levels;
     s->theta = k->theta;
     inertial_velocity(k->u, k->w, k->theta, &s->v_ref[0], &s->v_ref[1]);
     s->delta = k->delta;
-    memcpy(s->mid, b->xm, (size_t)n * sizeof(double));
-    memcpy(s->mid + n, b->ym, (size_t)n * sizeof(double));
-    s->mid_delta = b->delta;
+    keep_midpoints(s, b);
     s->started = 1;
     frame f = make_frame(0.0, 0.0, s->theta);
     double le_x, le_y;
@@ -709,48 +821,58 @@ afc_status afc_solver_initialize(afc_solver *S, const afc_kinematics *k, afc_ste
     workspace w;
     if ((st = reserve_workspace(S, 0, &w, msg)))
         return st;
+    level_t lv[AFC_LEVELS];
+    levels_of(b, &w, lv);
     const double motion[6] = {k->u, k->w, k->q, k->theta, k->delta, k->w_gust};
     memcpy(s->motion, motion, sizeof motion);
     s->has_motion = s->has_rate = s->has_accel = 1;
     memset(s->motion_rate, 0, sizeof s->motion_rate);
     memset(s->motion_accel, 0, sizeof s->motion_accel);
     s->smooth = 1;
-    double *ku = w.row[WS_KU], *kv = w.row[WS_KV], *kt = w.row[WS_KT], *y = w.row[WS_B0], *qt = w.row[WS_QT];
-    double *sigma = w.row[WS_SIGMA], *g_b = w.row[WS_GB], *zy = w.row[WS_ZY], *gu = w.row[WS_GU], *gv = w.row[WS_GV];
-    if (s->gust.m)
-        gust_on_panels(S, s, b, &f, gu, gv);
-    for (long i = 0; i < n; i++) {
-        ku[i] = k->u - k->q * b->ym[i], kv[i] = k->w + k->q * (b->xm[i] - S->pivot);
+    for (long l = 0; l < levels; l++) {
+        const afc_body *bl = lv[l].b;
+        const long nl = bl->n;
+        double *ku = lv[l].ku, *kv = lv[l].kv, *kt = lv[l].kt, *y = lv[l].b0, *qt = lv[l].qt, *sigma = lv[l].sigma;
+        double *rhs = lv[l].s_n, *gu = lv[l].gu, *gv = lv[l].gv;
         if (s->gust.m)
-            ku[i] = ku[i] + gu[i], kv[i] = kv[i] + gv[i];
-        kt[i] = ku[i] * b->cos_t[i] + kv[i] * b->sin_t[i];
-        g_b[i] = -(ku[i] * b->nx[i] + kv[i] * b->ny[i]);
+            gust_on_panels(S, s, bl, &f, gu, gv);
+        for (long i = 0; i < nl; i++) {
+            ku[i] = k->u - k->q * bl->ym[i], kv[i] = k->w + k->q * (bl->xm[i] - S->pivot);
+            if (s->gust.m)
+                ku[i] = ku[i] + gu[i], kv[i] = kv[i] + gv[i];
+            kt[i] = ku[i] * bl->cos_t[i] + kv[i] * bl->sin_t[i];
+            rhs[i] = -(ku[i] * bl->nx[i] + kv[i] * bl->ny[i]);
+        }
+        /* The steady solver's system (kutta_system) by its Schur complement: sigma = A^-1 (r - vn
+           gamma), and the Kutta row (a_t[0] + a_t[-1]) sigma + (vt[0] + vt[-1]) gamma = -(kt[0] + kt[-1]). */
+        afc_body_solve(bl, rhs, y);
+        const double *at0 = bl->a_t, *at1 = bl->a_t + (nl - 1) * nl;
+        double c_y = 0.0, c_v = 0.0;
+        for (long j = 0; j < nl; j++) {
+            c_y += (at0[j] + at1[j]) * y[j];
+            c_v += (at0[j] + at1[j]) * bl->minv_vn[j];
+        }
+        const double gamma = (-(kt[0] + kt[nl - 1]) - c_y) / ((bl->vt[0] + bl->vt[nl - 1]) - c_v);
+        for (long i = 0; i < nl; i++)
+            sigma[i] = y[i] - gamma * bl->minv_vn[i];
+        afc_matvec(bl->a_t, sigma, qt, nl, nl);
+        for (long i = 0; i < nl; i++) {
+            qt[i] = kt[i] + qt[i] + gamma * bl->vt[i];
+            y[i] = qt[i] - kt[i];
+        }
+        lv[l].gamma = gamma;
+        if (l > 0)  /* a coarser level's Phi_N - Phi_1, held before t = 0 */
+            s->ldphi[2 * l - 2] = s->ldphi[2 * l - 1] = afc_dot(bl->w_path, y, nl);
     }
-    /* The steady solver's system (kutta_system) by its Schur complement: sigma = A^-1 (r - vn
-       gamma), and the Kutta row (a_t[0] + a_t[-1]) sigma + (vt[0] + vt[-1]) gamma = -(kt[0] + kt[-1]). */
-    afc_body_solve(b, g_b, y);
-    const double *at0 = b->a_t, *at1 = b->a_t + (n - 1) * n;
-    double c_y = 0.0, c_v = 0.0;
-    for (long j = 0; j < n; j++) {
-        c_y += (at0[j] + at1[j]) * y[j];
-        c_v += (at0[j] + at1[j]) * b->minv_vn[j];
-    }
-    const double gamma = (-(kt[0] + kt[n - 1]) - c_y) / ((b->vt[0] + b->vt[n - 1]) - c_v);
-    for (long i = 0; i < n; i++)
-        sigma[i] = y[i] - gamma * b->minv_vn[i];
-    s->gamma_bound = gamma * b->perimeter;
+    const double gamma = lv[0].gamma, *sigma = lv[0].sigma, *qt = lv[0].qt, *ku = lv[0].ku, *kv = lv[0].kv;
+    s->gamma_bound = bound_circulation(lv, levels);
     s->gamma_total = s->gamma_bound;
     double ray_int = 0.0;
-    afc_matvec(b->a_t, sigma, qt, n, n);
-    for (long i = 0; i < n; i++) {
-        qt[i] = kt[i] + qt[i] + gamma * b->vt[i];
-        y[i] = qt[i] - kt[i];
-    }
     for (long r = 0; r < b->nr; r++) {
         const double ray_u = afc_dot(b->ray_us + r * n, sigma, n) + gamma * b->ray_vs_sum[r];
         ray_int += AFC_GL_W[r] * (ray_u / (AFC_GL_T[r] * AFC_GL_T[r]));
     }
-    potential(b, y, ray_int, S->cfg.chord, s->phi);
+    potential(b, lv[0].b0, ray_int, S->cfg.chord, s->phi);
     const double te_u = 0.5 * (qt[0] * b->cos_t[0] + qt[n - 1] * b->cos_t[n - 1]);
     const double te_v = 0.5 * (qt[0] * b->sin_t[0] + qt[n - 1] * b->sin_t[n - 1]);
     s->shed_len = afc_py_hypot(te_u, te_v);  /* speed [m/s]: the first guess is this times dt */
@@ -760,9 +882,9 @@ afc_status afc_solver_initialize(afc_solver *S, const afc_kinematics *k, afc_ste
     memset(zero, 0, (size_t)n * sizeof(double));
     pressure_loads(b, S->cfg.chord, S->pivot, k->u, k->w, qt, ku, kv, zero, S->cp, pressure);
     afc_impulses imp;
-    impulses(S, s, b, &f, qt, sigma, gamma, NULL, k->q, &imp, g_b, zy);
+    impulses(S, s, lv, levels, &f, NULL, k->q, &imp);
     if (s->gust.m)
-        gust_loads(S, s, b, &f, g_b, zy, sigma, NULL, gust);
+        gust_loads(S, s, lv, levels, &f, NULL, gust);
     s->n_impulses = 1;
     s->impulses[0] = imp;
     /* The steady flow turns rigidly with the body (q) about the reference point moving at V_a,
@@ -777,7 +899,7 @@ afc_status afc_solver_initialize(afc_solver *S, const afc_kinematics *k, afc_ste
     const double alpha = atan2(k->w, k->u), speed = sqrt(k->u * k->u + k->w * k->w);
     far_field(S, s, &imp, dpi_re, dpi_im, d_b, gust, alpha, speed, far);
     *res = (afc_step_result){s->time, far[0], far[1], far[2], pressure[0], pressure[1], pressure[2], alpha, speed,
-                             gamma * b->perimeter, 0.0, 0, 0};
+                             s->gamma_bound, 0.0, 0, 0};
     S->last = *res, S->has_last = 1;
     *has_result = 1;
     afc_state t = S->s;  /* the state built aside becomes the solver's */
@@ -786,11 +908,67 @@ afc_status afc_solver_initialize(afc_solver *S, const afc_kinematics *k, afc_ste
 }
 
 /* ------------------------------------------------------------------ a step */
+#define NEWTON_TOL 1e-13  /* panel_unsteady.NEWTON_TOL, NEWTON_MAX */
+#define NEWTON_MAX 50
+
+/* _kutta_levels: the levels' vortex strengths (into lv[k].gamma) from their unsteady Kutta
+   conditions with one shed panel of circulation g_c - (their weighted bound circulation), by
+   Newton's method on the shed panel's strength from the solution with the linear Kutta
+   condition on every level. 1 when found; 0 with *no_root (a level's quadratic has no real
+   root, *disc its discriminant) or not (no convergence). */
+static int kutta_levels(level_t *lv, long levels, double length, double g_c, double c_now, double *disc,
+                        int *no_root)
+{
+    double lin = 0.0, slope = 0.0;
+    for (long k = 0; k < levels; k++) {
+        const double wk = lv[k].w * lv[k].b->circ, sb = lv[k].bb[0] + lv[k].bb[1];
+        lin += wk * (lv[k].a[0] + lv[k].a[1]) / sb;
+        slope += wk * (lv[k].c[0] + lv[k].c[1]) / sb;
+    }
+    double gw = (g_c + lin) / (length - slope);
+    *no_root = 0;
+    for (int it = 0; it < NEWTON_MAX; it++) {
+        double residual = gw * length - g_c, derivative = length, scale = fabs(g_c) / length;
+        for (long k = 0; k < levels; k++) {
+            const level_t *l = lv + k;
+            const double a[2] = {l->a[0] + gw * l->c[0], l->a[1] + gw * l->c[1]}, wk = l->w * l->b->circ;
+            double g;
+            if (!kutta_root(a, l->bb, l->phi_a + gw * l->phi_c, l->phi_b, c_now, l->rest, l->dvp2, &g, disc)) {
+                *no_root = 1;
+                return 0;
+            }
+            const double q0 = a[0] + g * l->bb[0], q1 = a[1] + g * l->bb[1];
+            const double f_g = 2.0 * (q1 * l->bb[1] - q0 * l->bb[0]) + 2.0 * c_now * l->phi_b;
+            const double f_w = 2.0 * (q1 * l->c[1] - q0 * l->c[0]) + 2.0 * c_now * l->phi_c;
+            residual += wk * g;
+            derivative -= wk * f_w / f_g;
+            scale += fabs(wk) * (fabs(g) + fabs(l->a[0]) + fabs(l->a[1])) / length;  /* (a: the speeds in play) */
+        }
+        const double step = residual / derivative;
+        if (!isfinite(step))
+            break;
+        gw -= step;
+        if (fabs(step) <= NEWTON_TOL * (fabs(gw) + scale)) {
+            for (long k = 0; k < levels; k++) {
+                level_t *l = lv + k;
+                const double a[2] = {l->a[0] + gw * l->c[0], l->a[1] + gw * l->c[1]};
+                if (!kutta_root(a, l->bb, l->phi_a + gw * l->phi_c, l->phi_b, c_now, l->rest, l->dvp2, &l->gamma,
+                                disc)) {
+                    *no_root = 1;
+                    return 0;
+                }
+            }
+            return 1;
+        }
+    }
+    return 0;
+}
+
 /* _step on the working copy s of the state. */
 static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kinematics *k, afc_step_result *res,
                           afc_message *msg)
 {
-    const long n = S->n;
+    const long n = S->n, M = s->m;
     const afc_solver_config *cfg = &S->cfg;
     afc_body *b;
     afc_status st = body_at(S, k->delta, &b, msg);
@@ -802,6 +980,7 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
         return st;
     if ((st = body_at(S, k->delta, &b, msg)))  /* (the merge's body may have evicted it) */
         return st;
+    const long levels = b->n_levels;
     /* 2. The body's pose at t + dt; the gust the leading edge meets there. */
     const int gusty = k->w_gust != 0.0 || s->gust.m > 0;
     double le_before = 0.0, le_x, le_y;
@@ -825,6 +1004,8 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
     workspace w;
     if ((st = reserve_workspace(S, kw, &w, msg)))
         return st;
+    level_t lv[AFC_LEVELS];
+    levels_of(b, &w, lv);
     /* 4. The kink test of the inputs and the weights of d/dt (_PotentialRate.of): second order
           where this step and the last are smooth, first order otherwise. */
     const double now[6] = {k->u, k->w, k->q, k->theta, k->delta, k->w_gust};
@@ -839,14 +1020,13 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
         c_0 = h2 / (h1 * (h1 + h2));
     }
     const double *phi_1 = s->phi, *phi_0 = s->has_phi_prev ? s->phi_prev : s->phi;
-    const double rest = c_1 * (phi_1[n - 1] - phi_1[0]) + c_0 * (phi_0[n - 1] - phi_0[0]);
+    lv[0].rest = c_1 * (phi_1[n - 1] - phi_1[0]) + c_0 * (phi_0[n - 1] - phi_0[0]);
+    for (long l = 1; l < levels; l++)
+        lv[l].rest = c_1 * s->ldphi[2 * l - 2] + c_0 * s->ldphi[2 * l - 1];
     const double u = k->u, wv = k->w, q = k->q, pivot = S->pivot, cth = f.c, sth = f.s;
     const double ncore = S->neg_inv_core2, core4 = S->core4;
     const int vatistas = cfg->vatistas;
-    double *ku = w.row[WS_KU], *kv = w.row[WS_KV], *kt = w.row[WS_KT], *wt = w.row[WS_WT], *b0 = w.row[WS_B0];
-    double *s_n = w.row[WS_SN], *s_t = w.row[WS_ST], *ms = w.row[WS_MS], *q0 = w.row[WS_Q0], *q1 = w.row[WS_Q1];
-    double *pu = w.row[WS_PU], *pv = w.row[WS_PV], *sigma = w.row[WS_SIGMA], *qt = w.row[WS_QT];
-    double *phi = w.row[WS_PHI], *g_b = w.row[WS_GB], *zy = w.row[WS_ZY], *gu = w.row[WS_GU], *gv = w.row[WS_GV];
+    double *q0 = w.row[WS_Q0], *q1 = w.row[WS_Q1], *phi = w.row[WS_PHI];
     double *wcx = w.wcx, *wcy = w.wcy, *gs = w.gs, *scratch = w.row[WS_SCRATCH];
     /* the wake as the body sees it (Frame.to_chord), and its circulations / 2 pi */
     for (long j = 0; j < kw; j++) {
@@ -855,89 +1035,137 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
         wcy[j] = sth * dx + cth * dy;
         gs[j] = s->wake.g[j] * INV_2PI;
     }
-    /* 5. The known part of the boundary conditions (_boundary): the air relative to the surface (a
-          moving flap included) and the wake's velocity at the midpoints. */
+    /* 5. The known part of each panel level's boundary conditions (_boundary): the air relative to
+          the surface (a moving flap included) and the wake's velocity at the midpoints. */
     int flap = s->mid_delta != b->delta;
     for (long i = 0; i < n && !flap; i++)
-        flap = s->mid[i] != b->xm[i] || s->mid[n + i] != b->ym[i];
+        flap = s->mid[i] != b->xm[i] || s->mid[M + i] != b->ym[i];
     const int gust_panels = s->gust.m > 0;
-    if (gust_panels)
-        gust_on_panels(S, s, b, &f, gu, gv);
-    for (long i = 0; i < n; i++) {
-        double kx = u - q * b->ym[i], ky = wv + q * (b->xm[i] - pivot);
-        if (flap)
-            kx = kx - (b->xm[i] - s->mid[i]) / dt, ky = ky - (b->ym[i] - s->mid[n + i]) / dt;
+    for (long l = 0; l < levels; l++) {
+        level_t *L = lv + l;
+        const afc_body *bl = L->b;
+        const long nl = bl->n;
+        const double *mx_last = s->mid + L->off, *my_last = s->mid + M + L->off;
         if (gust_panels)
-            kx = kx + gu[i], ky = ky + gv[i];
-        double wu = 0.0, wvv = 0.0;
-        if (kw)
-            afc_vortices_at(b->xm[i], b->ym[i], wcx, wcy, gs, kw, ncore, core4, vatistas, &wu, &wvv);
-        ku[i] = kx, kv[i] = ky;
-        kt[i] = kx * b->cos_t[i] + ky * b->sin_t[i];
-        wt[i] = wu * b->cos_t[i] + wvv * b->sin_t[i];
-        s_n[i] = -(kx * b->nx[i] + ky * b->ny[i]) - (wu * b->nx[i] + wvv * b->ny[i]);
+            gust_on_panels(S, s, bl, &f, L->gu, L->gv);
+        for (long i = 0; i < nl; i++) {
+            double kx = u - q * bl->ym[i], ky = wv + q * (bl->xm[i] - pivot);
+            if (flap)
+                kx = kx - (bl->xm[i] - mx_last[i]) / dt, ky = ky - (bl->ym[i] - my_last[i]) / dt;
+            if (gust_panels)
+                kx = kx + L->gu[i], ky = ky + L->gv[i];
+            double wu = 0.0, wvv = 0.0;
+            if (kw)
+                afc_vortices_at(bl->xm[i], bl->ym[i], wcx, wcy, gs, kw, ncore, core4, vatistas, &wu, &wvv);
+            L->ku[i] = kx, L->kv[i] = ky;
+            L->kt[i] = kx * bl->cos_t[i] + ky * bl->sin_t[i];
+            L->wt[i] = wu * bl->cos_t[i] + wvv * bl->sin_t[i];
+            L->s_n[i] = -(kx * bl->nx[i] + ky * bl->ny[i]) - (wu * bl->nx[i] + wvv * bl->ny[i]);
+        }
+        afc_body_solve(bl, L->s_n, L->b0);
+        L->dvp2 = (L->ku[nl - 1] * L->ku[nl - 1] + L->kv[nl - 1] * L->kv[nl - 1]) -
+                  (L->ku[0] * L->ku[0] + L->kv[0] * L->kv[0]);
+        L->kt_wt_ends[0] = L->kt[0] + L->wt[0], L->kt_wt_ends[1] = L->kt[nl - 1] + L->wt[nl - 1];
+        L->w_wt = afc_dot(bl->w_path, L->wt, nl);
+        if (levels > 1) {  /* the parts of the Kutta condition without the shed panel (_shed_panel's known) */
+            const double *at0 = bl->a_t, *at1 = bl->a_t + (nl - 1) * nl;
+            L->a[0] = L->kt_wt_ends[0] + afc_dot(at0, L->b0, nl), L->a[1] = L->kt_wt_ends[1] + afc_dot(at1, L->b0, nl);
+            L->phi_a = L->w_wt + afc_dot(bl->w_at, L->b0, nl);
+            L->bb[0] = bl->vt[0] - afc_dot(at0, bl->minv_vn, nl);
+            L->bb[1] = bl->vt[nl - 1] - afc_dot(at1, bl->minv_vn, nl);
+            L->phi_b = bl->w_vt - afc_dot(bl->w_at, bl->minv_vn, nl);
+        }
     }
-    afc_body_solve(b, s_n, b0);
-    const double dvp2 = (ku[n - 1] * ku[n - 1] + kv[n - 1] * kv[n - 1]) - (ku[0] * ku[0] + kv[0] * kv[0]);
     /* 6. The shed panel's iterations (_shed_panel, Basu & Hancock): for a trial length and angle,
           flow tangency, Kelvin's theorem and the unsteady Kutta condition give the body's
-          strengths in closed form; the panel is then aligned with the relative velocity at its
-          midpoint times dt, until both move by less than tol. */
-    const double te_x = b->te_x, te_y = b->te_y, g_c = s->gamma_bound + s->pending, perim = b->perimeter;
+          strengths (in closed form on one panel level, by kutta_levels on several); the panel is
+          then aligned with the relative velocity at its midpoint times dt, until both move by
+          less than tol. */
+    const double te_x = b->te_x, te_y = b->te_y, g_c = s->gamma_bound + s->pending;
     const double tol = cfg->tol;
-    const double *at0 = b->a_t, *at1 = b->a_t + (n - 1) * n;
-    const double kt_wt_ends[2] = {kt[0] + wt[0], kt[n - 1] + wt[n - 1]};
-    const double w_wt = afc_dot(b->w_path, wt, n);
     shed_t sh = {0};
     double disc = 0.0;
     long it;
     st = AFC_DISCARD;
-    int no_root = 0;
+    int no_root = 0, no_common = 0;
     for (it = 1; it <= cfg->max_iter; it++) {
         const double ex = te_x + length * cos(ang), ey = te_y + length * sin(ang);
         const double plen = afc_py_hypot(ex - te_x, ey - te_y);
         const double pc = (ex - te_x) / plen * INV_2PI, ps = (ey - te_y) / plen * INV_2PI;
-        vortex_panel_at_points(b->xm, b->ym, n, te_x, te_y, ex, ey, pc, ps, s_n, s_t, scratch);
-        for (long i = 0; i < n; i++) {
-            const double su = s_n[i], sv = s_t[i];
-            s_n[i] = su * b->nx[i] + sv * b->ny[i];
-            s_t[i] = su * b->cos_t[i] + sv * b->sin_t[i];
+        for (long l = 0; l < levels; l++) {
+            level_t *L = lv + l;
+            const afc_body *bl = L->b;
+            vortex_panel_at_points(bl->xm, bl->ym, bl->n, te_x, te_y, ex, ey, pc, ps, L->s_n, L->s_t, scratch);
+            for (long i = 0; i < bl->n; i++) {
+                const double su = L->s_n[i], sv = L->s_t[i];
+                L->s_n[i] = su * bl->nx[i] + sv * bl->ny[i];
+                L->s_t[i] = su * bl->cos_t[i] + sv * bl->sin_t[i];
+            }
+            afc_body_solve(bl, L->s_n, L->ms);
         }
-        afc_body_solve(b, s_n, ms);
-        const double inv_len = 1.0 / length, gl = g_c * inv_len, pl = perim * inv_len;
-        for (long i = 0; i < n; i++) {
-            q0[i] = b0[i] - gl * ms[i];
-            q1[i] = pl * ms[i] - b->minv_vn[i];
+        const double inv_len = 1.0 / length;
+        double g_shed;
+        if (levels == 1) {
+            level_t *L = lv;
+            const double *ms = L->ms, *s_t = L->s_t, *at0 = b->a_t, *at1 = b->a_t + (n - 1) * n;
+            const double gl = g_c * inv_len, pl = b->circ * inv_len;
+            for (long i = 0; i < n; i++) {
+                q0[i] = L->b0[i] - gl * ms[i];
+                q1[i] = pl * ms[i] - b->minv_vn[i];
+            }
+            const double a_ends[2] = {L->kt_wt_ends[0] + afc_dot(at0, q0, n) + gl * s_t[0],
+                                      L->kt_wt_ends[1] + afc_dot(at1, q0, n) + gl * s_t[n - 1]};
+            const double b_ends[2] = {afc_dot(at0, q1, n) + b->vt[0] - pl * s_t[0],
+                                      afc_dot(at1, q1, n) + b->vt[n - 1] - pl * s_t[n - 1]};
+            const double w_st = afc_dot(b->w_path, s_t, n);
+            const double phi_a = L->w_wt + afc_dot(b->w_at, q0, n) + gl * w_st;
+            const double phi_b = afc_dot(b->w_at, q1, n) + b->w_vt - pl * w_st;
+            if (!kutta_root(a_ends, b_ends, phi_a, phi_b, c_now, L->rest, L->dvp2, &L->gamma, &disc)) {
+                no_root = 1;
+                break;
+            }
+            for (long i = 0; i < n; i++)
+                L->sigma[i] = q0[i] + L->gamma * q1[i];
+            g_shed = g_c - L->gamma * b->circ;
+        } else {
+            for (long l = 0; l < levels; l++) {
+                level_t *L = lv + l;
+                const afc_body *bl = L->b;
+                const long nl = bl->n;
+                L->c[0] = L->s_t[0] - afc_dot(bl->a_t, L->ms, nl);
+                L->c[1] = L->s_t[nl - 1] - afc_dot(bl->a_t + (nl - 1) * nl, L->ms, nl);
+                L->phi_c = afc_dot(bl->w_path, L->s_t, nl) - afc_dot(bl->w_at, L->ms, nl);
+            }
+            if (!kutta_levels(lv, levels, length, g_c, c_now, &disc, &no_root)) {
+                no_common = !no_root;
+                break;
+            }
+            g_shed = g_c - bound_circulation(lv, levels);
+            for (long l = 0; l < levels; l++) {
+                level_t *L = lv + l;
+                for (long i = 0; i < L->b->n; i++)
+                    L->sigma[i] = L->b0[i] - (g_shed * inv_len) * L->ms[i] - L->gamma * L->b->minv_vn[i];
+            }
         }
-        const double a_ends[2] = {kt_wt_ends[0] + afc_dot(at0, q0, n) + gl * s_t[0],
-                                  kt_wt_ends[1] + afc_dot(at1, q0, n) + gl * s_t[n - 1]};
-        const double b_ends[2] = {afc_dot(at0, q1, n) + b->vt[0] - pl * s_t[0],
-                                  afc_dot(at1, q1, n) + b->vt[n - 1] - pl * s_t[n - 1]};
-        const double w_st = afc_dot(b->w_path, s_t, n);
-        const double phi_a = w_wt + afc_dot(b->w_at, q0, n) + gl * w_st;
-        const double phi_b = afc_dot(b->w_at, q1, n) + b->w_vt - pl * w_st;
-        double gamma;
-        if (!kutta_root(a_ends, b_ends, phi_a, phi_b, c_now, rest, dvp2, &gamma, &disc)) {
-            no_root = 1;
-            break;
-        }
-        for (long i = 0; i < n; i++)
-            sigma[i] = q0[i] + gamma * q1[i];
-        const double g_shed = g_c - gamma * perim;
         const double mx = 0.5 * (te_x + ex), my = 0.5 * (te_y + ey);
-        afc_panels_at_point(b, mx, my, pu, pv, scratch);
-        double vu = 0.0, vvv = 0.0;
-        if (kw)
-            afc_vortices_at(mx, my, wcx, wcy, gs, kw, ncore, core4, vatistas, &vu, &vvv);
         double kmx = u - q * my, kmy = wv + q * (mx - pivot);
         if (s->gust.m) {
             const double wg = afc_gust_at(&s->gust, f.x0 + cth * (mx - pivot) + sth * my);
             kmx = kmx + -sth * wg, kmy = kmy + cth * wg;
         }
-        const double rel_x = kmx + afc_dot(pu, sigma, n) + gamma * afc_sum(pv, n) + vu;
-        const double rel_y = kmy + afc_dot(pv, sigma, n) - gamma * afc_sum(pu, n) + vvv;
+        double vu = 0.0, vvv = 0.0;
+        if (kw)
+            afc_vortices_at(mx, my, wcx, wcy, gs, kw, ncore, core4, vatistas, &vu, &vvv);
+        double rel_x = kmx + vu, rel_y = kmy + vvv;
+        for (long l = 0; l < levels; l++) {
+            level_t *L = lv + l;
+            afc_panels_at_point(L->b, mx, my, L->pu, L->pv, scratch);
+            const double bu = afc_dot(L->pu, L->sigma, L->b->n) + L->gamma * afc_sheet_sum(L->b, L->pv);
+            const double bv = afc_dot(L->pv, L->sigma, L->b->n) - L->gamma * afc_sheet_sum(L->b, L->pu);
+            rel_x = rel_x + L->w * bu, rel_y = rel_y + L->w * bv;
+        }
         const double new_len = afc_py_hypot(rel_x, rel_y) * dt, new_ang = atan2(rel_y, rel_x);
-        sh = (shed_t){length, ang, ex, ey, mx, my, gamma, g_shed, g_shed * inv_len, pc, ps, it};
+        sh = (shed_t){length, ang, ex, ey, mx, my, lv[0].gamma, g_shed, g_shed * inv_len, pc, ps, it};
         if (fabs(new_len - length) <= tol * length && fabs(new_ang - ang) <= tol) {
             st = AFC_OK;  /* the solution of this iteration stands: its geometry moved by < tol */
             break;
@@ -946,13 +1174,29 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
     }
     if (no_root)
         return afc_fail(msg, AFC_DISCARD, "unsteady Kutta condition has no real root (discriminant %.3g)", disc);
+    if (no_common)
+        return afc_fail(msg, AFC_DISCARD, "the unsteady Kutta conditions of the %ld panel levels found no common shed "
+                        "circulation in %d iterations", levels, NEWTON_MAX);
     if (st)
         return afc_fail(msg, AFC_DISCARD, "shed wake panel did not converge in %ld iterations at t = %g s (length "
                         "%.3g m, angle %.3g deg)", cfg->max_iter, s->time + dt, length, DEGREES(ang));
-    /* 7. Surface velocity and potential; the shed panel's induction at the leading-edge ray. */
-    afc_matvec(b->a_t, sigma, qt, n, n);
-    for (long i = 0; i < n; i++)
-        qt[i] = kt[i] + wt[i] + qt[i] + sh.gamma * b->vt[i] + sh.gamma_w * s_t[i];
+    const double g_bound = bound_circulation(lv, levels);
+    /* 7. Each level's surface velocity (and a coarser level's Phi_N - Phi_1); the given panels'
+          potential, with the shed panel's induction at the leading-edge ray. */
+    double ldphi_now[AFC_LEVELS];
+    for (long l = 0; l < levels; l++) {
+        level_t *L = lv + l;
+        const afc_body *bl = L->b;
+        afc_matvec(bl->a_t, L->sigma, L->qt, bl->n, bl->n);
+        for (long i = 0; i < bl->n; i++) {
+            L->qt[i] = L->kt[i] + L->wt[i] + L->qt[i] + L->gamma * bl->vt[i] + sh.gamma_w * L->s_t[i];
+            L->s_n[i] = L->qt[i] - L->kt[i];  /* (s_n: scratch from here) */
+        }
+        if (l > 0)
+            ldphi_now[l] = afc_dot(bl->w_path, L->s_n, bl->n);
+    }
+    const double *sigma = lv[0].sigma, *qt = lv[0].qt, *s_t = lv[0].s_t;
+    (void)s_t;
     double ray_int = 0.0, ray_su[GL_POINTS], ray_sv[GL_POINTS];
     vortex_panel_at_points(b->ray_x, b->ray_y, b->nr, te_x, te_y, sh.ex, sh.ey, sh.pc, sh.ps, ray_su, ray_sv, scratch);
     for (long r = 0; r < b->nr; r++) {
@@ -962,18 +1206,16 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
         const double ray_u = afc_dot(b->ray_us + r * n, sigma, n) + sh.gamma * b->ray_vs_sum[r] + sh.gamma_w * su + vu;
         ray_int += AFC_GL_W[r] * (ray_u / (AFC_GL_T[r] * AFC_GL_T[r]));
     }
+    potential(b, lv[0].s_n, ray_int, cfg->chord, phi);
+    /* 8. Pressure and its loads (the given panels'). */
+    double pressure[3], *dphi = lv[0].ms;
     for (long i = 0; i < n; i++)
-        s_n[i] = qt[i] - kt[i];  /* (s_n: scratch from here) */
-    potential(b, s_n, ray_int, cfg->chord, phi);
-    /* 8. Pressure and its loads. */
-    double pressure[3];
-    for (long i = 0; i < n; i++)
-        ms[i] = c_now * phi[i] + c_1 * phi_1[i] + c_0 * phi_0[i];  /* dPhi/dt */
-    pressure_loads(b, cfg->chord, pivot, u, wv, qt, ku, kv, ms, S->cp, pressure);
+        dphi[i] = c_now * phi[i] + c_1 * phi_1[i] + c_0 * phi_0[i];  /* dPhi/dt */
+    pressure_loads(b, cfg->chord, pivot, u, wv, qt, lv[0].ku, lv[0].kv, dphi, S->cp, pressure);
     /* 9. The impulses, their rates about the reference point now, held fixed, with the weights of
           dPhi/dt (_impulse_rates), and the far-field loads in still air. */
     afc_impulses imp;
-    impulses(S, s, b, &f, qt, sigma, sh.gamma, &sh, q, &imp, g_b, zy);
+    impulses(S, s, lv, levels, &f, &sh, q, &imp);
     const double o_re = f.x0, o_im = f.y0;
     double pi1_re, pi1_im, b_1, pi0_re, pi0_im, b_0;
     const afc_impulses *last = &s->impulses[s->n_impulses - 1], *before = &s->impulses[0];
@@ -996,29 +1238,43 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
     far_field(S, s, &imp, dpi_re, dpi_im, d_b, no_gust, alpha, speed, far);
     /* 10. Free wake: the velocities of the vortices and of the shed panel's midpoint at t + dt,
            inertial (the shed panel's own induction at its midpoint is tangential and averages
-           to zero); the body's influence on far vortices from its multipole. */
+           to zero); the body's (every level's, weighted) on far vortices from the levels'
+           multipoles, which share one centre and add. */
     double shed_u = 0.0, shed_v = 0.0;
     if (cfg->free_wake) {
-        afc_cplx mp[MP_TERMS];
+        afc_cplx mp[MP_TERMS], mpl[MP_TERMS];
         long terms = 0;  /* the expansion's terms the farthest-reaching far vortex needs */
         for (long j = 0; j < kw; j++)
             if (afc_body_is_far(b, wcx[j], wcy[j]))
                 terms = imax(terms, afc_multipole_terms(b, wcx[j], wcy[j]));
-        if (terms)
-            afc_multipole_of(b, sigma, sh.gamma, terms, mp);
+        for (long t = 0; t < terms; t++)
+            mp[t] = (afc_cplx){0.0, 0.0};
+        for (long l = 0; l < levels && terms; l++) {
+            afc_multipole_of(lv[l].b, lv[l].sigma, lv[l].gamma, terms, mpl);
+            for (long t = 0; t < terms; t++)
+                mp[t] = (afc_cplx){mp[t].re + lv[l].w * mpl[t].re, mp[t].im + lv[l].w * mpl[t].im};
+        }
         for (long j = 0; j <= kw; j++) {
             const double px = j < kw ? wcx[j] : sh.mx, py = j < kw ? wcy[j] : sh.my;
-            double su = 0.0, sv = 0.0, vu = 0.0, vvv = 0.0, bu, bv;
+            double su = 0.0, sv = 0.0, vu = 0.0, vvv = 0.0, bu = 0.0, bv = 0.0;
             if (j < kw) {
                 vortex_panel_at(px, py, te_x, te_y, sh.ex, sh.ey, sh.pc, sh.ps, &su, &sv);
                 if (afc_body_is_far(b, px, py)) {
                     afc_multipole_at(b, mp, afc_multipole_terms(b, px, py), px, py, &bu, &bv);
                 } else {
-                    afc_body_velocity_near(b, sigma, sh.gamma, px, py, &bu, &bv, scratch);
+                    for (long l = 0; l < levels; l++) {
+                        double lu, lw;
+                        afc_body_velocity_near(lv[l].b, lv[l].sigma, lv[l].gamma, px, py, &lu, &lw, scratch);
+                        bu = bu + lv[l].w * lu, bv = bv + lv[l].w * lw;
+                    }
                 }
             } else {
-                bu = afc_dot(pu, sigma, n) + sh.gamma * afc_sum(pv, n);
-                bv = afc_dot(pv, sigma, n) - sh.gamma * afc_sum(pu, n);
+                for (long l = 0; l < levels; l++) {
+                    const level_t *L = lv + l;
+                    const double lu = afc_dot(L->pu, L->sigma, L->b->n) + L->gamma * afc_sheet_sum(L->b, L->pv);
+                    const double lw = afc_dot(L->pv, L->sigma, L->b->n) - L->gamma * afc_sheet_sum(L->b, L->pu);
+                    bu = bu + L->w * lu, bv = bv + L->w * lw;
+                }
             }
             if (kw)
                 afc_vortices_at(px, py, wcx, wcy, gs, kw, ncore, core4, vatistas, &vu, &vvv);
@@ -1034,14 +1290,14 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
     s->time += dt;
     s->steps += 1;
     s->delta = k->delta;
-    memcpy(s->mid, b->xm, (size_t)n * sizeof(double));
-    memcpy(s->mid + n, b->ym, (size_t)n * sizeof(double));
-    s->mid_delta = b->delta;
+    keep_midpoints(s, b);
     memcpy(s->phi_prev, s->phi, (size_t)n * sizeof(double));
     memcpy(s->phi, phi, (size_t)n * sizeof(double));
+    for (long l = 1; l < levels; l++)
+        s->ldphi[2 * l - 1] = s->ldphi[2 * l - 2], s->ldphi[2 * l - 2] = ldphi_now[l];
     s->has_phi_prev = 1;
     s->last_dt = dt;
-    s->gamma_bound = sh.gamma * perim;
+    s->gamma_bound = g_bound;
     s->pending = 0.0;
     s->has_shed_hist = s->steps > 1;
     s->shed_hist[0] = s->shed_len, s->shed_hist[1] = s->shed_ang;
@@ -1059,10 +1315,10 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
     memcpy(s->rate_scale, scale, sizeof scale);
     s->smooth = smooth;
     *res = (afc_step_result){s->time, far[0], far[1], far[2], pressure[0], pressure[1], pressure[2], alpha, speed,
-                             sh.gamma * perim, sh.g_shed, sh.iterations, kw};
+                             g_bound, sh.g_shed, sh.iterations, kw};
     if (s->gust.m) {  /* the far-field loads with what the gust adds */
         double gust[4];
-        gust_loads(S, s, b, &f, g_b, zy, sigma, &sh, gust);
+        gust_loads(S, s, lv, levels, &f, &sh, gust);
         far_field(S, s, &imp, dpi_re, dpi_im, d_b, gust, alpha, speed, far);
         res->cl = far[0], res->cd = far[1], res->cm = far[2];
     }

@@ -29,11 +29,14 @@ typedef struct {
 
 /* panel_unsteady._State: everything that evolves. */
 typedef struct {
-    long n;  /* panels: the length of phi, phi_prev; mid holds 2 n */
+    long n;  /* panels: the length of phi, phi_prev */
+    long m, nd;  /* mid holds 2 m: the x then the y of every panel level's midpoints (m in all, the
+                    given panels' first); ldphi nd: the coarser levels' Phi_N - Phi_1, the last
+                    and the one before of each in turn (panel_unsteady._State.level_dphi) */
     double time;
     int started;
     double x_ref[2], theta, v_ref[2], delta, gamma_bound, gamma_total, pending;
-    double *phi, *phi_prev, *mid;
+    double *phi, *phi_prev, *mid, *ldphi;
     int has_phi_prev;
     double last_dt;
     int has_motion, has_rate, has_accel, smooth;
@@ -50,7 +53,7 @@ typedef struct {
     long steps, merges;
 } afc_state;
 
-afc_status afc_state_alloc(afc_state *s, long n, afc_message *msg);
+afc_status afc_state_alloc(afc_state *s, long n, long m, long nd, afc_message *msg);
 void afc_state_free(afc_state *s);
 void afc_state_clear(afc_state *s);
 /* dst = src (dst's arrays grown as needed); 0 if out of memory */

@@ -4,9 +4,10 @@
  * vortices' previous velocities may be NaN: none), counts and flags in range. A state that
  * fails a check changes nothing.
  *
- * Layout (little-endian): "AFCSOLV1", u32 version, u32 panels, u32 flags, then the scalars,
- * the arrays phi, phi_prev, mid (n, n, 2 n), the impulses, the wake change, the step and merge
- * counts (i64), the wake (u32 k, then 7 rows of k) and the gust (u32 m, before, 2 rows of m). */
+ * Layout (little-endian): "AFCSOLV1", u32 version, u32 panels n, u32 flags, u32 midpoints m of
+ * every panel level, u32 nd, then the scalars, the arrays phi, phi_prev, mid, ldphi (n, n, 2 m,
+ * nd), the impulses, the wake change, the step and merge counts (i64), the wake (u32 k, then 7
+ * rows of k) and the gust (u32 m, before, 2 rows of m). */
 #include "solver.h"
 
 afc_state *afc_solver_state_(afc_solver *S);
@@ -15,7 +16,7 @@ const afc_solver_config *afc_solver_config_(const afc_solver *S);
 void afc_solver_restored_(afc_solver *S);
 
 #define MAGIC "AFCSOLV1"
-#define VERSION 1
+#define VERSION 2
 #define MAX_WAKE 10000000L
 enum { F_STARTED = 1, F_PHI_PREV = 2, F_MOTION = 4, F_RATE = 8, F_ACCEL = 16, F_SMOOTH = 32, F_SHED_HIST = 64,
        F_SHED = 128, F_ALL = 255 };
@@ -34,6 +35,8 @@ static void write_state(afc_writer *w, const afc_state *s)
     afc_put_u32(w, (s->started ? F_STARTED : 0) | (s->has_phi_prev ? F_PHI_PREV : 0) | (s->has_motion ? F_MOTION : 0) |
                        (s->has_rate ? F_RATE : 0) | (s->has_accel ? F_ACCEL : 0) | (s->smooth ? F_SMOOTH : 0) |
                        (s->has_shed_hist ? F_SHED_HIST : 0) | (s->has_shed ? F_SHED : 0));
+    afc_put_u32(w, (unsigned long)s->m);
+    afc_put_u32(w, (unsigned long)s->nd);
 #define PUT(field) afc_put_f64(w, s->field);
     SCALARS(PUT)
 #undef PUT
@@ -41,7 +44,7 @@ static void write_state(afc_writer *w, const afc_state *s)
     afc_put_f64s(w, s->motion_rate, 6);
     afc_put_f64s(w, s->motion_accel, 6);
     afc_put_f64s(w, s->rate_scale, 6);
-    afc_put_f64s(w, s->phi, (size_t)(4 * s->n));  /* phi, phi_prev, mid */
+    afc_put_f64s(w, s->phi, (size_t)(2 * s->n + 2 * s->m + s->nd));  /* phi, phi_prev, mid, ldphi */
     afc_put_u32(w, (unsigned long)s->n_impulses);
     afc_put_f64s(w, (const double *)s->impulses, 24);
     afc_put_f64s(w, (const double *)&s->wake_change, 6);
@@ -98,6 +101,7 @@ afc_status afc_solver_restore(afc_solver *S, const unsigned char *buf, size_t si
     if (!magic || memcmp(magic, MAGIC, 8) != 0)
         return bad(msg, "not a state of the unsteady solver (no AFCSOLV1 header)");
     unsigned long version = afc_get_u32(&r), n = afc_get_u32(&r), flags = afc_get_u32(&r);
+    unsigned long m = afc_get_u32(&r), nd = afc_get_u32(&r);
     if (r.failed)
         return bad(msg, "truncated header");
     if (version != VERSION) {
@@ -106,6 +110,11 @@ afc_status afc_solver_restore(afc_solver *S, const unsigned char *buf, size_t si
     }
     if ((long)n != cur->n) {
         snprintf(text, sizeof text, "it holds %lu panels, this solver has %ld", n, cur->n);
+        return bad(msg, text);
+    }
+    if ((long)m != cur->m || (long)nd != cur->nd) {
+        snprintf(text, sizeof text, "it holds %lu midpoints over %lu panel level(s), this solver's method has %ld over "
+                 "%ld", m, nd / 2 + 1, cur->m, cur->nd / 2 + 1);
         return bad(msg, text);
     }
     if (flags & ~(unsigned long)F_ALL) {
@@ -130,11 +139,12 @@ afc_status afc_solver_restore(afc_solver *S, const unsigned char *buf, size_t si
             if (!isfinite(blocks[b][i]))
                 return not_finite(msg, block_names[b], blocks[b][i]);
     }
-    if (!afc_get_f64s(&r, s->phi, 4 * n))
+    if (!afc_get_f64s(&r, s->phi, 2 * n + 2 * m + nd))
         return bad(msg, "truncated: the potentials and midpoints do not fit");
-    for (unsigned long i = 0; i < 4 * n; i++)
+    for (unsigned long i = 0; i < 2 * n + 2 * m + nd; i++)
         if (!isfinite(s->phi[i]))
-            return not_finite(msg, i < n ? "phi" : i < 2 * n ? "phi_prev" : "mid", s->phi[i]);
+            return not_finite(msg, i < n ? "phi" : i < 2 * n ? "phi_prev" : i < 2 * n + 2 * m ? "mid" : "level_dphi",
+                              s->phi[i]);
     unsigned long n_imp = afc_get_u32(&r);
     double imp[24], change[6];
     afc_get_f64s(&r, imp, 24);
@@ -177,20 +187,20 @@ afc_status afc_solver_restore(afc_solver *S, const unsigned char *buf, size_t si
             if (row < 5 ? !isfinite(rows[row][j]) : isinf(rows[row][j]))
                 return not_finite(msg, row_names[row], rows[row][j]);
     }
-    unsigned long m = afc_get_u32(&r);
+    unsigned long gm = afc_get_u32(&r);
     double before = afc_get_f64(&r);
-    if (r.failed || m > MAX_WAKE || 16 * (size_t)m > size - r.pos) {
-        snprintf(text, sizeof text, "it announces %lu gust records, more than the bytes left hold", m);
+    if (r.failed || gm > MAX_WAKE || 16 * (size_t)gm > size - r.pos) {
+        snprintf(text, sizeof text, "it announces %lu gust records, more than the bytes left hold", gm);
         return bad(msg, text);
     }
     if (!isfinite(before))
         return not_finite(msg, "gust before", before);
-    if (!afc_gust_reserve(&s->gust, (long)m))
+    if (!afc_gust_reserve(&s->gust, (long)gm))
         return afc_fail(msg, AFC_NO_MEMORY, "out of memory restoring the gust");
-    s->gust.m = (long)m, s->gust.before = before;
-    afc_get_f64s(&r, s->gust.x, m);
-    afc_get_f64s(&r, s->gust.w, m);
-    for (unsigned long j = 0; j < m; j++) {
+    s->gust.m = (long)gm, s->gust.before = before;
+    afc_get_f64s(&r, s->gust.x, gm);
+    afc_get_f64s(&r, s->gust.w, gm);
+    for (unsigned long j = 0; j < gm; j++) {
         if (!isfinite(s->gust.x[j]))
             return not_finite(msg, "gust x", s->gust.x[j]);
         if (!isfinite(s->gust.w[j]))

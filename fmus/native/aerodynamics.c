@@ -10,14 +10,14 @@ typedef struct {
     /* the parameters the solver was made from (a master may iterate in Initialization Mode:
        the geometry is made once) */
     int has_key;
-    char *key_strings[4];
+    char *key_strings[5];
     long long key_ints[3];
     double key_reals[6];
     int flowing;
     double area_q, chord;  /* dynamic pressure times reference area per (m/s)^2 [kg/m], chord [m] */
 } aero;
 
-static const unsigned KEY_STRINGS[4] = {VR_airfoil, VR_start_mode, VR_wake_model, VR_kernels};
+static const unsigned KEY_STRINGS[5] = {VR_airfoil, VR_start_mode, VR_wake_model, VR_kernels, VR_method};
 static const unsigned KEY_INTS[3] = {VR_n_panels, VR_shed_max_iter, VR_wake_merge};
 static const unsigned KEY_REALS[6] = {VR_hinge_x, VR_x_cg, VR_chord, VR_rho, VR_core_radius, VR_shed_tol};
 
@@ -25,7 +25,7 @@ static int same_key(const afc_native *n, const aero *a)
 {
     if (!a->has_key)
         return 0;
-    for (int i = 0; i < 4; i++)
+    for (int i = 0; i < 5; i++)
         if (strcmp(STR(n, KEY_STRINGS[i]), a->key_strings[i]) != 0)
             return 0;
     for (int i = 0; i < 3; i++)
@@ -41,7 +41,7 @@ static void forget(aero *a)
 {
     afc_solver_free(a->solver);
     a->solver = NULL;
-    for (int i = 0; i < 4; i++) {
+    for (int i = 0; i < 5; i++) {
         free(a->key_strings[i]);
         a->key_strings[i] = NULL;
     }
@@ -120,6 +120,7 @@ static afc_status make_solver(afc_native *n, afc_message *msg)
     afc_solver_config_default(&c);
     c.merge = INT(n, VR_wake_merge) != 0;
     const char *start_mode = STR(n, VR_start_mode), *wake = STR(n, VR_wake_model), *kernels = STR(n, VR_kernels);
+    const char *method = STR(n, VR_method);
     if ((st = afc_param(n, VR_hinge_x, 0, 1, AFC_HINGE_MIN, AFC_HINGE_MAX, &c.hinge_x, msg)) ||
         (st = afc_param(n, VR_x_cg, 0, 1, -1.0, 2.0, &c.x_ref, msg)) ||
         (st = afc_param(n, VR_chord, 1, 0, 0, 0, &c.chord, msg)) || (st = afc_param(n, VR_rho, 1, 0, 0, 0, &c.rho, msg)) ||
@@ -144,13 +145,19 @@ static afc_status make_solver(afc_native *n, afc_message *msg)
         st = afc_fail(msg, AFC_ERROR, "kernels = %s: expected 'compiled' or 'numpy'", afc_repr_str(kernels, -1, r, sizeof r));
         goto done;
     }
+    if (strcmp(method, "extrapolated") && strcmp(method, "hess-smith")) {
+        st = afc_fail(msg, AFC_ERROR, "method = %s: expected one of 'extrapolated', 'hess-smith'",
+                      afc_repr_str(method, -1, r, sizeof r));
+        goto done;
+    }
+    c.extrapolated = !strcmp(method, "extrapolated");
     c.impulsive = !strcmp(start_mode, "impulsive");
     c.free_wake = !strcmp(wake, "free");
     c.max_iter = (long)INT(n, VR_shed_max_iter);
     forget(a);
     if ((st = afc_solver_new(&c, &airfoil, &a->solver, msg)))
         goto done;
-    for (int i = 0; i < 4; i++)
+    for (int i = 0; i < 5; i++)
         if (!(a->key_strings[i] = strdup(STR(n, KEY_STRINGS[i])))) {
             forget(a);
             st = afc_fail(msg, AFC_NO_MEMORY, "out of memory");
