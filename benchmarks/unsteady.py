@@ -7,12 +7,12 @@ k = 0.2), each on both routes of the solver (the compiled model core and the num
 both methods (the default extrapolated sheet and the paper's Hess-Smith sheet), interleaved:
 medians per step, the time inside the core's step (its own cost, what a C host sees of it), wake
 vortices, shed-panel iterations, and the default method's cost over the Hess-Smith sheet's.
-Otherwise: default settings (free wake, Lamb–Oseen core, far-wake merging on), NACA 4415 with 100 panels, the paper's stepping (V = 55.7
-m/s, dt = 0.01 s: 60,000 steps is its 600 s run), and a 2 deg pitch oscillation at k = 0.05 so
-that vorticity is shed all the time (at constant conditions nothing is shed and the wake stays
-empty). Prints median per-step times in windows of 500 steps, the mean, the ratio of late to
-early cost, peak memory, and the per-step time with merging switched off at steps 1,000 and
-2,000.
+Otherwise: default settings (free wake, Lamb–Oseen core, far-wake merging on), NACA 4415 with 100
+panels, the paper's stepping (V = 55.7 m/s, dt = 0.01 s: 60,000 steps is its 600 s run), and a 2 deg
+pitch oscillation at k = 0.05 so that vorticity is shed all the time (at constant conditions nothing
+is shed and the wake stays empty). Prints median per-step times in windows of 500 steps, the mean,
+the ratio of late to early cost, peak memory, and the per-step time with merging switched off at
+steps 1,000 and 2,000.
 """
 from __future__ import annotations
 

@@ -46,9 +46,11 @@ def _build_parser() -> argparse.ArgumentParser:
                                  "the paper's bang-bang controlled flight, through the three FMUs.")
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser)
-    polar = sub.add_parser("polar", help="steady inviscid polar (Hess-Smith panel method)",
-                           description="Steady Hess-Smith polar: CL (Kutta-Joukowski), CM "
-                                       "(far field), CD (pressure integral, ideally 0).")
+    polar = sub.add_parser("polar", help="steady inviscid polar (panel method, loads extrapolated in the panel count)",
+                           description="Steady panel-method polar: CL (Kutta-Joukowski) and CM "
+                                       "(far field), extrapolated in the panel count (Richardson over "
+                                       "three panel levels); the Hess-Smith loads of the given panels; "
+                                       "CD (pressure integral, ideally 0).")
     polar.add_argument("airfoil", nargs="?", default="NACA4415",
                        help="NACA designation (NACA4415, NACA23012) or path to a Selig/Lednicer "
                             ".dat file (default NACA4415)")

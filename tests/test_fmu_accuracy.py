@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from fmpy.fmi1 import FMICallException
 
 from airfoil_model import Airfoil, SteadyPanelSolver, UnsteadyPanelSolver
 from tests.factories import kt_airfoil, selig_text
@@ -105,7 +106,7 @@ def test_an_unknown_method_is_refused_by_name(aero):
     aero.fmu.setupExperiment(startTime=0.0)
     aero.fmu.enterInitializationMode()
     aero.set(method="linear", u=V)
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException):
         aero.fmu.exitInitializationMode()
     assert any("method = 'linear'" in m and "'extrapolated', 'hess-smith'" in m for m in aero.errors()), aero.messages
 

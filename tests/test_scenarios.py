@@ -120,9 +120,9 @@ def test_F2_altitude_hold_holds_altitude(runs):
 
 
 def test_trim_values_in_the_scenario_files_follow_from_the_library():
-    """The start states written in the scenario files are the library's trims (the extrapolated steady
-    loads the Aerodynamics FMU reports with its default method), not numbers pasted from elsewhere: the level start of D,
-    E2, F1, F2 (lift = weight at alpha = delta = 0) and E1's trimmed alpha, delta at that speed."""
+    """The start states written in the scenario files are the library's trims (the extrapolated steady loads the
+    Aerodynamics FMU reports with its default method), not numbers pasted from elsewhere: the level start of D, E2,
+    F1, F2 (lift = weight at alpha = delta = 0) and E1's trimmed alpha, delta at that speed."""
     from airfoil_model import Airfoil
     from airfoil_model.trim import flap_for_zero_moment, trim_alpha_delta, trim_cg_speed
     from orchestrator.cli import scenario_path
