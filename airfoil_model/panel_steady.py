@@ -47,14 +47,15 @@ within 0.1 % and CM within 2e-4, against 2.5 % and 0.016 for the uniform sheet
 (``benchmarks/accuracy_steady.py``). The unsteady solver's default method
 solves the same three levels at every step, so that its steady loads are these.
 
-The surface solution — ``sigma``, ``gamma``, ``vt``, ``cp`` and their pressure
-integrals ``cl_pressure``, ``cm_pressure`` and ``cd`` (the pressure drag, zero
-in exact potential flow, is the discretisation check) — is that of the
+The surface solution — ``sigma``, ``gamma``, ``vt``, ``cp`` — is that of the
 trailing-edge sheet on these panels where the loads are extrapolated (the flow
-the unsteady solver's default method reports on these panels; its pressure
-lift converges at first order on every section, the uniform sheet's from
-N^-0.7 on cusped edges to about N^-1.4 on thick ones), and the Hess–Smith one
-below ``MIN_EXTRAPOLATED`` panels.
+the unsteady solver's default method reports on these panels), and the
+Hess–Smith one below ``MIN_EXTRAPOLATED`` panels. Its pressure integrals
+``cl_pressure``, ``cm_pressure`` and ``cd`` (the pressure drag, zero in exact
+potential flow, is the discretisation check) are extrapolated over the same
+three levels: on one level the trailing-edge sheet's pressure lift converges at
+first order (2.4 % at 200 panels on the grid), the uniform sheet's from N^-0.7
+on cusped edges to about N^-1.4 on thick ones (8.4 %); extrapolated, 0.2 %.
 """
 from __future__ import annotations
 
@@ -80,12 +81,14 @@ class SteadySolution:
         Lift and moment about (x_ref, 0) (positive nose up), far field,
         extrapolated in the panel count: the most accurate loads [1].
     cd : float
-        Pressure drag, a discretisation check (ideally 0) [1].
+        Pressure drag, a discretisation check (ideally 0), extrapolated alike [1].
     cl_panels, cm_panels : float
         The Hess–Smith far-field loads on these panels (Kutta–Joukowski,
-        Blasius), what the unsteady solver gives in steady flow [1].
+        Blasius), what the unsteady solver gives in steady flow with
+        ``method="hess-smith"`` [1].
     cl_pressure, cm_pressure : float
-        Lift and moment from mid-panel pressure integration [1].
+        Lift and moment from mid-panel pressure integration, extrapolated in
+        the panel count as ``cl``, ``cm`` from ``MIN_EXTRAPOLATED`` panels [1].
     x_ref : float
         Moment reference point on the chord line [chord].
     cp, vt : ndarray, shape (N,)
@@ -278,6 +281,21 @@ class _FarField:
         return cl, -2.0 * m_ccw + x_ref * (cl * ca - 2.0 * (ca * q0 + sa * q1) * sa)
 
 
+def _tangential_velocity(p: Panels, sol: np.ndarray, shape: np.ndarray | None) -> np.ndarray:
+    """Tangential velocity / V at the midpoints ((N, 2)) for each unit free stream, of the solution
+    ``sol`` of :func:`_solve_streams` with the vortex sheet ``shape``."""
+    n = p.length.size
+    return p.a_t @ sol[:n] + np.outer(vortex_velocity(p.a_n, p.a_t, shape)[1], sol[n]) + np.stack([p.cos_t, p.sin_t], 1)
+
+
+def _pressure_integrals(p: Panels, vt: np.ndarray) -> np.ndarray:
+    """The pressure integrals' coefficients ((3, 4)), quadratic in (cos a, sin a) since cp = 1 - vt^2:
+    rows force x, force y, moment about the leading edge (counter-clockwise), columns the terms 1,
+    cos^2, cos sin, sin^2 of :meth:`SteadyPanelSolver._loads`."""
+    w = np.stack([p.sin_t * p.length, -p.cos_t * p.length, p.length * (-p.xm * p.cos_t - p.ym * p.sin_t)])
+    return w @ np.stack([np.ones(p.length.size), vt[:, 0] ** 2, 2 * vt[:, 0] * vt[:, 1], vt[:, 1] ** 2], 1)
+
+
 def _solve_streams(p: Panels, name: str, shapes) -> list[np.ndarray]:
     """Sources and vortex unknown ((N + 1, 2)) for the two unit free streams, for each vortex
     shape (None: uniform) of :func:`kutta_system`, from one LU factorisation of the source matrix:
@@ -334,9 +352,7 @@ class SteadyPanelSolver:
         surface, self.sheet = (sol_shaped[0], shape) if extrapolated else (sol, None)
         self._sigma_x, self._sigma_y = surface[:n, 0].copy(), surface[:n, 1].copy()
         self._gamma = surface[n].copy()
-        # Tangential velocity at the midpoints for each unit free stream.
-        vt = p.a_t @ surface[:n] + np.outer(vortex_velocity(p.a_n, p.a_t, self.sheet)[1], surface[n]) \
-            + np.stack([p.cos_t, p.sin_t], 1)
+        vt = _tangential_velocity(p, surface, self.sheet)
         self._vt_x, self._vt_y = vt[:, 0].copy(), vt[:, 1].copy()
         self.x_mid, self.y_mid = p.xm, p.ym
         self.length = p.length
@@ -345,19 +361,19 @@ class SteadyPanelSolver:
         # The circulation of the surface solution's sheet per unit gamma [chord].
         self.sheet_circulation = self.perimeter if self.sheet is None else float(self.sheet @ p.length)
         self._panels = _FarField.of(p, sol)
-        self._extrapolated = self._extrapolate(p, sol_shaped[0], shape) if extrapolated else self._panels
-        # Pressure integrals are quadratic in (cos a, sin a) since cp = 1 - vt^2:
-        # rows: force x, force y, moment about the LE (counter-clockwise).
-        w = np.stack([p.sin_t * p.length, -p.cos_t * p.length,
-                      p.length * (-p.xm * p.cos_t - p.ym * p.sin_t)])
-        self._pressure = (w @ np.stack([np.ones(n), vt[:, 0] ** 2, 2 * vt[:, 0] * vt[:, 1],
-                                        vt[:, 1] ** 2], 1)).tolist()
+        # The pressure integrals, extrapolated as the far-field loads where those are.
+        if extrapolated:
+            self._extrapolated, pressure = self._extrapolate(p, sol_shaped[0], shape)
+        else:
+            self._extrapolated, pressure = self._panels, _pressure_integrals(p, vt)
+        self._pressure = pressure.tolist()  # plain floats: the scalar path is cheap
 
-    def _extrapolate(self, p: Panels, sol: np.ndarray, shape: np.ndarray) -> _FarField:
-        """The Richardson combination of the trailing-edge vortex sheet's far fields on these panels
-        (solution ``sol``), on them merged in pairs and in fours."""
+    def _extrapolate(self, p: Panels, sol: np.ndarray, shape: np.ndarray) -> tuple[_FarField, np.ndarray]:
+        """The Richardson combinations of the trailing-edge vortex sheet's far fields and of its
+        pressure integrals on these panels (solution ``sol``), on them merged in pairs and in fours."""
         x, y = self.airfoil.x, self.airfoil.y
         terms = [(_FarField.of(p, sol, shape), RICHARDSON[0])]
+        pressure = RICHARDSON[0] * _pressure_integrals(p, _tangential_velocity(p, sol, shape))
         for weight in RICHARDSON[1:]:
             nodes = paired_nodes(x.size - 1, int(np.argmin(np.hypot(x, y))))
             x, y = x[nodes], y[nodes]
@@ -365,7 +381,8 @@ class SteadyPanelSolver:
             shape = trailing_edge_shape(p.length)
             (sol,) = _solve_streams(p, self.airfoil.name, (shape,))
             terms.append((_FarField.of(p, sol, shape), weight))
-        return _FarField.combination(terms)
+            pressure = pressure + weight * _pressure_integrals(p, _tangential_velocity(p, sol, shape))
+        return _FarField.combination(terms), pressure
 
     @property
     def n_panels(self) -> int:

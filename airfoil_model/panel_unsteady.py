@@ -91,13 +91,15 @@ class UnsteadyStep:
         the far-field loads, which in steady flow are the steady solver's Kutta–Joukowski lift
         and Blasius moment on the same panels (``cl_panels``, ``cm_panels``) and drag Q V.
     cl_pressure, cd_pressure, cm_pressure : float
-        The same from the integrated unsteady Bernoulli pressure [1].
+        The same from the integrated unsteady Bernoulli pressure, each panel
+        level's weighted (extrapolated in the panel count, as the steady
+        solver's) [1].
     alpha : float
         Angle of attack atan2(w, u) [rad].
     speed : float
         Airspeed of the reference point [m/s].
     cp : ndarray
-        Pressure coefficient at the panel midpoints [1].
+        Pressure coefficient at the given panels' midpoints [1].
     gamma_bound : float
         Bound circulation, clockwise positive [m^2/s]: the weighted sum of the
         panel levels' sheets (their gamma times their sheet's circulation).
@@ -138,11 +140,10 @@ class _State:
     gamma_bound: float = 0.0
     gamma_total: float = 0.0
     pending: float = 0.0
+    # The surface potential at the midpoints of every panel level, the given panels' first
+    # (UnsteadyBody.mid_all's order) [m^2/s]: the levels' pressure and unsteady Kutta conditions.
     phi: np.ndarray | None = None
     phi_prev: np.ndarray | None = None  # the step before (BDF2); None: first order
-    # The coarser panel levels' potential differences Phi_N - Phi_1 [m^2/s], the last and the one
-    # before (the same when there is none) of each in turn: their unsteady Kutta conditions.
-    level_dphi: tuple = ()
     last_dt: float = 0.0
     motion: tuple | None = None  # the inputs (u, w, q, theta, delta, w_gust) of the last step
     motion_rate: tuple | None = None  # their rate over it; None: unknown (just started)
@@ -223,20 +224,21 @@ class _PotentialRate(NamedTuple):
     c_now: float  # weights of the new, last and second-to-last potentials [1/s]
     c_1: float
     c_0: float
-    phi_1: np.ndarray  # the last and second-to-last potentials [m^2/s]
+    phi_1: np.ndarray  # the last and second-to-last potentials of every panel level [m^2/s]
     phi_0: np.ndarray
-    rest: float  # the old potentials' part of d(Phi_N - Phi_1)/dt [m^2/s^2]
+    rests: tuple  # per level: the old potentials' part of d(Phi_N - Phi_1)/dt [m^2/s^2]
 
     @classmethod
-    def of(cls, s: _State, dt: float, smooth: bool) -> _PotentialRate:
+    def of(cls, s: _State, body, dt: float, smooth: bool) -> _PotentialRate:
         if s.phi_prev is None or not smooth:
             c_now, c_1, c_0 = 1.0 / dt, -1.0 / dt, 0.0
         else:
             c_now, c_1, c_0 = backward_difference(s.last_dt, dt)
         phi_1 = s.phi
         phi_0 = s.phi_prev if s.phi_prev is not None else s.phi
-        rest = c_1 * (phi_1[-1] - phi_1[0]) + c_0 * (phi_0[-1] - phi_0[0])
-        return cls(c_now, c_1, c_0, phi_1, phi_0, rest)
+        rests = tuple(c_1 * (p1[-1] - p1[0]) + c_0 * (p0[-1] - p0[0])
+                      for p1, p0 in zip(body.split(phi_1), body.split(phi_0)))
+        return cls(c_now, c_1, c_0, phi_1, phi_0, rests)
 
     def of_values(self, now, last, before):
         """The same difference of any quantity from its values now, at the last and the
@@ -300,10 +302,9 @@ class _Flow(NamedTuple):
 
     sh: _Shed
     qt: np.ndarray  # tangential velocity relative to the body [m/s]
-    phi: np.ndarray  # surface potential [m^2/s]
-    level_dphi: list  # the coarser panel levels' Phi_N - Phi_1 [m^2/s]
-    cp: np.ndarray  # pressure coefficient [1]
-    pressure: tuple  # cl, cd, cm of the pressure [1]
+    phi: np.ndarray  # surface potential of every panel level [m^2/s]
+    cp: np.ndarray  # pressure coefficient on the given panels [1]
+    pressure: tuple  # cl, cd, cm of the pressure, the panel levels' weighted [1]
     imp: list  # the impulses (Impulses.to_list)
     # per panel level: the body's equivalent sheet, circulation per panel [m^2/s], and the inertial
     # heights of the midpoints above the reference point [m]
@@ -501,8 +502,7 @@ class UnsteadyPanelSolver:
         s.started = True
         s.gust.uniform(self._frame().to_inertial(body.x[body.le], body.y[body.le])[0], float(w_gust))
         if self.start == "impulsive":  # the fluid starts with the first step: a kink
-            s.phi = np.zeros(body.xm.size)
-            s.level_dphi = (0.0,) * (2 * len(body.levels) - 2)
+            s.phi = np.zeros(body.mid_all.shape[1])
             s.gamma_bound = 0.0
             s.gamma_total = 0.0
             s.impulses = [at_rest(complex(*s.x_ref)).to_list()]  # the fluid and the body at rest before t = 0
@@ -528,17 +528,18 @@ class UnsteadyPanelSolver:
             sigma, gamma = sol[:n], sol[n]
             flows.append((kt + lv.a_t @ sigma + gamma * lv.vt, sigma, gamma))
             boundary.append((ku, kv, kt))
-        (qt, sigma, gamma), (ku, kv, kt) = flows[0], boundary[0]
+        qt = flows[0][0]
         s.gamma_bound = _bound_circulation(body, [f[2] for f in flows])
         s.gamma_total = s.gamma_bound
-        ray_u = body.ray_velocity(sigma, gamma)
-        s.phi = body.potential(qt - kt, ray_u)
-        s.level_dphi = tuple(v for lv, f, b in zip(body.levels[1:], flows[1:], boundary[1:])
-                             for v in (lv.w_path @ (f[0] - b[2]),) * 2)
+        s.phi = np.concatenate([lv.potential(qt_l - kt, lv.ray_velocity(sigma, gamma))
+                                for lv, (qt_l, sigma, gamma), (_, _, kt) in zip(body.levels, flows, boundary)])
         v_te = body.te_velocity(qt)
         s.shed_len = math.hypot(*v_te)  # speed [m/s]: the first guess is this times dt
         s.shed_ang = math.atan2(v_te[1], v_te[0])
-        self.last = self._loads(body, u, w, qt, ku, kv, np.zeros(qt.size), 0.0, s.gamma_bound, 0, 0)
+        cp, pressure = self._pressure(body, u, w, [f[0] for f in flows], [b[:2] for b in boundary],
+                                      np.zeros(s.phi.size))
+        self.last = UnsteadyStep(s.time, math.nan, math.nan, math.nan, *pressure, math.atan2(w, u),
+                                 math.sqrt(u * u + w * w), cp, float(s.gamma_bound), 0.0, 0, 0)
         frame = self._frame()
         imp, sheets = self._impulses(body, frame, flows, None, q)
         gust = self._gust_loads(body, frame, sheets, [f[1] for f in flows], self._free_vorticity(frame, None)) \
@@ -629,7 +630,7 @@ class UnsteadyPanelSolver:
         flow = self._flow_numpy(body, dt, kinematics, motion, frame, release)
         sh = flow.sh
         # 6. Bookkeeping and loads at t + dt.
-        self._commit(body, frame, dt, delta, flow.phi, flow.level_dphi, sh)
+        self._commit(body, frame, dt, delta, flow.phi, sh)
         s.motion, s.motion_rate, s.motion_accel, s.rate_scale = motion, flow.motion_rate, flow.motion_accel, \
             flow.rate_scale
         s.smooth = flow.smooth
@@ -668,33 +669,30 @@ class UnsteadyPanelSolver:
         change = self._advance_wake(dt, release)
         smooth, motion_rate, motion_accel, rate_scale = _motion_step(s, motion, dt, self.chord)
         # BDF2 reaches two steps back: both this step and the last must be smooth.
-        rate = _PotentialRate.of(s, dt, smooth and s.smooth)
+        rate = _PotentialRate.of(s, body, dt, smooth and s.smooth)
         wcx, wcy = frame.to_chord(s.wake.x, s.wake.y)  # the wake as the body sees it
         # 3. The known part of the boundary conditions of each panel level: the air's motion
         #    relative to the surface (a moving flap included) and the wake's velocity at the midpoints.
         last_mid = np.split(s.mid, np.cumsum([lv.xm.size for lv in body.levels])[:-1], axis=1)
         bcs = [self._boundary(lv, kinematics, (lv.mid - mid) / dt, wcx, wcy) for lv, mid in zip(body.levels, last_mid)]
-        bc = bcs[0]
         # 4. Shed panel iterations (Basu & Hancock): fixed point on its length and angle.
         sh = self._shed_panel(body, bcs, rate, dt, kinematics, wcx, wcy)
-        # 5. Surface velocity, potential and its rate, pressure (on the given panels); impulses;
+        # 5. Surface velocity, potential and its rate, pressure of every panel level; impulses;
         #    the field velocities.
         flows = [(b.kt + b.wt + lv.a_t @ sigma + gamma * lv.vt + sh.gamma_w * s_t, sigma, gamma)
                  for lv, b, (sigma, gamma, s_t) in zip(body.levels, bcs, sh.levels)]
         qt = flows[0][0]
-        level_dphi = [lv.w_path @ (f[0] - b.kt) for lv, b, f in zip(body.levels[1:], bcs[1:], flows[1:])]
-        fu, fv, shed_self = self._field(body, sh, wcx, wcy)
-        nr = body.ray_x.size
-        phi = body.potential(qt - bc.kt, fu[:nr])
+        phi = np.concatenate([lv.potential(f[0] - b.kt, self._ray_velocity(lv, body.te, sh, f[1], f[2], wcx, wcy))
+                              for lv, b, f in zip(body.levels, bcs, flows)])
         dphi = rate.of_values(phi, rate.phi_1, rate.phi_0)
-        cp, cl, cd, cm, _, _ = pressure_loads(body, self.chord, self.x_ref, kinematics[0], kinematics[1], qt,
-                                              bc.ku, bc.kv, dphi)
+        cp, (cl, cd, cm) = self._pressure(body, kinematics[0], kinematics[1], [f[0] for f in flows],
+                                          [(b.ku, b.kv) for b in bcs], dphi)
         imp, sheets = self._impulses(body, frame, flows, sh, kinematics[2])
         wake_u = wake_v = None
         shed_vel = (0.0, 0.0)
         if self.wake_model == "free":
+            fu, fv, shed_self = self._field(body, sh, wcx, wcy)
             # The shed panel's own induction at its midpoint is tangential and averages to zero.
-            fu, fv = fu[nr:], fv[nr:]
             fu[-1] -= sh.gamma_w * shed_self[0]
             fv[-1] -= sh.gamma_w * shed_self[1]
             iu, iv = frame.vector_to_inertial(fu, fv)
@@ -704,7 +702,7 @@ class UnsteadyPanelSolver:
         d_pi, d_b = self._impulse_rates(imp, change, rate)
         u, w = kinematics[0], kinematics[1]
         far = self._far_field(imp, d_pi, d_b, _NO_GUST, math.atan2(w, u), math.sqrt(u * u + w * w))
-        return _Flow(sh, qt, phi, level_dphi, cp, (cl, cd, cm), imp.to_list(), sheets, wake_u, wake_v, shed_vel,
+        return _Flow(sh, qt, phi, cp, (cl, cd, cm), imp.to_list(), sheets, wake_u, wake_v, shed_vel,
                      smooth, motion_rate, motion_accel, rate_scale, change.to_list(), d_pi, d_b, far)
 
     def _move(self, dt, kinematics, theta) -> Frame:
@@ -760,8 +758,7 @@ class UnsteadyPanelSolver:
         length, ang = self._first_guess(body, dt, kinematics)
         g_c = s.gamma_bound + s.pending  # circulation available to the body and the shed panel
         levels, weights = body.levels, body.weights
-        rests = (rate.rest, *[rate.c_1 * s.level_dphi[2 * k] + rate.c_0 * s.level_dphi[2 * k + 1]
-                              for k in range(len(levels) - 1)])
+        rests = rate.rests
         # The parts of each level's trailing-edge speeds (a) and potential difference (phi) that do
         # not depend on the shed panel, and their rates per unit body vortex strength (b).
         known = []
@@ -789,7 +786,7 @@ class UnsteadyPanelSolver:
                 w_st = lv.w_path @ s_t
                 phi_a = w_wt + lv.w_at @ q0 + (g_c * inv_len) * w_st
                 phi_b = lv.w_at @ q1 + lv.w_vt - (lv.circ * inv_len) * w_st
-                gamma = _kutta_root(a_ends, b_ends, phi_a, phi_b, rate.c_now, rate.rest, bc.dvp2)
+                gamma = _kutta_root(a_ends, b_ends, phi_a, phi_b, rate.c_now, rests[0], bc.dvp2)
                 gammas = (gamma,)
                 sigmas = (q0 + gamma * q1,)
                 g_shed = g_c - gamma * lv.circ
@@ -825,32 +822,41 @@ class UnsteadyPanelSolver:
                      tuple(zip(sigmas, gammas, (st for st, _ in shed))), _bound_circulation(body, gammas))
 
     def _field(self, body, sh, wcx, wcy):
-        """Perturbation velocity [m/s] from body, shed panel and wake at the leading-edge ray (for
-        the potential of the given panels' flow; only its x component is used, and the body's
-        part there has its matrix cached in ``body.ray_velocity``) and, with a free wake, at the
-        vortices and the shed panel's midpoint (chord frame; the body's part from every panel
-        level, weighted)."""
-        if self.wake_model == "free":
-            px = np.concatenate([body.ray_x, wcx, [sh.mx]])
-            py = np.concatenate([body.ray_y, wcy, [sh.my]])
-        else:
-            px, py = body.ray_x, body.ray_y
-        te = body.te
-        nr = body.ray_x.size
-        su, sv = vortex_panel_at_points(px, py, te[0], te[1], sh.ex, sh.ey)
+        """Perturbation velocity [m/s] from body (every panel level's, weighted), shed panel and
+        wake at the free vortices and the shed panel's midpoint (chord frame), and the shed
+        panel's own induction per unit strength at its midpoint (the last point), for
+        _flow_numpy to take out again."""
+        px, py = np.append(wcx, sh.mx), np.append(wcy, sh.my)
+        su, sv = vortex_panel_at_points(px, py, body.te[0], body.te[1], sh.ex, sh.ey)
         vu, vv = vortex_velocity(px, py, wcx, wcy, self._s.wake.g, self.core, self.core_model)
         bu, bv = np.zeros(px.size), np.zeros(px.size)
-        bu[:nr] = body.ray_velocity(sh.sigma, sh.gamma)
-        if px.size > nr:  # the body's part off the ray
-            for lv, wt, (sigma, gamma, _) in zip(body.levels, body.weights, sh.levels):
-                lu, lw = lv.panel_velocity(px[nr:], py[nr:], sigma, gamma)
-                bu[nr:] += wt * lu
-                bv[nr:] += wt * lw
-        # The last point (free wake) is the shed panel's midpoint: its own induction there, per unit
-        # strength, for _flow_numpy to take out again.
+        for lv, wt, (sigma, gamma, _) in zip(body.levels, body.weights, sh.levels):
+            lu, lw = lv.panel_velocity(px, py, sigma, gamma)
+            bu += wt * lu
+            bv += wt * lw
         return bu + sh.gamma_w * su + vu, bv + sh.gamma_w * sv + vv, (su[-1], sv[-1])
 
-    def _commit(self, body, frame, dt, delta, phi, level_dphi, sh):
+    def _ray_velocity(self, lv, te, sh, sigma, gamma, wcx, wcy):
+        """Perturbation velocity along x [m/s] on the leading-edge ray of the panel level ``lv``
+        (for its potential): its own sheet's (sources sigma, vortex strength gamma [m/s]; the
+        matrix cached in ``ray_velocity``), the shed panel's from the trailing edge ``te`` and
+        the wake's (chord frame)."""
+        su, _ = vortex_panel_at_points(lv.ray_x, lv.ray_y, te[0], te[1], sh.ex, sh.ey)
+        vu, _ = vortex_velocity(lv.ray_x, lv.ray_y, wcx, wcy, self._s.wake.g, self.core, self.core_model)
+        return lv.ray_velocity(sigma, gamma) + sh.gamma_w * su + vu
+
+    def _pressure(self, body, u, w, qts, kuvs, dphi):
+        """The pressure coefficients on the given panels and the pressure's cl, cd, cm: the panel
+        levels' (from their tangential velocities ``qts`` [m/s], air velocities ``kuvs`` = (ku,
+        kv) [m/s] and the rate of the potential of all of them ``dphi`` [m^2/s^2]) weighted."""
+        cp, loads = None, np.zeros(3)
+        for lv, weight, qt, (ku, kv), d in zip(body.levels, body.weights, qts, kuvs, body.split(dphi)):
+            cp_l, cl, cd, cm, _, _ = pressure_loads(lv, self.chord, self.x_ref, u, w, qt, ku, kv, d)
+            cp = cp_l if cp is None else cp
+            loads += weight * np.array([cl, cd, cm])
+        return cp, tuple(float(v) for v in loads)
+
+    def _commit(self, body, frame, dt, delta, phi, sh):
         """The state at t + dt."""
         s = self._s
         s.time += dt
@@ -859,7 +865,6 @@ class UnsteadyPanelSolver:
         s.mid = body.mid_all
         s.phi_prev = s.phi
         s.phi = phi
-        s.level_dphi = tuple(v for now, (last, _) in zip(level_dphi, _pairs(s.level_dphi)) for v in (now, last))
         s.last_dt = dt
         s.gamma_bound = sh.g_bound
         s.pending = 0.0
@@ -880,12 +885,6 @@ class UnsteadyPanelSolver:
             gust.forget_beyond(max(float(wake.x.max()) if wake.size else te_x, te_x) + self.chord)
         wake.set_velocities(flow.wake_u, wake_v)
         self._s.shed_vel = (shed_u, shed_v)
-
-    def _loads(self, body, u, w, qt, ku, kv, dphi, g_shed, gamma_bound, it, nw):
-        """Pressure coefficients and load coefficients about the reference point."""
-        cp, cl, cd, cm, alpha, speed = pressure_loads(body, self.chord, self.x_ref, u, w, qt, ku, kv, dphi)
-        return UnsteadyStep(self._s.time, math.nan, math.nan, math.nan, cl, cd, cm, alpha, speed, cp,
-                            float(gamma_bound), float(g_shed), int(it), int(nw))
 
     def _impulses(self, body, frame, flows, shed, q_rate) -> tuple[Impulses, list]:
         """The impulses of the flow now (``unsteady_loads.Impulses``): the body's, each panel
@@ -1127,17 +1126,12 @@ def _check_fields(s: _State, sizes: list[int]) -> None:
             continue
         if not _finite_numbers(v):
             raise AirfoilError(f"saved state: {k} = {v!r:.100} is not made of finite numbers")
-    n = sizes[0]
-    for k, shape in (("phi", (n,)), ("phi_prev", (n,)), ("mid", (2, sum(sizes)))):
+    m = sum(sizes)
+    for k, shape in (("phi", (m,)), ("phi_prev", (m,)), ("mid", (2, m))):
         v = getattr(s, k)
         if v is not None and (not isinstance(v, np.ndarray) or v.shape != shape):
             raise AirfoilError(f"saved state: {k} has shape {getattr(v, 'shape', None)}, this solver's "
-                               f"{n} panels need {shape}")
-    levels = len(sizes)
-    if not (isinstance(s.level_dphi, (tuple, list)) and len(s.level_dphi) == 2 * levels - 2):
-        raise AirfoilError(f"saved state: level_dphi must hold {2 * levels - 2} numbers for this solver's "
-                           f"{levels} panel level(s), got {s.level_dphi!r:.100}")
-    s.level_dphi = tuple(float(v) for v in s.level_dphi)
+                               f"{sizes[0]} panels over {len(sizes)} panel level(s) need {shape}")
     if not np.isfinite(s.wake.data).all():
         raise AirfoilError("saved state: the wake holds a non-finite position or circulation")
 
@@ -1154,11 +1148,6 @@ def _bound_circulation(body, gammas) -> float:
     if len(gammas) == 1:
         return float(gammas[0] * body.circ)
     return float(sum(w * lv.circ * g for w, lv, g in zip(body.weights, body.levels, gammas)))
-
-
-def _pairs(values):
-    """(values[0], values[1]), (values[2], values[3]), ..."""
-    return list(zip(values[::2], values[1::2]))
 
 
 # Newton's iterations on the shed panel's strength over the panel levels (_kutta_levels): its step

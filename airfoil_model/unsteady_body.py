@@ -127,6 +127,11 @@ class UnsteadyBody:
         us, vs = source_panel_velocity(self.ray_x, self.ray_y, x, y)
         self.ray_us, self.ray_vs_sum = us, self.sheet_sum(vs)
 
+    def split(self, values):
+        """``values`` at the midpoints of every panel level (``mid_all``'s order) as one array per
+        level."""
+        return np.split(values, np.cumsum([lv.xm.size for lv in self.levels])[:-1])
+
     def sheet_sum(self, v):
         """``v`` (rows per panel, last axis) summed over the vortex sheet: times its shape."""
         return v.sum(axis=-1) if self.shape is None else v @ self.shape

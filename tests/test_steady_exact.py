@@ -72,8 +72,8 @@ def test_cusped_edge_extrapolated_converges():
 
 
 def test_far_field_beats_pressure_integration(kt, solvers):
-    """The extrapolated loads beat the Hess-Smith far-field loads 4-fold; the surface solution's (trailing-edge
-    sheet's) pressure lift is first order, and within 2 % of its error of the sheet's Kutta-Joukowski lift."""
+    """The extrapolated loads beat the Hess-Smith far-field loads 4-fold; the pressure integrals, extrapolated
+    alike, converge faster than first order and beat the given panels' own sheet (its Kutta-Joukowski lift) 5-fold."""
     a = np.radians(5.0)
     sol = solvers[200].solve(5.0)
     assert abs(sol.cl - kt.cl(a)) * 4 < abs(sol.cl_panels - kt.cl(a))
@@ -81,10 +81,10 @@ def test_far_field_beats_pressure_integration(kt, solvers):
     err = []
     for n in (100, 200, 400):
         s = solvers[n].solve(5.0)
-        err.append(s.cl_pressure - kt.cl(a))
-        lift_kj = 2 * s.gamma * solvers[n].sheet_circulation
-        assert abs(s.cl_pressure - lift_kj) < 0.02 * abs(err[-1])
-    assert 1.8 < err[0] / err[1] < 2.2 and 1.8 < err[1] / err[2] < 2.2
+        err.append(abs(s.cl_pressure - kt.cl(a)))
+        assert err[-1] * 5 < abs(2 * s.gamma * solvers[n].sheet_circulation - kt.cl(a))
+        assert abs(s.cm_pressure - kt.cm(a)) < 2e-4 and abs(s.cd) < 5e-5
+    assert err[0] / err[1] > 3 and err[1] / err[2] > 3
 
 
 def test_few_panels_are_not_extrapolated():

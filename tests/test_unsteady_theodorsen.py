@@ -4,20 +4,11 @@ import math
 import numpy as np
 import pytest
 
-from airfoil_model import Airfoil, SteadyPanelSolver
 from tests.factories import fit_sine, harmonic_run
 from tests.reference.unsteady_theory import cl_pitch, cl_plunge, cm_pitch, cm_plunge, garrick_plunge_thrust
 
 AMP_TOL, PHASE_TOL = 0.05, 5.0  # 5 % and 5 deg
 CM_TOL = 2e-3  # complex CM amplitude per degree of pitch or 0.05 b of plunge: 7-15 % of the pitch moment
-
-
-@pytest.fixture(scope="module")
-def pressure_factor():
-    """The steady pressure lift on the far-field lift of the same panels (NACA 0004, 160): the pressure is the
-    given panels' trailing-edge sheet's, first order in the panel count (+3.4 % here), the far field extrapolated."""
-    steady = SteadyPanelSolver(Airfoil.naca("0004", 160)).solve(1.0)
-    return steady.cl_pressure / steady.cl
 
 
 def last_cycle(t, omega, cycles=4):
@@ -29,13 +20,12 @@ def compare(measured: complex, exact: complex):
 
 
 @pytest.mark.parametrize("k", [0.1, 0.5, 1.0])
-def test_pitch_about_quarter_chord(k, pressure_factor):
-    """CL and CM_c/4 of small harmonic pitch about c/4 (NACA 0004) have Theodorsen's amplitude and phase (the
-    pressure lift up to its steady discretisation error)."""
+def test_pitch_about_quarter_chord(k):
+    """CL and CM_c/4 of small harmonic pitch about c/4 (NACA 0004) have Theodorsen's amplitude and phase."""
     t, loads, omega = harmonic_run(k=k, mode="pitch", amplitude=math.radians(1.0))
     last = last_cycle(t, omega)
-    for name, factor in (("cl", 1.0), ("cl_pressure", pressure_factor)):  # the far-field and the pressure lift
-        ratio, phase = compare(fit_sine(t[last], loads[name][last], omega), factor * cl_pitch(k) * math.radians(1.0))
+    for name in ("cl", "cl_pressure"):  # the far-field lift and the pressure lift
+        ratio, phase = compare(fit_sine(t[last], loads[name][last], omega), cl_pitch(k) * math.radians(1.0))
         assert abs(ratio - 1) < AMP_TOL and abs(phase) < PHASE_TOL, name
     cm = fit_sine(t[last], loads["cm"][last], omega)
     assert abs(cm - cm_pitch(k) * math.radians(1.0)) < CM_TOL
@@ -54,13 +44,12 @@ def test_pitch_about_other_axes(k, x_ref):
 
 
 @pytest.mark.parametrize("k", [0.1, 0.5, 1.0])
-def test_pure_plunge(k, pressure_factor):
-    """CL and CM_c/4 of small harmonic plunge (h0 = 0.05 b) have Theodorsen's amplitude and phase (the pressure
-    lift up to its steady discretisation error)."""
+def test_pure_plunge(k):
+    """CL and CM_c/4 of small harmonic plunge (h0 = 0.05 b) have Theodorsen's amplitude and phase."""
     t, loads, omega = harmonic_run(k=k, mode="plunge", amplitude=0.05)
     last = last_cycle(t, omega)
-    for name, factor in (("cl", 1.0), ("cl_pressure", pressure_factor)):
-        ratio, phase = compare(fit_sine(t[last], loads[name][last], omega), factor * cl_plunge(k) * 0.05)
+    for name in ("cl", "cl_pressure"):
+        ratio, phase = compare(fit_sine(t[last], loads[name][last], omega), cl_plunge(k) * 0.05)
         assert abs(ratio - 1) < AMP_TOL and abs(phase) < PHASE_TOL, name
     cm = fit_sine(t[last], loads["cm"][last], omega)
     assert abs(cm - cm_plunge(k) * 0.05) < CM_TOL

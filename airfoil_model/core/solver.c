@@ -34,18 +34,18 @@ struct afc_solver {
 };
 
 /* ------------------------------------------------------------------ state */
-static size_t state_block(long n, long m, long nd) { return (size_t)(2 * n + 2 * m + nd); }
+static size_t state_block(long m) { return (size_t)(4 * m); }  /* phi, phi_prev, mid (x, y) */
 
 static void state_arrays(afc_state *s, double *block)
 {
-    s->phi = block, s->phi_prev = block + s->n, s->mid = block + 2 * s->n, s->ldphi = block + 2 * s->n + 2 * s->m;
+    s->phi = block, s->phi_prev = block + s->m, s->mid = block + 2 * s->m;
 }
 
-afc_status afc_state_alloc(afc_state *s, long n, long m, long nd, afc_message *msg)
+afc_status afc_state_alloc(afc_state *s, long n, long m, long levels, afc_message *msg)
 {
     memset(s, 0, sizeof *s);
-    s->n = n, s->m = m, s->nd = nd;
-    double *block = calloc(state_block(n, m, nd), sizeof(double));
+    s->n = n, s->m = m, s->levels = levels;
+    double *block = calloc(state_block(m), sizeof(double));
     if (!block)
         return afc_fail(msg, AFC_NO_MEMORY, "out of memory for the solver's state");
     state_arrays(s, block);
@@ -64,13 +64,13 @@ void afc_state_free(afc_state *s)
 void afc_state_clear(afc_state *s)
 {
     double *block = s->phi;
-    const long n = s->n, m = s->m, nd = s->nd;
+    const long n = s->n, m = s->m, levels = s->levels;
     afc_wake wake = s->wake;
     afc_gust gust = s->gust;
     memset(s, 0, sizeof *s);
-    s->n = n, s->m = m, s->nd = nd;
+    s->n = n, s->m = m, s->levels = levels;
     state_arrays(s, block);
-    memset(block, 0, state_block(n, m, nd) * sizeof(double));
+    memset(block, 0, state_block(m) * sizeof(double));
     s->wake = wake, s->wake.k = 0;
     s->gust = gust, s->gust.m = 0, s->gust.before = 0.0;
 }
@@ -84,7 +84,7 @@ int afc_state_copy(afc_state *dst, const afc_state *src)
     afc_gust gust = dst->gust;
     *dst = *src;
     state_arrays(dst, block);
-    memcpy(block, src->phi, state_block(src->n, src->m, src->nd) * sizeof(double));
+    memcpy(block, src->phi, state_block(src->m) * sizeof(double));
     dst->wake = wake, dst->gust = gust;
     return 1;
 }
@@ -149,8 +149,8 @@ afc_status afc_solver_new(const afc_solver_config *config, const afc_airfoil *ai
     for (long k = 0; k < levels; k++)
         m += sizes[k];
     S->m = m;
-    if (!levels || !S->base.x || !S->base.y || !S->cp || afc_state_alloc(&S->s, S->n, m, 2 * levels - 2, msg) ||
-        afc_state_alloc(&S->next, S->n, m, 2 * levels - 2, msg)) {
+    if (!levels || !S->base.x || !S->base.y || !S->cp || afc_state_alloc(&S->s, S->n, m, levels, msg) ||
+        afc_state_alloc(&S->next, S->n, m, levels, msg)) {
         afc_solver_free(S);
         return afc_fail(msg, AFC_NO_MEMORY, "out of memory for the solver");
     }
@@ -268,7 +268,8 @@ static void inertial_velocity(double u, double w, double theta, double *vx, doub
 enum { WS_KU, WS_KV, WS_KT, WS_WT, WS_B0, WS_SN, WS_ST, WS_MS, WS_Q0, WS_Q1, WS_PU, WS_PV, WS_SIGMA, WS_QT,
        WS_PHI, WS_GB, WS_ZY, WS_GU, WS_GV, WS_SCRATCH, WS_ROWS = WS_SCRATCH + 6 };  /* rows of n + 1 */
 /* the rows of each coarser panel level (the given panels' are WS_KU ... WS_GV) */
-enum { L_KU, L_KV, L_KT, L_WT, L_B0, L_SN, L_ST, L_MS, L_PU, L_PV, L_SIGMA, L_QT, L_GB, L_ZY, L_GU, L_GV, L_ROWS };
+enum { L_KU, L_KV, L_KT, L_WT, L_B0, L_SN, L_ST, L_MS, L_PU, L_PV, L_SIGMA, L_QT, L_GB, L_ZY, L_GU, L_GV, L_PHI,
+       L_ROWS };
 
 typedef struct {
     double *row[WS_ROWS];  /* n + 1 each; from WS_SCRATCH on, the panel loops' scratch */
@@ -283,7 +284,7 @@ typedef struct {
     const afc_body *b;
     double w;
     long off;
-    double *ku, *kv, *kt, *wt, *b0, *s_n, *s_t, *ms, *pu, *pv, *sigma, *qt, *g_b, *zy, *gu, *gv;
+    double *ku, *kv, *kt, *wt, *b0, *s_n, *s_t, *ms, *pu, *pv, *sigma, *qt, *g_b, *zy, *gu, *gv, *phi;
     double dvp2, rest, kt_wt_ends[2], w_wt, a[2], bb[2], c[2], phi_a, phi_b, phi_c, gamma;
 } level_t;
 
@@ -300,13 +301,13 @@ static void levels_of(const afc_body *b, workspace *w, level_t *lv)
             l->ku = r[WS_KU], l->kv = r[WS_KV], l->kt = r[WS_KT], l->wt = r[WS_WT], l->b0 = r[WS_B0];
             l->s_n = r[WS_SN], l->s_t = r[WS_ST], l->ms = r[WS_MS], l->pu = r[WS_PU], l->pv = r[WS_PV];
             l->sigma = r[WS_SIGMA], l->qt = r[WS_QT], l->g_b = r[WS_GB], l->zy = r[WS_ZY], l->gu = r[WS_GU];
-            l->gv = r[WS_GV];
+            l->gv = r[WS_GV], l->phi = r[WS_PHI];
         } else {
             double **r = w->lrow[k - 1];
             l->ku = r[L_KU], l->kv = r[L_KV], l->kt = r[L_KT], l->wt = r[L_WT], l->b0 = r[L_B0];
             l->s_n = r[L_SN], l->s_t = r[L_ST], l->ms = r[L_MS], l->pu = r[L_PU], l->pv = r[L_PV];
             l->sigma = r[L_SIGMA], l->qt = r[L_QT], l->g_b = r[L_GB], l->zy = r[L_ZY], l->gu = r[L_GU];
-            l->gv = r[L_GV];
+            l->gv = r[L_GV], l->phi = r[L_PHI];
         }
     }
 }
@@ -373,6 +374,22 @@ static void pressure_loads(const afc_body *b, double chord, double pivot, double
     out[0] = -fx * sa + fy * ca;
     out[1] = fx * ca + fy * sa;
     out[2] = -m_ccw;
+}
+
+/* _pressure: the pressure's cl, cd, cm, every panel level's weighted, from the levels' surface
+   and air velocities and the rate of their potential (in ms; zero: the steady start's, n long),
+   and cp on the given panels (into cp; a coarser level's into its b0, free by then). */
+static void level_pressure(const level_t *lv, long levels, double chord, double pivot, double u, double w,
+                           const double *zero, double *cp, double out[3])
+{
+    out[0] = out[1] = out[2] = 0.0;
+    for (long l = 0; l < levels; l++) {
+        const level_t *L = lv + l;
+        double p[3];
+        pressure_loads(L->b, chord, pivot, u, w, L->qt, L->ku, L->kv, zero ? zero : L->ms, l ? L->b0 : cp, p);
+        for (int k = 0; k < 3; k++)
+            out[k] = out[k] + L->w * p[k];
+    }
 }
 
 /* far_field_coefficients: cl, cd, cm of a force (inertial, per unit density) and a moment */
@@ -861,18 +878,17 @@ afc_status afc_solver_initialize(afc_solver *S, const afc_kinematics *k, afc_ste
             y[i] = qt[i] - kt[i];
         }
         lv[l].gamma = gamma;
-        if (l > 0)  /* a coarser level's Phi_N - Phi_1, held before t = 0 */
-            s->ldphi[2 * l - 2] = s->ldphi[2 * l - 1] = afc_dot(bl->w_path, y, nl);
+        /* the level's potential: its own sheet's induction along its leading-edge ray */
+        double ray_int = 0.0;
+        for (long r = 0; r < bl->nr; r++) {
+            const double ray_u = afc_dot(bl->ray_us + r * nl, sigma, nl) + gamma * bl->ray_vs_sum[r];
+            ray_int += AFC_GL_W[r] * (ray_u / (AFC_GL_T[r] * AFC_GL_T[r]));
+        }
+        potential(bl, y, ray_int, S->cfg.chord, s->phi + lv[l].off);
     }
-    const double gamma = lv[0].gamma, *sigma = lv[0].sigma, *qt = lv[0].qt, *ku = lv[0].ku, *kv = lv[0].kv;
+    const double *qt = lv[0].qt;
     s->gamma_bound = bound_circulation(lv, levels);
     s->gamma_total = s->gamma_bound;
-    double ray_int = 0.0;
-    for (long r = 0; r < b->nr; r++) {
-        const double ray_u = afc_dot(b->ray_us + r * n, sigma, n) + gamma * b->ray_vs_sum[r];
-        ray_int += AFC_GL_W[r] * (ray_u / (AFC_GL_T[r] * AFC_GL_T[r]));
-    }
-    potential(b, lv[0].b0, ray_int, S->cfg.chord, s->phi);
     const double te_u = 0.5 * (qt[0] * b->cos_t[0] + qt[n - 1] * b->cos_t[n - 1]);
     const double te_v = 0.5 * (qt[0] * b->sin_t[0] + qt[n - 1] * b->sin_t[n - 1]);
     s->shed_len = afc_py_hypot(te_u, te_v);  /* speed [m/s]: the first guess is this times dt */
@@ -880,7 +896,7 @@ afc_status afc_solver_initialize(afc_solver *S, const afc_kinematics *k, afc_ste
     /* the loads at t = 0: pressure (no d/dt yet), and the far field of the steady flow */
     double *zero = w.row[WS_PHI], pressure[3], far[3], gust[4] = {0.0, 0.0, 0.0, 0.0};
     memset(zero, 0, (size_t)n * sizeof(double));
-    pressure_loads(b, S->cfg.chord, S->pivot, k->u, k->w, qt, ku, kv, zero, S->cp, pressure);
+    level_pressure(lv, levels, S->cfg.chord, S->pivot, k->u, k->w, zero, S->cp, pressure);
     afc_impulses imp;
     impulses(S, s, lv, levels, &f, NULL, k->q, &imp);
     if (s->gust.m)
@@ -1020,13 +1036,14 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
         c_0 = h2 / (h1 * (h1 + h2));
     }
     const double *phi_1 = s->phi, *phi_0 = s->has_phi_prev ? s->phi_prev : s->phi;
-    lv[0].rest = c_1 * (phi_1[n - 1] - phi_1[0]) + c_0 * (phi_0[n - 1] - phi_0[0]);
-    for (long l = 1; l < levels; l++)
-        lv[l].rest = c_1 * s->ldphi[2 * l - 2] + c_0 * s->ldphi[2 * l - 1];
+    for (long l = 0; l < levels; l++) {
+        const long o = lv[l].off, e = o + lv[l].b->n - 1;
+        lv[l].rest = c_1 * (phi_1[e] - phi_1[o]) + c_0 * (phi_0[e] - phi_0[o]);
+    }
     const double u = k->u, wv = k->w, q = k->q, pivot = S->pivot, cth = f.c, sth = f.s;
     const double ncore = S->neg_inv_core2, core4 = S->core4;
     const int vatistas = cfg->vatistas;
-    double *q0 = w.row[WS_Q0], *q1 = w.row[WS_Q1], *phi = w.row[WS_PHI];
+    double *q0 = w.row[WS_Q0], *q1 = w.row[WS_Q1];
     double *wcx = w.wcx, *wcy = w.wcy, *gs = w.gs, *scratch = w.row[WS_SCRATCH];
     /* the wake as the body sees it (Frame.to_chord), and its circulations / 2 pi */
     for (long j = 0; j < kw; j++) {
@@ -1181,9 +1198,8 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
         return afc_fail(msg, AFC_DISCARD, "shed wake panel did not converge in %ld iterations at t = %g s (length "
                         "%.3g m, angle %.3g deg)", cfg->max_iter, s->time + dt, length, DEGREES(ang));
     const double g_bound = bound_circulation(lv, levels);
-    /* 7. Each level's surface velocity (and a coarser level's Phi_N - Phi_1); the given panels'
-          potential, with the shed panel's induction at the leading-edge ray. */
-    double ldphi_now[AFC_LEVELS];
+    /* 7. Each level's surface velocity and potential (its own sheet's, the shed panel's and the
+          wake's induction along its leading-edge ray), and the rate of that. */
     for (long l = 0; l < levels; l++) {
         level_t *L = lv + l;
         const afc_body *bl = L->b;
@@ -1192,26 +1208,24 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
             L->qt[i] = L->kt[i] + L->wt[i] + L->qt[i] + L->gamma * bl->vt[i] + sh.gamma_w * L->s_t[i];
             L->s_n[i] = L->qt[i] - L->kt[i];  /* (s_n: scratch from here) */
         }
-        if (l > 0)
-            ldphi_now[l] = afc_dot(bl->w_path, L->s_n, bl->n);
+        double ray_int = 0.0, ray_su[GL_POINTS], ray_sv[GL_POINTS];
+        vortex_panel_at_points(bl->ray_x, bl->ray_y, bl->nr, te_x, te_y, sh.ex, sh.ey, sh.pc, sh.ps, ray_su, ray_sv,
+                               scratch);
+        for (long r = 0; r < bl->nr; r++) {
+            double vu = 0.0, vvv = 0.0;
+            if (kw)
+                afc_vortices_at(bl->ray_x[r], bl->ray_y[r], wcx, wcy, gs, kw, ncore, core4, vatistas, &vu, &vvv);
+            const double ray_u = afc_dot(bl->ray_us + r * bl->n, L->sigma, bl->n) + L->gamma * bl->ray_vs_sum[r] +
+                                 sh.gamma_w * ray_su[r] + vu;
+            ray_int += AFC_GL_W[r] * (ray_u / (AFC_GL_T[r] * AFC_GL_T[r]));
+        }
+        potential(bl, L->s_n, ray_int, cfg->chord, L->phi);
+        for (long i = 0; i < bl->n; i++)  /* dPhi/dt (ms: free from here) */
+            L->ms[i] = c_now * L->phi[i] + c_1 * phi_1[L->off + i] + c_0 * phi_0[L->off + i];
     }
-    const double *sigma = lv[0].sigma, *qt = lv[0].qt, *s_t = lv[0].s_t;
-    (void)s_t;
-    double ray_int = 0.0, ray_su[GL_POINTS], ray_sv[GL_POINTS];
-    vortex_panel_at_points(b->ray_x, b->ray_y, b->nr, te_x, te_y, sh.ex, sh.ey, sh.pc, sh.ps, ray_su, ray_sv, scratch);
-    for (long r = 0; r < b->nr; r++) {
-        double su = ray_su[r], vu = 0.0, vvv = 0.0;
-        if (kw)
-            afc_vortices_at(b->ray_x[r], b->ray_y[r], wcx, wcy, gs, kw, ncore, core4, vatistas, &vu, &vvv);
-        const double ray_u = afc_dot(b->ray_us + r * n, sigma, n) + sh.gamma * b->ray_vs_sum[r] + sh.gamma_w * su + vu;
-        ray_int += AFC_GL_W[r] * (ray_u / (AFC_GL_T[r] * AFC_GL_T[r]));
-    }
-    potential(b, lv[0].s_n, ray_int, cfg->chord, phi);
-    /* 8. Pressure and its loads (the given panels'). */
-    double pressure[3], *dphi = lv[0].ms;
-    for (long i = 0; i < n; i++)
-        dphi[i] = c_now * phi[i] + c_1 * phi_1[i] + c_0 * phi_0[i];  /* dPhi/dt */
-    pressure_loads(b, cfg->chord, pivot, u, wv, qt, lv[0].ku, lv[0].kv, dphi, S->cp, pressure);
+    /* 8. The pressure of every panel level and its loads, weighted. */
+    double pressure[3];
+    level_pressure(lv, levels, cfg->chord, pivot, u, wv, NULL, S->cp, pressure);
     /* 9. The impulses, their rates about the reference point now, held fixed, with the weights of
           dPhi/dt (_impulse_rates), and the far-field loads in still air. */
     afc_impulses imp;
@@ -1291,10 +1305,9 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
     s->steps += 1;
     s->delta = k->delta;
     keep_midpoints(s, b);
-    memcpy(s->phi_prev, s->phi, (size_t)n * sizeof(double));
-    memcpy(s->phi, phi, (size_t)n * sizeof(double));
-    for (long l = 1; l < levels; l++)
-        s->ldphi[2 * l - 1] = s->ldphi[2 * l - 2], s->ldphi[2 * l - 2] = ldphi_now[l];
+    memcpy(s->phi_prev, s->phi, (size_t)s->m * sizeof(double));
+    for (long l = 0; l < levels; l++)
+        memcpy(s->phi + lv[l].off, lv[l].phi, (size_t)lv[l].b->n * sizeof(double));
     s->has_phi_prev = 1;
     s->last_dt = dt;
     s->gamma_bound = g_bound;

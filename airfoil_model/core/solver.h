@@ -29,14 +29,13 @@ typedef struct {
 
 /* panel_unsteady._State: everything that evolves. */
 typedef struct {
-    long n;  /* panels: the length of phi, phi_prev */
-    long m, nd;  /* mid holds 2 m: the x then the y of every panel level's midpoints (m in all, the
-                    given panels' first); ldphi nd: the coarser levels' Phi_N - Phi_1, the last
-                    and the one before of each in turn (panel_unsteady._State.level_dphi) */
+    long n;  /* the given panels */
+    long m, levels;  /* phi, phi_prev hold the potential at every panel level's midpoints (m in all,
+                        the given panels' first; panel_unsteady._State.phi), mid their x then y */
     double time;
     int started;
     double x_ref[2], theta, v_ref[2], delta, gamma_bound, gamma_total, pending;
-    double *phi, *phi_prev, *mid, *ldphi;
+    double *phi, *phi_prev, *mid;
     int has_phi_prev;
     double last_dt;
     int has_motion, has_rate, has_accel, smooth;
@@ -53,7 +52,7 @@ typedef struct {
     long steps, merges;
 } afc_state;
 
-afc_status afc_state_alloc(afc_state *s, long n, long m, long nd, afc_message *msg);
+afc_status afc_state_alloc(afc_state *s, long n, long m, long levels, afc_message *msg);
 void afc_state_free(afc_state *s);
 void afc_state_clear(afc_state *s);
 /* dst = src (dst's arrays grown as needed); 0 if out of memory */

@@ -5,8 +5,8 @@
  * fails a check changes nothing.
  *
  * Layout (little-endian): "AFCSOLV1", u32 version, u32 panels n, u32 flags, u32 midpoints m of
- * every panel level, u32 nd, then the scalars, the arrays phi, phi_prev, mid, ldphi (n, n, 2 m,
- * nd), the impulses, the wake change, the step and merge counts (i64), the wake (u32 k, then 7
+ * every panel level, u32 panel levels, then the scalars, the arrays phi, phi_prev, mid (m, m,
+ * 2 m), the impulses, the wake change, the step and merge counts (i64), the wake (u32 k, then 7
  * rows of k) and the gust (u32 m, before, 2 rows of m). */
 #include "solver.h"
 
@@ -36,7 +36,7 @@ static void write_state(afc_writer *w, const afc_state *s)
                        (s->has_rate ? F_RATE : 0) | (s->has_accel ? F_ACCEL : 0) | (s->smooth ? F_SMOOTH : 0) |
                        (s->has_shed_hist ? F_SHED_HIST : 0) | (s->has_shed ? F_SHED : 0));
     afc_put_u32(w, (unsigned long)s->m);
-    afc_put_u32(w, (unsigned long)s->nd);
+    afc_put_u32(w, (unsigned long)s->levels);
 #define PUT(field) afc_put_f64(w, s->field);
     SCALARS(PUT)
 #undef PUT
@@ -44,7 +44,7 @@ static void write_state(afc_writer *w, const afc_state *s)
     afc_put_f64s(w, s->motion_rate, 6);
     afc_put_f64s(w, s->motion_accel, 6);
     afc_put_f64s(w, s->rate_scale, 6);
-    afc_put_f64s(w, s->phi, (size_t)(2 * s->n + 2 * s->m + s->nd));  /* phi, phi_prev, mid, ldphi */
+    afc_put_f64s(w, s->phi, (size_t)(4 * s->m));  /* phi, phi_prev, mid */
     afc_put_u32(w, (unsigned long)s->n_impulses);
     afc_put_f64s(w, (const double *)s->impulses, 24);
     afc_put_f64s(w, (const double *)&s->wake_change, 6);
@@ -101,7 +101,7 @@ afc_status afc_solver_restore(afc_solver *S, const unsigned char *buf, size_t si
     if (!magic || memcmp(magic, MAGIC, 8) != 0)
         return bad(msg, "not a state of the unsteady solver (no AFCSOLV1 header)");
     unsigned long version = afc_get_u32(&r), n = afc_get_u32(&r), flags = afc_get_u32(&r);
-    unsigned long m = afc_get_u32(&r), nd = afc_get_u32(&r);
+    unsigned long m = afc_get_u32(&r), levels = afc_get_u32(&r);
     if (r.failed)
         return bad(msg, "truncated header");
     if (version != VERSION) {
@@ -112,9 +112,9 @@ afc_status afc_solver_restore(afc_solver *S, const unsigned char *buf, size_t si
         snprintf(text, sizeof text, "it holds %lu panels, this solver has %ld", n, cur->n);
         return bad(msg, text);
     }
-    if ((long)m != cur->m || (long)nd != cur->nd) {
+    if ((long)m != cur->m || (long)levels != cur->levels) {
         snprintf(text, sizeof text, "it holds %lu midpoints over %lu panel level(s), this solver's method has %ld over "
-                 "%ld", m, nd / 2 + 1, cur->m, cur->nd / 2 + 1);
+                 "%ld", m, levels, cur->m, cur->levels);
         return bad(msg, text);
     }
     if (flags & ~(unsigned long)F_ALL) {
@@ -139,12 +139,11 @@ afc_status afc_solver_restore(afc_solver *S, const unsigned char *buf, size_t si
             if (!isfinite(blocks[b][i]))
                 return not_finite(msg, block_names[b], blocks[b][i]);
     }
-    if (!afc_get_f64s(&r, s->phi, 2 * n + 2 * m + nd))
+    if (!afc_get_f64s(&r, s->phi, 4 * m))
         return bad(msg, "truncated: the potentials and midpoints do not fit");
-    for (unsigned long i = 0; i < 2 * n + 2 * m + nd; i++)
+    for (unsigned long i = 0; i < 4 * m; i++)
         if (!isfinite(s->phi[i]))
-            return not_finite(msg, i < n ? "phi" : i < 2 * n ? "phi_prev" : i < 2 * n + 2 * m ? "mid" : "level_dphi",
-                              s->phi[i]);
+            return not_finite(msg, i < m ? "phi" : i < 2 * m ? "phi_prev" : "mid", s->phi[i]);
     unsigned long n_imp = afc_get_u32(&r);
     double imp[24], change[6];
     afc_get_f64s(&r, imp, 24);
