@@ -146,9 +146,9 @@ def cases(repeats: int = 3) -> None:
             ratio = sorted(a / b for a, b in zip(med[(METHODS[0], route)], med[(METHODS[1], route)]))
             # The goal is the default route's (the compiled core, what the FMUs run); the numpy
             # stages are the readable reference.
-            goal = "; goal <= 1.5" if route == "compiled" else ""
+            target = "; goal <= 1.5" if route == "compiled" else ""
             print(f"  {route}: {METHODS[0]} / {METHODS[1]} step cost {statistics.median(ratio):.2f} "
-                  f"(repeats {ratio[0]:.2f}-{ratio[-1]:.2f}{goal})")
+                  f"(repeats {ratio[0]:.2f}-{ratio[-1]:.2f}{target})")
 
 
 def main() -> None:

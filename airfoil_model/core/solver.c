@@ -1199,7 +1199,11 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
                         "%.3g m, angle %.3g deg)", cfg->max_iter, s->time + dt, length, DEGREES(ang));
     const double g_bound = bound_circulation(lv, levels);
     /* 7. Each level's surface velocity and potential (its own sheet's, the shed panel's and the
-          wake's induction along its leading-edge ray), and the rate of that. */
+          wake's induction along its leading-edge ray), and the rate of that. The levels whose
+          leading-edge node is the given panels' share its ray: the shed panel's and the wake's
+          part there is computed once. */
+    double ray_su[GL_POINTS], ray_sv[GL_POINTS], ray_vu[GL_POINTS];
+    const afc_body *ray_of = NULL;  /* the level whose ray those are at */
     for (long l = 0; l < levels; l++) {
         level_t *L = lv + l;
         const afc_body *bl = L->b;
@@ -1208,15 +1212,23 @@ static afc_status step_on(afc_solver *S, afc_state *s, double dt, const afc_kine
             L->qt[i] = L->kt[i] + L->wt[i] + L->qt[i] + L->gamma * bl->vt[i] + sh.gamma_w * L->s_t[i];
             L->s_n[i] = L->qt[i] - L->kt[i];  /* (s_n: scratch from here) */
         }
-        double ray_int = 0.0, ray_su[GL_POINTS], ray_sv[GL_POINTS];
-        vortex_panel_at_points(bl->ray_x, bl->ray_y, bl->nr, te_x, te_y, sh.ex, sh.ey, sh.pc, sh.ps, ray_su, ray_sv,
-                               scratch);
+        if (!ray_of || memcmp(ray_of->ray_x, bl->ray_x, sizeof bl->ray_x) ||
+            memcmp(ray_of->ray_y, bl->ray_y, sizeof bl->ray_y)) {
+            vortex_panel_at_points(bl->ray_x, bl->ray_y, bl->nr, te_x, te_y, sh.ex, sh.ey, sh.pc, sh.ps, ray_su, ray_sv,
+                                   scratch);
+            for (long r = 0; r < bl->nr; r++) {
+                double vvv = 0.0;
+                ray_vu[r] = 0.0;
+                if (kw)
+                    afc_vortices_at(bl->ray_x[r], bl->ray_y[r], wcx, wcy, gs, kw, ncore, core4, vatistas, ray_vu + r,
+                                    &vvv);
+            }
+            ray_of = bl;
+        }
+        double ray_int = 0.0;
         for (long r = 0; r < bl->nr; r++) {
-            double vu = 0.0, vvv = 0.0;
-            if (kw)
-                afc_vortices_at(bl->ray_x[r], bl->ray_y[r], wcx, wcy, gs, kw, ncore, core4, vatistas, &vu, &vvv);
             const double ray_u = afc_dot(bl->ray_us + r * bl->n, L->sigma, bl->n) + L->gamma * bl->ray_vs_sum[r] +
-                                 sh.gamma_w * ray_su[r] + vu;
+                                 sh.gamma_w * ray_su[r] + ray_vu[r];
             ray_int += AFC_GL_W[r] * (ray_u / (AFC_GL_T[r] * AFC_GL_T[r]));
         }
         potential(bl, L->s_n, ray_int, cfg->chord, L->phi);
