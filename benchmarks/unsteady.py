@@ -155,9 +155,10 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--steps", type=int, default=60000)
     parser.add_argument("--cases", action="store_true", help="only the two reference cases")
+    parser.add_argument("--repeats", type=int, default=3, help="interleaved repeats of each case (--cases)")
     args = parser.parse_args()
     if args.cases:
-        cases()
+        cases(args.repeats)
         return
     marks = [m for m in (1000, 2000, 5000, 10000, 20000, 30000, 40000, 50000, 60000) if m <= args.steps]
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
