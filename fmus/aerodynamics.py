@@ -14,7 +14,7 @@ LOADS = dict(depends=KINEMATICS, initial_depends=("u", "w", "q", "delta", "w_gus
 WIND = dict(depends=("u", "w"), initial_depends=("u", "w"))
 VARIABLES = (
     Var("airfoil", 1, "fixed", "String", "NACA4415", description="NACA designation or path to a .dat file"),
-    Var("n_panels", 2, "fixed", "Integer", 100, description="number of panels", min=8, max=2000),
+    Var("n_panels", 2, "fixed", "Integer", 100, description="number of panels", min=8, max=2000, structural=True),
     Var("chord", 3, "fixed", start=1.0, unit="m", description="chord", min=1e-6),
     Var("span", 4, "fixed", start=1.0, unit="m", description="span (reference area chord * span)", min=1e-6),
     Var("rho", 5, "fixed", start=lib.dynamics.RHO_SEA_LEVEL, unit="kg/m3", description="air density", min=1e-9),
@@ -63,6 +63,28 @@ VARIABLES = (
                     "hess-smith (the paper's uniform sheet: steady loads = the polar's cl_panels, cm_panels)"),
 )
 
+# The FMI 3.0 FMU's arrays (chord frame: x aft from the leading edge, y up, metres) and the
+# structural parameters that size them (n_panels above is one).
+FMI3_VARIABLES = (
+    Var("wake_capacity", 36, "fixed", "Integer", 4096, structural=True, min=1, max=1000000,
+        description="length of the wake arrays: the newest wake_capacity free vortices (a warning says when "
+                    "the wake holds more)"),
+    Var("n_nodes", 37, "fixed", "Integer", 101, structural=True, min=9, max=2001,
+        description="length of the contour arrays: must be n_panels + 1"),
+    Var("cp", 38, "output", **LOADS, unit="1", dims=("n_panels",),
+        description="pressure coefficient at the given panels' midpoints (0 before the flow starts)"),
+    Var("x_nodes", 39, "output", depends=("delta",), initial_depends=("delta", PARAMETERS), unit="m",
+        dims=("n_nodes",), description="the deflected contour's nodes, chord frame x (aft of the leading edge)"),
+    Var("y_nodes", 40, "output", depends=("delta",), initial_depends=("delta", PARAMETERS), unit="m",
+        dims=("n_nodes",), description="the deflected contour's nodes, chord frame y (up)"),
+    Var("wake_x", 41, "output", **LOADS, unit="m", dims=("wake_capacity",),
+        description="free wake vortices, chord frame x, in shedding order (n_wake of them, the rest 0)"),
+    Var("wake_y", 42, "output", **LOADS, unit="m", dims=("wake_capacity",),
+        description="free wake vortices, chord frame y"),
+    Var("wake_gamma", 43, "output", **LOADS, unit="m2/s", dims=("wake_capacity",),
+        description="free wake vortices' circulation, clockwise positive"),
+)
+
 
 class Aerodynamics(ModelSlave):
     """Unsteady panel aerodynamics of an airfoil with a flap (see airfoil_model.panel_unsteady).
@@ -74,6 +96,7 @@ class Aerodynamics(ModelSlave):
     """
 
     VARIABLES = VARIABLES
+    FMI3_VARIABLES = FMI3_VARIABLES
     description = "Unsteady panel aerodynamics with a shed wake and a moving flap"
 
     _solver_key = None

@@ -105,7 +105,7 @@ def _front_binary(workdir: Path, model: str, cls, guid: str) -> Path:
     from .cgen import variables_c
     table = workdir / f"{model}_variables.c"
     table.write_text(variables_c(model, cls.VARIABLES, guid, _declared_in(cls)))
-    return _compile(workdir, ["fmi2_front.c", "python_backend.c", table], f"{model}.so",
+    return _compile(workdir, ["fmi2_front.c", "front_common.c", "python_backend.c", table], f"{model}.so",
                     [str(fmi_headers()), str(HERE / "guard")], ["-ldl", "-lm", "-lpthread"])
 
 

@@ -83,6 +83,12 @@ class Var:
     optional : bool
         Inputs: leaving it at its start value is a meaningful use (still air for a gust),
         so a master need not connect it (an annotation of the ScalarVariable).
+    structural : bool
+        Integer parameters that size the FMI 3.0 FMU's arrays: there a structural parameter
+        (``UInt64``, set in Configuration Mode); in FMI 2.0 a plain Integer parameter.
+    dims : tuple of str
+        FMI 3.0 array outputs (declared in an adapter's ``FMI3_VARIABLES``): the structural
+        parameter giving the array's length (one dimension).
     """
 
     name: str
@@ -98,6 +104,8 @@ class Var:
     depends: tuple[str, ...] = ()
     initial_depends: tuple[str, ...] | None = None
     optional: bool = False
+    structural: bool = False
+    dims: tuple[str, ...] = ()
 
     def __post_init__(self):
         if isinstance(self.vr, bool) or not isinstance(self.vr, int) or not 1 <= self.vr < 100000:
@@ -110,11 +118,25 @@ class Var:
             raise ValueError(f"variable {self.name}: only outputs have dependencies")
         if self.optional and self.kind != "input":
             raise ValueError(f"variable {self.name}: only inputs are optional")
+        if self.structural and (self.kind != "fixed" or self.type != "Integer"):
+            raise ValueError(f"variable {self.name}: only Integer parameters are structural")
+        if self.dims and (self.kind != "output" or self.type != "Real" or len(self.dims) != 1):
+            raise ValueError(f"variable {self.name}: only Real outputs are arrays, of one dimension")
 
     @property
     def causality(self) -> str:
         """FMI causality: parameter, input or output."""
         return "parameter" if self.kind == "fixed" else self.kind
+
+    @property
+    def causality3(self) -> str:
+        """FMI 3.0 causality: structuralParameter for the arrays' sizes, else as in FMI 2.0."""
+        return "structuralParameter" if self.structural else self.causality
+
+    @property
+    def type3(self) -> str:
+        """FMI 3.0 type: Float64, Int32 (UInt64 for a structural parameter), Boolean, String."""
+        return "UInt64" if self.structural else {"Real": "Float64", "Integer": "Int32"}.get(self.type, self.type)
 
     @property
     def variability(self) -> str:
@@ -234,6 +256,7 @@ class ModelSlave(Fmi2Slave):
     """
 
     VARIABLES: tuple[Var, ...] = ()
+    FMI3_VARIABLES: tuple[Var, ...] = ()  # the FMI 3.0 FMU's own (its arrays and their sizes), after VARIABLES
     author = "airfoil-cosim"
     license = "MIT"
 

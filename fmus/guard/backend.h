@@ -16,7 +16,7 @@
 
 #include <stddef.h>
 
-enum { AFC_K_FIXED, AFC_K_INPUT, AFC_K_OUTPUT, AFC_K_LOCAL, AFC_K_NONE };
+enum { AFC_K_FIXED, AFC_K_INPUT, AFC_K_OUTPUT, AFC_K_LOCAL, AFC_K_INDEPENDENT, AFC_K_NONE };  /* INDEPENDENT: FMI 3.0's time */
 enum { AFC_T_REAL, AFC_T_INTEGER, AFC_T_BOOLEAN, AFC_T_STRING, AFC_T_NONE };
 
 typedef struct {
@@ -27,6 +27,8 @@ typedef struct {
     const char *start_string;  /* String start */
     int has_min, has_max;      /* the declared range (an Integer's is enforced when set) */
     double min, max;
+    unsigned char structural;  /* FMI 3.0: a structural parameter (UInt64, set in Configuration Mode) */
+    unsigned dim_vr;           /* FMI 3.0: an array, its length the value of this structural parameter; 0: a scalar */
 } afc_variable;
 
 typedef struct {
@@ -70,6 +72,9 @@ typedef struct {
     int (*serialize)(afc_instance *m, void *state, char *bytes, size_t size);
     int (*deserialize)(afc_instance *m, const char *bytes, size_t size, void **state);
     int (*time)(afc_instance *m, double *t);  /* the model's time: the end of its last successful step [s] */
+    /* An array output's values (FMI 3.0): *values (valid until the next call on m) and their
+       count, computed from the model as it is now; NULL for a backend without arrays. */
+    int (*get_array)(afc_instance *m, unsigned vr, const double **values, size_t *n);
 } afc_backend;
 
 /* This binary's backend, ready to instantiate (the Python one starts or finds an interpreter

@@ -23,12 +23,6 @@
 #if defined(_WIN32) && !defined(__USE_MINGW_ANSI_STDIO)
 #define __USE_MINGW_ANSI_STDIO 1  /* C99 printf under mingw-w64 */
 #endif
-#if defined(_WIN32)
-#define WIN32_LEAN_AND_MEAN
-#include <windows.h>
-#else
-#include <pthread.h>
-#endif
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -37,7 +31,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
-#include "backend.h"
+#include "front.h"
 
 /* The instance's states, one bit each, and the calls allowed in them (Reference-FMUs' masks). A
    discarded step leaves the instance in S_STEP_FAILED, from which a master may restore an FMU
@@ -60,29 +54,10 @@ enum { S_INSTANTIATED = 1, S_INIT = 2, S_STEP = 4, S_STEP_FAILED = 8, S_TERMINAT
 #define MASK_fmi2SerializeFMUstate S_ALIVE
 #define MASK_fmi2DeSerializeFMUstate S_ALIVE
 #define MASK_fmi2GetStatus (S_STEP | S_STEP_FAILED | S_TERMINATED)
-#define MAX_VARS 100000u
-#define PATH_LEN 4096
 #define TIME_TOLERANCE 1e-9  /* relative: a master's sum of steps may be a few ulp off the FMU's */
 
-typedef struct { void *model; } State;  /* an fmi2FMUstate: the backend's state object */
-
-typedef struct {
-    fmi2CallbackFunctions cb;
-    char name[256];
-    int state;
-    int stale;  /* values set since the outputs were last computed in Initialization Mode */
-    double time;  /* the end of the last successful step (or the start): where fmi2DoStep goes on */
-    unsigned n_vars;
-    unsigned char *kind, *type;
-    const char **names;
-    double *real;  /* Real values by value reference: the backend's memory */
-    const afc_backend *be;
-    afc_instance *model;
-    State **states;
-    size_t n_states, cap_states;
-    char resources[PATH_LEN];
-    int visible;
-} Guard;
+typedef afc_state_handle State;  /* an fmi2FMUstate */
+typedef afc_guard Guard;         /* an fmi2Component (front.h); host: its fmi2CallbackFunctions */
 
 static const char *STATE_NAMES[] = {"instantiated", "initialization mode", "step mode", "step mode after a discard",
                                     "terminated", "failed"};
@@ -97,75 +72,17 @@ static const char *state_name(int s)
 }
 
 /* ------------------------------------------------------------ logging */
-static void logf_(Guard *g, fmi2Status status, const char *fmt, ...)
+#define logf_ afc_guard_log
+
+/* The host's logger. */
+static void emit(afc_guard *g, int status, const char *category, const char *text)
 {
-    char msg[2048];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
-    if (g->cb.logger)
-        g->cb.logger(g->cb.componentEnvironment, g->name, status,
-                     status == fmi2OK ? "logAll" : status == fmi2Discard ? "logStatusDiscard" : "logStatusError",
-                     "%s", msg);
+    const fmi2CallbackFunctions *cb = g->host;
+    if (cb && cb->logger)
+        cb->logger(cb->componentEnvironment, g->name, (fmi2Status)status, category, "%s", text);
 }
 
-/* The backend's messages (the model's log, exceptions). */
-static void backend_log(void *ctx, int status, const char *category, const char *message)
-{
-    Guard *g = ctx;
-    if (g->cb.logger)
-        g->cb.logger(g->cb.componentEnvironment, g->name, (fmi2Status)status, category, "%s", message);
-}
-
-/* ------------------------------------------------- the live instances */
-#if defined(_WIN32)
-static SRWLOCK LIVE_LOCK = SRWLOCK_INIT;
-#define LOCK() AcquireSRWLockExclusive(&LIVE_LOCK)
-#define UNLOCK() ReleaseSRWLockExclusive(&LIVE_LOCK)
-#else
-static pthread_mutex_t LIVE_LOCK = PTHREAD_MUTEX_INITIALIZER;
-#define LOCK() pthread_mutex_lock(&LIVE_LOCK)
-#define UNLOCK() pthread_mutex_unlock(&LIVE_LOCK)
-#endif
-/* The one piece of shared state: which pointers are live instances (so that a freed or foreign
-   pointer is refused without being read), under a lock. */
-static Guard **LIVE;
-static size_t N_LIVE, CAP_LIVE;
-
-static int live_add(Guard *g)
-{
-    int ok = 1;
-    LOCK();
-    if (N_LIVE == CAP_LIVE) {
-        size_t cap = CAP_LIVE ? 2 * CAP_LIVE : 16;
-        Guard **grown = realloc(LIVE, cap * sizeof *grown);
-        if (grown) LIVE = grown, CAP_LIVE = cap; else ok = 0;
-    }
-    if (ok) LIVE[N_LIVE++] = g;
-    UNLOCK();
-    return ok;
-}
-
-static void live_remove(Guard *g)
-{
-    LOCK();
-    for (size_t i = 0; i < N_LIVE; ++i)
-        if (LIVE[i] == g) { LIVE[i] = LIVE[--N_LIVE]; break; }
-    UNLOCK();
-}
-
-/* c if it is a live instance of this library, else NULL (c itself is never read then). */
-static Guard *live(fmi2Component c)
-{
-    Guard *found = NULL;
-    if (!c) return NULL;
-    LOCK();
-    for (size_t i = 0; i < N_LIVE; ++i)
-        if (LIVE[i] == c) { found = c; break; }
-    UNLOCK();
-    return found;
-}
+#define live(c) afc_live(c)
 
 /* The instance, and the call allowed in its state; else fmi2Error (logged when there is an
    instance to log to). */
@@ -178,58 +95,6 @@ static fmi2Status refuse(Guard *g, const char *what)
 {
     logf_(g, fmi2Error, "%s is not allowed in %s (FMI 2.0 state machine)", what, state_name(g->state));
     return fmi2Error;
-}
-
-/* ------------------------------------------------------ resources */
-static int hex(int c) { return c >= '0' && c <= '9' ? c - '0' : (c | 32) >= 'a' && (c | 32) <= 'f' ? (c | 32) - 'a' + 10 : -1; }
-
-static int uri_to_path(const char *uri, char *out, size_t n)
-{
-    const char *p = uri;
-    if (strncmp(p, "file://", 7) == 0) {
-        p += 7;
-        if (strncmp(p, "localhost", 9) == 0) p += 9;
-    } else if (strncmp(p, "file:", 5) == 0) {
-        p += 5;
-    }
-#if defined(_WIN32)
-    if (p[0] == '/' && p[1] && p[2] == ':') p += 1;  /* file:///C:/dir -> C:/dir */
-#endif
-    size_t j = 0;
-    for (; *p && j + 1 < n; ++p) {
-        if (*p == '%' && hex(p[1]) >= 0 && hex(p[2]) >= 0) {
-            out[j++] = (char)(hex(p[1]) * 16 + hex(p[2]));
-            p += 2;
-        } else {
-            out[j++] = *p;
-        }
-    }
-    out[j] = 0;
-    while (j > 0 && (out[j - 1] == '/' || out[j - 1] == '\\')) out[--j] = 0;
-    return j > 0;
-}
-
-/* The lookup arrays by value reference, from the generated table. */
-static int load_table(Guard *g)
-{
-    const afc_model_info *info = &AFC_MODEL_INFO;
-    unsigned n = info->n_values;
-    if (n == 0 || n > MAX_VARS) return 0;
-    g->kind = malloc(n);
-    g->type = malloc(n);
-    g->names = calloc(n, sizeof *g->names);
-    if (!g->kind || !g->type || !g->names) return 0;
-    memset(g->kind, AFC_K_NONE, n);
-    memset(g->type, AFC_T_NONE, n);
-    for (unsigned i = 0; i < info->n_vars; i++) {
-        const afc_variable *v = &info->vars[i];
-        if (v->vr >= n) continue;
-        g->kind[v->vr] = v->kind;
-        g->type[v->vr] = v->type;
-        g->names[v->vr] = v->name;
-    }
-    g->n_vars = n;
-    return 1;
 }
 
 /* --------------------------------------------------------------- checks */
@@ -283,14 +148,7 @@ static fmi2Status check_set(Guard *g, const fmi2ValueReference vr[], size_t nvr,
     return fmi2OK;
 }
 
-/* The first Real output that is not finite, or 0 (value reference 0 is fmu_status, an Integer). */
-static unsigned non_finite_output(Guard *g)
-{
-    for (unsigned r = 0; r < g->n_vars; ++r)
-        if (g->kind[r] == AFC_K_OUTPUT && g->type[r] == AFC_T_REAL && !isfinite(g->real[r]))
-            return r;
-    return 0;
-}
+#define non_finite_output afc_non_finite_output
 
 /* In Initialization Mode, an output read after values were set is computed from them first. */
 static fmi2Status before_get(Guard *g, int any_output)
@@ -314,66 +172,16 @@ static void after_set(Guard *g)
 }
 
 /* --------------------------------------------------------------- states */
-static long find_state(Guard *g, const void *st)
-{
-    for (size_t i = 0; i < g->n_states; ++i)
-        if (g->states[i] == st) return (long)i;
-    return -1;
-}
-
-static State *new_state(Guard *g)
-{
-    if (g->n_states == g->cap_states) {
-        size_t cap = g->cap_states ? 2 * g->cap_states : 8;
-        State **grown = realloc(g->states, cap * sizeof *grown);
-        if (!grown) return NULL;
-        g->states = grown;
-        g->cap_states = cap;
-    }
-    State *h = calloc(1, sizeof *h);
-    if (h) g->states[g->n_states++] = h;
-    return h;
-}
-
-static void drop_state(Guard *g, long i)
-{
-    State *h = g->states[i];
-    if (h->model) g->be->free_state(h->model);
-    free(h);
-    g->states[i] = g->states[--g->n_states];
-}
-
-/* The registered handle a host passed, or NULL with a logged reason. */
-static State *known_state(Guard *g, const char *call, fmi2FMUstate st)
-{
-    long i = st ? find_state(g, st) : -1;
-    if (i < 0) {
-        logf_(g, fmi2Error, "%s: %s", call, st ? "not an FMU state of this instance (freed, or another "
-              "instance's)" : "no FMU state given");
-        return NULL;
-    }
-    return g->states[i];
-}
-
-static void free_guard(Guard *g)
-{
-    while (g->n_states) drop_state(g, (long)g->n_states - 1);
-    if (g->model) g->be->free_instance(g->model);
-    free(g->states);
-    free(g->kind);
-    free(g->type);
-    free(g->names);
-    free(g);
-}
+#define find_state afc_find_state
+#define new_state afc_new_state
+#define drop_state afc_drop_state
+#define known_state afc_known_state
+#define free_guard afc_free_guard
+#define make_model afc_make_model
 
 /* ------------------------------------------------------------------ API */
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
-
-static afc_instance *make_model(Guard *g)
-{
-    return g->be->instantiate(&AFC_MODEL_INFO, g->resources, g->name, g->visible, &g->real, backend_log, g);
-}
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                               fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
@@ -383,7 +191,10 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (!functions) return NULL;  /* nowhere to say why */
     Guard *g = calloc(1, sizeof(Guard));
     if (!g) return NULL;
-    g->cb = *functions;
+    fmi2CallbackFunctions *cb = malloc(sizeof *cb);
+    if (!cb) { free(g); return NULL; }
+    *cb = *functions;
+    g->host = cb, g->emit = emit;
     snprintf(g->name, sizeof g->name, "%s", instanceName ? instanceName : "?");
     if (!instanceName || !instanceName[0]) {
         logf_(g, fmi2Error, "fmi2Instantiate: no instance name given");
@@ -394,11 +205,11 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
               (int)fmuType);
         goto fail;
     }
-    if (!fmuResourceLocation || !uri_to_path(fmuResourceLocation, g->resources, sizeof g->resources)) {
+    if (!fmuResourceLocation || !afc_uri_to_path(fmuResourceLocation, g->resources, sizeof g->resources)) {
         logf_(g, fmi2Error, "fmi2Instantiate: no resource location given");
         goto fail;
     }
-    if (!load_table(g)) {
+    if (!afc_load_table(g)) {
         logf_(g, fmi2Error, "fmi2Instantiate: out of memory for the variable table");
         goto fail;
     }
@@ -407,7 +218,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
               fmuGUID ? fmuGUID : "NULL", AFC_MODEL_INFO.guid);
         goto fail;
     }
-    if (!(g->be = afc_open_backend(&AFC_MODEL_INFO, g->resources, backend_log, g))) goto fail;
+    if (!(g->be = afc_open_backend(&AFC_MODEL_INFO, g->resources, afc_guard_backend_log, g))) goto fail;
     g->visible = visible;
     g->model = make_model(g);
     if (!g->model) {
@@ -416,7 +227,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     }
     g->state = S_INSTANTIATED;
     g->stale = 1;
-    if (!live_add(g)) {
+    if (!afc_live_add(g)) {
         logf_(g, fmi2Error, "fmi2Instantiate: out of memory");
         goto fail;
     }
@@ -430,7 +241,7 @@ void fmi2FreeInstance(fmi2Component c)
 {
     Guard *g = live(c);
     if (!g) return;
-    live_remove(g);
+    afc_live_remove(g);
     free_guard(g);
 }
 

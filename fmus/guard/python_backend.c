@@ -197,7 +197,7 @@ static int model_time(afc_instance *m, double *t) { return BRIDGE->time(S(m), t)
 static const afc_backend PYTHON = {
     instantiate, free_instance, setup_experiment, enter_initialization, exit_initialization, terminate,
     initial_outputs, do_step, get_ints, set_ints, get_bools, set_bools, get_strings, set_strings, get_state,
-    set_state, free_state, serialized_size, serialize, deserialize, model_time,
+    set_state, free_state, serialized_size, serialize, deserialize, model_time, NULL,
 };
 
 const afc_backend *afc_open_backend(const afc_model_info *info, const char *resources, afc_log_fn log, void *ctx)

@@ -5,6 +5,22 @@
 #include "afc_vr.h"
 #include "native.h"
 
+#ifdef VR_cp
+/* The FMI 3.0 FMU's arrays (afc_vr.h names them there only): cp of the last published result is
+   kept (and saved in the FMU state); the contour and the wake are read from the solver when a
+   host asks for them. */
+typedef struct {
+    double *cp;            /* n_panels values, 0 before the flow starts */
+    long n;
+    double delta;          /* the flap angle of the published result [rad] */
+    double *out;           /* the array handed out last */
+    size_t out_cap;
+    double *wake;          /* the whole wake, x, y, gamma, when it outgrows wake_capacity */
+    size_t wake_cap;
+    long warned;           /* the wake size last warned about (0: none) */
+} arrays;
+#endif
+
 typedef struct {
     afc_solver *solver;
     /* the parameters the solver was made from (a master may iterate in Initialization Mode:
@@ -15,6 +31,9 @@ typedef struct {
     double key_reals[6];
     int flowing;
     double area_q, chord;  /* dynamic pressure times reference area per (m/s)^2 [kg/m], chord [m] */
+#ifdef VR_cp
+    arrays arr;
+#endif
 } aero;
 
 static const unsigned KEY_STRINGS[5] = {VR_airfoil, VR_start_mode, VR_wake_model, VR_kernels, VR_method};
@@ -48,7 +67,15 @@ static void forget(aero *a)
     a->has_key = 0;
 }
 
-static void release(afc_native *n) { forget(n->data); }
+static void release(afc_native *n)
+{
+    aero *a = n->data;
+    forget(a);
+#ifdef VR_cp
+    free(a->arr.cp), free(a->arr.out), free(a->arr.wake);
+    memset(&a->arr, 0, sizeof a->arr);
+#endif
+}
 
 /* _airspeed */
 static afc_status airspeed(double u, double w, int running, double *speed, afc_message *msg)
@@ -64,6 +91,19 @@ static afc_status airspeed(double u, double w, int running, double *speed, afc_m
     return AFC_OK;
 }
 
+#ifdef VR_cp
+/* The published result's cp (solver NULL: the air at rest, 0) and flap angle. */
+static void keep_cp(afc_native *n, const afc_solver *solver)
+{
+    aero *a = n->data;
+    long count = 0;
+    const double *cp = solver ? afc_solver_cp(solver, &count) : NULL;
+    for (long i = 0; i < a->arr.n; i++)
+        a->arr.cp[i] = cp && i < count ? cp[i] : 0.0;
+    a->arr.delta = REAL(n, VR_delta);
+}
+#endif
+
 /* _publish: the loads of a result, or (r NULL) of the air at rest */
 static void publish(afc_native *n, const afc_step_result *r, double u, double w)
 {
@@ -74,8 +114,14 @@ static void publish(afc_native *n, const afc_step_result *r, double u, double w)
         v[VR_alpha] = atan2(w, u), v[VR_V] = afc_py_hypot(u, w);
         v[VR_L] = v[VR_D] = v[VR_M] = v[VR_Gamma] = 0.0;
         INT(n, VR_n_wake) = INT(n, VR_shed_iterations) = 0;
+#ifdef VR_cp
+        keep_cp(n, NULL);
+#endif
         return;
     }
+#ifdef VR_cp
+    keep_cp(n, a->solver);
+#endif
     const double qs = a->area_q * (u * u + w * w);
     v[VR_CL] = r->cl, v[VR_CD] = r->cd, v[VR_CM] = r->cm;
     v[VR_CL_pressure] = r->cl_pressure, v[VR_CD_pressure] = r->cd_pressure, v[VR_CM_pressure] = r->cm_pressure;
@@ -173,6 +219,101 @@ done:
     return st;
 }
 
+#ifdef VR_cp
+/* The arrays' sizes: the structural parameters agree with each other and with the section. */
+static afc_status size_arrays(afc_native *n, afc_message *msg)
+{
+    aero *a = n->data;
+    long panels = 0;
+    afc_solver_cp(a->solver, &panels);
+    if (INT(n, VR_n_nodes) != INT(n, VR_n_panels) + 1)
+        return afc_fail(msg, AFC_ERROR, "structural parameter n_nodes = %lld must be n_panels + 1 = %lld (the "
+                        "contour arrays' length): set both", INT(n, VR_n_nodes), INT(n, VR_n_panels) + 1);
+    if (panels != INT(n, VR_n_panels))
+        return afc_fail(msg, AFC_ERROR, "the section has %ld panels, not n_panels = %lld", panels, INT(n, VR_n_panels));
+    if (a->arr.n != panels) {
+        double *cp = calloc((size_t)panels, sizeof(double));
+        if (!cp)
+            return afc_fail(msg, AFC_NO_MEMORY, "out of memory for cp");
+        free(a->arr.cp);
+        a->arr.cp = cp, a->arr.n = panels;
+    }
+    return AFC_OK;
+}
+
+/* Room for count values in the array handed out. */
+static double *out_buffer(aero *a, size_t count, afc_message *msg)
+{
+    if (count > a->arr.out_cap) {
+        double *grown = realloc(a->arr.out, count * sizeof(double));
+        if (!grown) {
+            afc_fail(msg, AFC_NO_MEMORY, "out of memory for an array of %zu values", count);
+            return NULL;
+        }
+        a->arr.out = grown, a->arr.out_cap = count;
+    }
+    return a->arr.out;
+}
+
+/* The wake arrays: its newest wake_capacity vortices in the chord frame, the rest 0. */
+static afc_status wake_array(afc_native *n, unsigned vr, double *out, size_t cap, afc_message *msg)
+{
+    aero *a = n->data;
+    const long k = a->flowing ? afc_solver_wake_size(a->solver) : 0;
+    const size_t total = (size_t)k;
+    if (total > a->arr.wake_cap) {
+        double *grown = realloc(a->arr.wake, 3 * total * sizeof(double));
+        if (!grown)
+            return afc_fail(msg, AFC_NO_MEMORY, "out of memory for the wake's %ld vortices", k);
+        a->arr.wake = grown, a->arr.wake_cap = total;
+    }
+    double *x = a->arr.wake, *y = x + total, *g = y + total;
+    if (k)
+        afc_solver_wake(a->solver, 1, x, y, g, k);
+    if (total > cap && k != a->arr.warned) {
+        char text[300];
+        snprintf(text, sizeof text, "the wake holds %ld free vortices, more than wake_capacity = %zu: wake_x, wake_y "
+                 "and wake_gamma hold the %zu newest (n_wake counts them all; set wake_capacity larger in "
+                 "Configuration Mode for all)", k, cap, cap);
+        afc_warn(n, text);
+        a->arr.warned = k;
+    }
+    const double *src = vr == VR_wake_x ? x : vr == VR_wake_y ? y : g;
+    const size_t first = total > cap ? total - cap : 0, valid = total - first;
+    memcpy(out, src + first, valid * sizeof(double));
+    memset(out + valid, 0, (cap - valid) * sizeof(double));
+    return AFC_OK;
+}
+
+static afc_status array(afc_native *n, unsigned vr, const double **values, size_t *count, afc_message *msg)
+{
+    aero *a = n->data;
+    if (!n->built || !a->solver)
+        return afc_fail(msg, AFC_ERROR, "no model: the arrays exist after initialization");
+    if (vr == VR_cp) {
+        *values = a->arr.cp, *count = (size_t)a->arr.n;
+        return AFC_OK;
+    }
+    if (vr == VR_x_nodes || vr == VR_y_nodes) {
+        long size = 0;
+        const double *p = afc_solver_body(a->solver, a->arr.delta, vr == VR_x_nodes ? "x" : "y", &size, msg);
+        if (!p)
+            return AFC_ERROR;
+        *values = p, *count = (size_t)size;
+        return AFC_OK;
+    }
+    if (vr == VR_wake_x || vr == VR_wake_y || vr == VR_wake_gamma) {
+        const size_t cap = (size_t)INT(n, VR_wake_capacity);
+        double *out = out_buffer(a, cap, msg);
+        afc_status st = out ? wake_array(n, vr, out, cap, msg) : AFC_NO_MEMORY;
+        if (!st)
+            *values = out, *count = cap;
+        return st;
+    }
+    return afc_fail(msg, AFC_ERROR, "%s is not an array", afc_var_name(n, vr));
+}
+#endif
+
 static afc_status build(afc_native *n, afc_message *msg)
 {
     aero *a = n->data;
@@ -185,6 +326,10 @@ static afc_status build(afc_native *n, afc_message *msg)
     a->area_q = 0.5 * REAL(n, VR_rho) * REAL(n, VR_chord) * span;
     a->chord = REAL(n, VR_chord);
     a->flowing = 0;
+#ifdef VR_cp
+    if ((st = size_arrays(n, msg)))
+        return st;
+#endif
     const afc_kinematics k = inputs(n);
     if ((st = airspeed(k.u, k.w, 0, &speed, msg)))
         return st;
@@ -221,6 +366,11 @@ static afc_status advance(afc_native *n, double t, double h, afc_message *msg)
 static void save(const afc_native *n, afc_writer *w)
 {
     const aero *a = n->data;
+#ifdef VR_cp  /* the published cp and flap angle */
+    afc_put_u32(w, (unsigned long)a->arr.n);
+    afc_put_f64s(w, a->arr.cp, (size_t)a->arr.n);
+    afc_put_f64(w, a->arr.delta);
+#endif
     afc_put_u32(w, (unsigned long)a->flowing);
     if (!a->flowing)
         return;
@@ -236,7 +386,8 @@ static void save(const afc_native *n, afc_writer *w)
     free(buf);
 }
 
-static afc_status restore(afc_native *n, afc_reader *r, afc_message *msg)
+/* The flow flag and the solver's state. */
+static afc_status restore_flow(afc_native *n, afc_reader *r, afc_message *msg)
 {
     aero *a = n->data;
     const unsigned long flowing = afc_get_u32(r);
@@ -259,4 +410,35 @@ static afc_status restore(afc_native *n, afc_reader *r, afc_message *msg)
     return AFC_OK;
 }
 
-const afc_native_model AFC_NATIVE_MODEL = {sizeof(aero), build, advance, release, save, restore};
+#ifdef VR_cp
+/* The published cp and flap angle first, taken only when the flow's state is. */
+static afc_status restore(afc_native *n, afc_reader *r, afc_message *msg)
+{
+    aero *a = n->data;
+    const unsigned long panels = afc_get_u32(r);
+    if (r->failed || panels != (unsigned long)a->arr.n)
+        return afc_fail(msg, AFC_ERROR, "the state's cp has %lu values, this model %ld", panels, a->arr.n);
+    double *cp = malloc((panels + 1) * sizeof(double));
+    if (!cp)
+        return afc_fail(msg, AFC_NO_MEMORY, "out of memory reading the state");
+    afc_status st = afc_get_f64s(r, cp, panels) ? AFC_OK : afc_fail(msg, AFC_ERROR, "truncated state: cp");
+    cp[panels] = afc_get_f64(r);  /* the flap angle */
+    for (unsigned long i = 0; !st && i <= panels; i++)
+        if (r->failed || !isfinite(cp[i]))
+            st = afc_fail(msg, AFC_ERROR, "the state's cp or flap angle is truncated or not finite");
+    if (!st && !(st = restore_flow(n, r, msg))) {
+        memcpy(a->arr.cp, cp, panels * sizeof(double));
+        a->arr.delta = cp[panels];
+    }
+    free(cp);
+    return st;
+}
+#else
+static afc_status restore(afc_native *n, afc_reader *r, afc_message *msg) { return restore_flow(n, r, msg); }
+#endif
+
+#ifdef VR_cp
+const afc_native_model AFC_NATIVE_MODEL = {sizeof(aero), build, advance, release, save, restore, array};
+#else
+const afc_native_model AFC_NATIVE_MODEL = {sizeof(aero), build, advance, release, save, restore, NULL};
+#endif

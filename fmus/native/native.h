@@ -25,6 +25,8 @@ typedef struct {
     /* The model's evolving state (save) and its checked restore (nothing changed on failure). */
     void (*save)(const afc_native *n, afc_writer *w);
     afc_status (*restore)(afc_native *n, afc_reader *r, afc_message *msg);
+    /* An FMI 3.0 array output's values as the model is now and their count (NULL: no arrays). */
+    afc_status (*array)(afc_native *n, unsigned vr, const double **values, size_t *count, afc_message *msg);
 } afc_native_model;
 
 extern const afc_native_model AFC_NATIVE_MODEL;

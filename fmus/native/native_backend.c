@@ -623,10 +623,24 @@ static int model_time(afc_instance *m, double *t)
     return OK;
 }
 
+/* An array output (FMI 3.0): the adapter computes it from the model as it is now. */
+static int get_array(afc_instance *m, unsigned vr, const double **values, size_t *count)
+{
+    afc_message msg;
+    afc_status st = AFC_NATIVE_MODEL.array ? AFC_NATIVE_MODEL.array(N, vr, values, count, &msg)
+                    : afc_fail(&msg, AFC_ERROR, "this model has no arrays");
+    if (st) {
+        char what[200];
+        snprintf(what, sizeof what, "get %s", afc_var_name(N, vr));
+        return fail(N, st, what, &msg);
+    }
+    return OK;
+}
+
 static const afc_backend NATIVE = {
     instantiate, free_instance, setup_experiment, enter_initialization, exit_initialization, terminate,
     initial_outputs, do_step, get_ints, set_ints, get_bools, set_bools, get_strings, set_strings, get_state,
-    set_state, free_state, serialized_size, serialize, deserialize, model_time,
+    set_state, free_state, serialized_size, serialize, deserialize, model_time, get_array,
 };
 
 const afc_backend *afc_open_backend(const afc_model_info *info, const char *resources, afc_log_fn log, void *ctx)

@@ -58,4 +58,4 @@ static afc_status restore(afc_native *n, afc_reader *r, afc_message *msg)
     return AFC_OK;
 }
 
-const afc_native_model AFC_NATIVE_MODEL = {sizeof(section), build, advance, NULL, save, restore};
+const afc_native_model AFC_NATIVE_MODEL = {sizeof(section), build, advance, NULL, save, restore, NULL};
