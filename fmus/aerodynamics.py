@@ -69,8 +69,8 @@ FMI3_VARIABLES = (
     Var("wake_capacity", 36, "fixed", "Integer", 4096, structural=True, min=1, max=1000000,
         description="length of the wake arrays: the newest wake_capacity free vortices (a warning says when "
                     "the wake holds more)"),
-    Var("n_nodes", 37, "fixed", "Integer", 101, structural=True, min=9, max=2001,
-        description="length of the contour arrays: must be n_panels + 1"),
+    Var("n_nodes", 37, "fixed", "Integer", 101, structural=True, min=9, max=2001, follows=("n_panels", 1),
+        description="length of the contour arrays: must be n_panels + 1 (set it with n_panels)"),
     Var("cp", 38, "output", **LOADS, unit="1", dims=("n_panels",),
         description="pressure coefficient at the given panels' midpoints (0 before the flow starts)"),
     Var("x_nodes", 39, "output", depends=("delta",), initial_depends=("delta", PARAMETERS), unit="m",

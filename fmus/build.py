@@ -276,7 +276,7 @@ def model_description(model: str, cls, guid: str, digest: str, sources: tuple[st
 
 
 def build_fmus(out_dir: str | os.PathLike = "build/fmus", adapters: dict | None = None, standalone: bool = False,
-               platforms=None) -> list[Path]:
+               platforms=None, fmi=(2,)) -> list[Path]:
     """Build Aerodynamics.fmu, BodyDynamics.fmu, Controller.fmu and TypicalSection.fmu into ``out_dir``:
     the Python FMUs (the default), or the standalone ones (:mod:`fmus.standalone`).
 
@@ -297,6 +297,8 @@ def build_fmus(out_dir: str | os.PathLike = "build/fmus", adapters: dict | None 
     platforms : sequence of str, optional
         The standalone FMUs' binaries: ``linux64``, ``win64`` (default both; win64 where mingw-w64
         is installed).
+    fmi : sequence of int
+        FMI versions: 2 (default) and/or 3 (standalone only; into ``out_dir/fmi3``).
 
     Returns
     -------
@@ -312,7 +314,9 @@ def build_fmus(out_dir: str | os.PathLike = "build/fmus", adapters: dict | None 
         from .standalone import DEFAULT_PLATFORMS, build_standalone
         if adapters:
             raise BuildError("adapters are Python models: build them as Python FMUs (standalone=False)")
-        return build_standalone(out_dir, platforms or DEFAULT_PLATFORMS)
+        return build_standalone(out_dir, platforms or DEFAULT_PLATFORMS, fmi=fmi)
+    if tuple(fmi) != (2,):
+        raise BuildError("the Python FMUs are FMI 2.0 only: FMI 3.0 FMUs are standalone (add --standalone)")
     out = Path(out_dir).resolve()
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
     extra = [f"{m}={Path(p).resolve()}" for m, p in (adapters or {}).items()]
@@ -337,25 +341,44 @@ def is_current(path: str | os.PathLike) -> bool:
         return False
 
 
-def ensure_built(out_dir: str | os.PathLike = "build/fmus", say=None, standalone: bool = False) -> list[Path]:
+def ensure_built(out_dir: str | os.PathLike = "build/fmus", say=None, standalone: bool = False,
+                 fmi: int = 2) -> list[Path]:
     """The project's FMUs in ``out_dir``, (re)built when one is missing or stale.
 
     Parameters
     ----------
     out_dir : path
-        Their folder.
+        Their folder (the FMI 3.0 ones are in its ``fmi3/`` subfolder).
     say : callable, optional
         Called with a one-line message when a build starts.
     standalone : bool
         The standalone FMUs (for the platforms whose compilers this machine has).
+    fmi : {2, 3}
+        Their FMI version (3: standalone only).
     """
     out = Path(out_dir)
-    paths = [out / f"{m}.fmu" for m in MODELS]
-    if not all(p.exists() and is_current(p) and is_standalone(p) == standalone for p in paths):
+    paths = [fmu_path(out, m, fmi) for m in MODELS]
+    if not all(p.exists() and is_current(p) and is_standalone(p) == standalone and fmi_version(p) == fmi
+               for p in paths):
         if say:
-            say(f"building the {'standalone ' if standalone else ''}FMUs into {out}")
-        paths = build_fmus(out, standalone=standalone)
+            say(f"building the {'standalone ' if standalone else ''}FMI {fmi}.0 FMUs into {paths[0].parent}")
+        paths = build_fmus(out, standalone=standalone, fmi=(fmi,))
     return paths
+
+
+def fmu_path(out_dir, model: str, fmi: int = 2) -> Path:
+    """Where the build puts a model's FMU of FMI version ``fmi`` in ``out_dir``."""
+    return Path(out_dir) / ("fmi3" if fmi == 3 else "") / f"{model}.fmu"
+
+
+def fmi_version(path: str | os.PathLike) -> int | None:
+    """The FMI major version of the FMU at ``path`` (None if it cannot be read)."""
+    try:
+        with zipfile.ZipFile(path) as z:
+            head = z.read("modelDescription.xml")[:2000]
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return None
+    return 3 if b'fmiVersion="3.0"' in head else 2 if b'fmiVersion="2.0"' in head else None
 
 
 def is_standalone(path: str | os.PathLike) -> bool:

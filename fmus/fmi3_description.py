@@ -44,9 +44,12 @@ def _variable(parent, v, vr_of) -> None:
     if v.kind != "output" and v.type != "String":
         attrs["start"] = _start(v)
     node = ET.SubElement(parent, v.type3, attrs)
-    if v.optional:  # a master may leave it at its start value (read by orchestrator.fmu)
+    if v.optional or v.follows:  # read by orchestrator.fmu
         note = ET.SubElement(ET.SubElement(node, "Annotations"), "Annotation", {"type": TOOL})
-        ET.SubElement(note, "Input", {"optional": "true"})
+        if v.optional:  # a master may leave it at its start value
+            ET.SubElement(note, "Input", {"optional": "true"})
+        if v.follows:  # a master sets it from the other
+            ET.SubElement(note, "Follows", {"variable": v.follows[0], "offset": str(v.follows[1])})
     for name in v.dims:
         ET.SubElement(node, "Dimension", {"valueReference": str(vr_of[name])})
     if v.kind != "output" and v.type == "String":

@@ -89,6 +89,9 @@ class Var:
     dims : tuple of str
         FMI 3.0 array outputs (declared in an adapter's ``FMI3_VARIABLES``): the structural
         parameter giving the array's length (one dimension).
+    follows : (str, int), optional
+        A structural parameter that must equal another plus an offset (the FMU checks it); an
+        annotation tells our master to set it so.
     """
 
     name: str
@@ -106,6 +109,7 @@ class Var:
     optional: bool = False
     structural: bool = False
     dims: tuple[str, ...] = ()
+    follows: tuple[str, int] | None = None
 
     def __post_init__(self):
         if isinstance(self.vr, bool) or not isinstance(self.vr, int) or not 1 <= self.vr < 100000:

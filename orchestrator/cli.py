@@ -99,6 +99,9 @@ def _build_parser() -> argparse.ArgumentParser:
     build.add_argument("--platforms", default=None, metavar="LIST",
                        help="with --standalone: the binaries' platforms, comma-separated (default linux64,win64; "
                             "win64 needs mingw-w64)")
+    build.add_argument("--fmi", default="2", metavar="LIST",
+                       help="with --standalone: FMI versions, 2 and/or 3 comma-separated (default 2); the FMI 3.0 "
+                            "FMUs go into the fmi3/ subfolder of the output folder")
     return parser
 
 
@@ -112,10 +115,15 @@ def add_fmu_options(parser) -> None:
     parser.add_argument("--fmu-dir", default=None,
                         help=f"where the FMUs are built (default {FMU_DIRS[False]}, with --standalone "
                              f"{FMU_DIRS[True]})")
+    parser.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                        help="the FMUs' FMI version (default 2; 3 needs --standalone: the FMI 3.0 FMUs in the "
+                             "fmi3/ subfolder of the FMU folder)")
 
 
 def fmu_folder(args) -> str:
     """The FMU folder a command's options name."""
+    if getattr(args, "fmi", 2) == 3 and not args.standalone:
+        raise CliError("--fmi 3: the FMI 3.0 FMUs are the standalone ones: add --standalone")
     return args.fmu_dir or FMU_DIRS[args.standalone]
 
 
@@ -180,8 +188,13 @@ def run_build(args) -> int:
         platforms = tuple(dict.fromkeys(p.strip() for p in args.platforms.split(",") if p.strip()))
         if not platforms:
             raise CliError(f"--platforms {args.platforms!r}: name at least one of linux64, win64")
+    versions = tuple(dict.fromkeys(v.strip() for v in args.fmi.split(",") if v.strip()))
+    if not versions or any(v not in ("2", "3") for v in versions):
+        raise CliError(f"--fmi {args.fmi!r}: expected 2, 3 or 2,3")
+    if "3" in versions and not args.standalone:
+        raise CliError("--fmi 3: the FMI 3.0 FMUs are the standalone ones: add --standalone")
     try:
-        paths = build_fmus(out, standalone=args.standalone, platforms=platforms)
+        paths = build_fmus(out, standalone=args.standalone, platforms=platforms, fmi=tuple(map(int, versions)))
     except BuildError as exc:
         raise CliError(str(exc)) from None
     except OSError as exc:
@@ -207,12 +220,12 @@ def scenario_path(spec: str):
     raise CliError(f"unknown scenario {spec!r}: give a .toml path or one of {names}")
 
 
-def fmu_resolver(fmu_dir: str, standalone: bool = False):
+def fmu_resolver(fmu_dir: str, standalone: bool = False, fmi: int = 2):
     """Map a model name to a built FMU in ``fmu_dir``, (re)building the FMUs (the standalone ones
-    if ``standalone``) when one is missing, stale or of the other kind."""
+    if ``standalone``, of FMI version ``fmi``) when one is missing, stale or of the other kind."""
     from pathlib import Path
 
-    from fmus.build import MODELS, ensure_built  # the CLI may dispatch to the build
+    from fmus.build import MODELS, ensure_built, fmu_path  # the CLI may dispatch to the build
 
     state = {}
 
@@ -226,8 +239,8 @@ def fmu_resolver(fmu_dir: str, standalone: bool = False):
             raise CliError(f"unknown FMU {name!r}: expected one of {', '.join(MODELS)} or an .fmu path")
         if "paths" not in state:
             state["paths"] = ensure_built(fmu_dir, say=lambda text: print(text, file=sys.stderr),
-                                          standalone=standalone)
-        return Path(fmu_dir) / f"{name}.fmu"
+                                          standalone=standalone, fmi=fmi)
+        return fmu_path(fmu_dir, name, fmi)
 
     return resolve
 
@@ -260,7 +273,7 @@ def run_scenario(args) -> int:
 
     path = scenario_path(args.scenario)
     try:
-        system, info = load(path, fmu_resolver(fmu_folder(args), args.standalone))
+        system, info = load(path, fmu_resolver(fmu_folder(args), args.standalone, args.fmi))
     except ScenarioError as exc:
         raise CliError(str(exc)) from None
     if args.step is not None:
@@ -324,8 +337,10 @@ def run_export_ssp(args) -> int:
     from .system import ScenarioError
 
     path = scenario_path(args.scenario)
+    if args.fmi == 3:
+        raise CliError("export-ssp: the SSP 1.0 archive is written with the FMI 2.0 FMUs: drop --fmi 3")
     try:
-        system, info = load(path, fmu_resolver(fmu_folder(args), args.standalone))
+        system, info = load(path, fmu_resolver(fmu_folder(args), args.standalone, args.fmi))
         if "sweep" in info:
             raise ScenarioError("a sweep has no SSP form: export a coupled scenario")
         out = export_ssp(system, args.output, info["name"])

@@ -41,7 +41,7 @@ class Port(ctypes.Structure):
                 ("out_vr", _P), ("out", _P), ("n_out", ctypes.c_size_t),
                 ("n_copies", ctypes.c_size_t), ("copy_to", _P), ("copy_from", _P), ("copy_at", _P),
                 ("n_signals", ctypes.c_size_t), ("signal_to", _P), ("signal_slot", ctypes.c_size_t),
-                ("wall", ctypes.c_double)]
+                ("wall", ctypes.c_double), ("fmi3", ctypes.c_int)]
 
 
 class Outcome(ctypes.Structure):
@@ -54,7 +54,7 @@ class Read(ctypes.Structure):
     """``afx_read``: a recorded value read on its own, with fmi2GetReal or (if set) fmi2GetInteger."""
 
     _fields_ = [("component", _P), ("get_real", _P), ("get_integer", _P), ("vr", ctypes.c_uint),
-                ("port", ctypes.c_long)]
+                ("port", ctypes.c_long), ("fmi3", ctypes.c_int), ("count", ctypes.c_size_t)]
 
 
 def _digest(source: Path) -> str:
@@ -136,9 +136,10 @@ class FixedSteps:
         The instances in stepping order, with their FMI functions, arrays, copies and signals.
     recorded : list of ctypes arrays
         The arrays whose values make a recorded row, in order (the wiring's layout).
-    reads : list of (int, fmpy FMU2Slave, int, bool)
+    reads : list of (int, orchestrator.fmu slave, int, bool, int)
         The values then read one by one: the port's position in ``ports``, its instance, the
-        value reference, and whether it is an Integer (else a Real).
+        value reference, whether it is an Integer (else a Real), and its values (an FMI 3.0
+        array's length, else 1).
     jacobi : bool
         Every instance's inputs are set before any steps (else each just before it steps).
     no_set_prior : int
@@ -154,7 +155,7 @@ class FixedSteps:
         self._structs = (Port * len(self.ports))()
         self.signals = []  # (signal, evaluated at the step's end) per slot, in slot order
         for s, port in zip(self._structs, self.ports):
-            s.component, (s.set, s.step, s.get) = port.c.value, port.functions
+            s.component, (s.set, s.step, s.get), s.fmi3 = port.c.value, port.functions, port.fmi3
             s.in_vr, s.inp, s.n_in = ctypes.addressof(port.in_vr), ctypes.addressof(port.inp), port.n_in
             s.out_vr, s.out, s.n_out = ctypes.addressof(port.out_vr), ctypes.addressof(port.out), port.n_out
             copy_to = _array(ctypes.c_size_t, [k for k, _, _ in port.copies])
@@ -169,11 +170,13 @@ class FixedSteps:
         self._rec_from = _array(_P, [ctypes.addressof(a) for a in recorded])
         self._rec_size = _array(ctypes.c_size_t, [len(a) for a in recorded])
         self._reads = (Read * max(1, len(reads)))()
-        for r, (position, slave, vr, integer) in zip(self._reads, reads):
-            r.component, r.vr, r.port = slave.component, vr, position
-            r.get_real = ctypes.cast(slave.dll.fmi2GetReal, _P).value
-            r.get_integer = ctypes.cast(slave.dll.fmi2GetInteger, _P).value if integer else None
-        self.width = sum(len(a) for a in recorded) + len(reads)
+        for r, (position, slave, vr, integer, count) in zip(self._reads, reads):
+            r.component, r.vr, r.port, r.count = slave.component, vr, position, count
+            r.fmi3 = int(getattr(slave, "fmi3", False))
+            get_real, get_integer = ("fmi3GetFloat64", "fmi3GetInt32") if r.fmi3 else ("fmi2GetReal", "fmi2GetInteger")
+            r.get_real = ctypes.cast(getattr(slave.dll, get_real), _P).value
+            r.get_integer = ctypes.cast(getattr(slave.dll, get_integer), _P).value if integer else None
+        self.width = sum(len(a) for a in recorded) + sum(count for *_, count in reads)
         self._n_rec, self._n_reads = len(recorded), len(reads)
         self._rows = (ctypes.c_double * max(1, CHUNK * self.width))()
         self._jacobi, self._no_prior = int(jacobi), no_set_prior

@@ -1,4 +1,6 @@
-"""One FMU instance driven through fmpy's low-level FMI 2.0 API (FMU2Slave).
+"""One FMU instance driven through fmpy's low-level API: FMI 2.0 (FMU2Slave) or FMI 3.0
+(FMU3Slave behind :class:`Slave3`, which gives it the FMI 2.0 calls' names, so the master steps
+both alike; an FMI 3.0 FMU's structural parameters are set in Configuration Mode first).
 
 Extracted FMUs stay extracted, and the callbacks handed to them alive, for
 the life of the process (an FMU may call its logger until it is freed).
@@ -28,6 +30,7 @@ from fmpy.fmi2 import (
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
 )
+from fmpy.fmi3 import FMU3Slave
 from fmpy.logging import addLoggerProxy
 
 TOOL = "airfoil-cosim"  # the Tool name of the ScalarVariable annotations our FMUs write
@@ -85,6 +88,10 @@ class Variable:
     min: float | None = None  # declared limits, SI (None: none declared)
     max: float | None = None
     optional: bool = False  # an input the FMU allows to stay at its start value
+    type3: str | None = None  # an FMI 3.0 FMU's own type name (``type`` is the FMI 2.0 one: Real, Integer, ...)
+    dims: tuple = ()  # an FMI 3.0 array: the structural parameter giving its length
+    size: int = 1  # values it holds (an array's length once its instance is configured)
+    follows: tuple | None = None  # a structural parameter set from another: (its name, the offset)
 
 
 @dataclass
@@ -113,6 +120,30 @@ class Instance:
         finally:
             self.wall_time += _clock() - t0
 
+    @property
+    def fmi3(self) -> bool:
+        """Whether this is an FMI 3.0 FMU."""
+        return bool(getattr(self.slave, "fmi3", False))
+
+    def configure(self, parameters: dict) -> dict:
+        """FMI 3.0: set the structural parameters among ``parameters`` (and those that follow
+        them, as the FMU's annotations say) in Configuration Mode, and size the arrays; returns
+        the other parameters (all of them for FMI 2.0)."""
+        structural = {n: v for n, v in self.variables.items() if v.causality == "structuralParameter"}
+        if not self.fmi3 or not structural:
+            return parameters
+        values = {n: int(parameters[n]) if n in parameters else int(v.start) for n, v in structural.items()}
+        for n, v in structural.items():
+            if v.follows and n not in parameters:
+                values[n] = values[v.follows[0]] + v.follows[1]
+        self.call("enterConfigurationMode", self.slave.enterConfigurationMode)
+        self.call("setUInt64", self.slave.setUInt64, [structural[n].vr for n in values], list(values.values()))
+        self.call("exitConfigurationMode", self.slave.exitConfigurationMode)
+        for v in self.variables.values():
+            if v.dims:
+                v.size = values[v.dims[0]]
+        return {n: x for n, x in parameters.items() if n not in structural}
+
     def set_values(self, values: dict):
         by_type: dict[str, tuple[list, list]] = {}
         for name, value in values.items():
@@ -134,18 +165,20 @@ def _limit(text):
     return None if text in (None, "") else float(text)
 
 
-def _optional_inputs(path: str) -> frozenset[str]:
-    """Inputs annotated ``<Tool name="airfoil-cosim"><Input optional="true"/>`` in the
-    modelDescription of an .fmu file or an extracted folder (fmpy does not read annotations),
-    read once per file version."""
+def _annotations(path: str) -> tuple[frozenset[str], dict]:
+    """Our annotations in the modelDescription of an .fmu file or an extracted folder (fmpy does
+    not read annotations), read once per file version: the optional inputs (FMI 2.0
+    ``<Tool name="airfoil-cosim"><Input optional="true"/>``, FMI 3.0 the same in an
+    ``<Annotation type="airfoil-cosim">``) and the structural parameters that follow another
+    (``<Follows variable="..." offset="..."/>``)."""
     try:
         return _annotated(os.path.abspath(path), os.path.getmtime(path))
     except OSError:
-        return frozenset()
+        return frozenset(), {}
 
 
 @functools.lru_cache(maxsize=64)
-def _annotated(path: str, mtime: float) -> frozenset[str]:
+def _annotated(path: str, mtime: float) -> tuple[frozenset[str], dict]:
     try:
         if os.path.isdir(path):
             text = open(os.path.join(path, "modelDescription.xml"), "rb").read()
@@ -154,16 +187,44 @@ def _annotated(path: str, mtime: float) -> frozenset[str]:
                 text = z.read("modelDescription.xml")
         root = ET.fromstring(text)
     except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError):
-        return frozenset()
-    return frozenset(sv.get("name") for sv in root.iter("ScalarVariable")
-                     if sv.find(f"Annotations/Tool[@name='{TOOL}']/Input[@optional='true']") is not None)
+        return frozenset(), {}
+    variables = root.find("ModelVariables")
+    notes = {}
+    for v in variables if variables is not None else ():
+        note = v.find(f"Annotations/Tool[@name='{TOOL}']")
+        if note is None:
+            note = v.find(f"Annotations/Annotation[@type='{TOOL}']")
+        if note is not None:
+            notes[v.get("name")] = note
+    optional = frozenset(n for n, note in notes.items() if note.find("Input[@optional='true']") is not None)
+    follows = {}
+    for n, note in notes.items():
+        f = note.find("Follows")
+        if f is not None:
+            try:
+                follows[n] = (f.get("variable"), int(f.get("offset", "0")))
+            except ValueError:
+                pass  # not ours to trust: the parameter is then set as given
+    return optional, follows
+
+
+TYPES_2 = {"Float64": "Real", "Float32": "Real", "Int32": "Integer", "UInt64": "Integer", "Int64": "Integer",
+           "UInt32": "Integer", "Int16": "Integer", "UInt16": "Integer", "Int8": "Integer", "UInt8": "Integer"}
 
 
 def _variables(md, path: str) -> dict[str, Variable]:
-    optional = _optional_inputs(path)
-    return {v.name: Variable(v.name, v.valueReference, v.type, v.causality, v.variability,
-                             getattr(v, "unit", None) or (v.declaredType.unit if v.declaredType else None),
-                             v.start, _limit(v.min), _limit(v.max), v.name in optional) for v in md.modelVariables}
+    optional, follows = _annotations(path)
+    by_vr = {v.valueReference: v for v in md.modelVariables}
+    out = {}
+    for v in md.modelVariables:
+        dims = tuple(by_vr[d.valueReference].name for d in getattr(v, "dimensions", ()) if d.valueReference is not None)
+        shape = getattr(v, "shape", ())
+        out[v.name] = Variable(v.name, v.valueReference, TYPES_2.get(v.type, v.type), v.causality, v.variability,
+                               getattr(v, "unit", None) or (v.declaredType.unit if v.declaredType else None),
+                               v.start, _limit(v.min), _limit(v.max), v.name in optional,
+                               v.type if md.fmiVersion.startswith("3") else None, dims,
+                               int(shape[0]) if shape else 1, follows.get(v.name))
+    return out
 
 
 def _feedthrough(md) -> set[str]:
@@ -197,13 +258,70 @@ def load(path: str | os.PathLike, name: str) -> Instance:
         raise FMUCallError(name, "instantiate", 3, None, [f"{path} has no co-simulation interface"])
     variables = _variables(md, path)
     inst = Instance(name, path, md, None, variables)
-    callbacks = callbacks_for(inst.messages)
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-    inst.slave = slave
+    fmi3 = md.fmiVersion.startswith("3")
+    kind = FMU3Slave if fmi3 else FMU2Slave
+    slave = kind(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier,
+                 instanceName=name)
     _KEEP.append(slave)
     try:
-        slave.instantiate(callbacks=callbacks)
+        if fmi3:
+            messages = inst.messages
+            slave.instantiate(logMessage=lambda env, status, category, message: messages.append(
+                (status, (message or b"").decode("utf-8", "replace"))))
+            slave = Slave3(slave, variables)
+        else:
+            slave.instantiate(callbacks=callbacks_for(inst.messages))
     except Exception:  # noqa: BLE001 - fmpy raises a bare Exception here
         raise FMUCallError(name, "instantiate", 3, None, [m for _, m in inst.messages]) from None
+    inst.slave = slave
     return inst
+
+
+class Slave3:
+    """An FMI 3.0 co-simulation instance (fmpy's FMU3Slave) behind the FMI 2.0 calls' names the
+    master uses (``setupExperiment`` keeps the experiment for ``enterInitializationMode``, the
+    Real calls are Float64's, the Integer ones Int32's or, for structural parameters, UInt64's);
+    everything else is FMU3Slave's own."""
+
+    fmi3 = True
+
+    def __init__(self, slave: FMU3Slave, variables: dict[str, Variable]):
+        self._slave = slave
+        self._experiment = (None, 0.0, None)
+        self._unsigned = {v.vr for v in variables.values() if v.type3 == "UInt64"}
+        self.dll, self.component = slave.dll, slave.component
+
+    def __getattr__(self, name):
+        return getattr(self._slave, name)
+
+    def setupExperiment(self, tolerance=None, startTime=0.0, stopTime=None):
+        self._experiment = (tolerance, startTime, stopTime)
+
+    def enterInitializationMode(self):
+        self._slave.enterInitializationMode(*self._experiment)
+
+    def getReal(self, vr, nValues=None):
+        return self._slave.getFloat64(vr, nValues)
+
+    def setReal(self, vr, values):
+        self._slave.setFloat64(vr, values)
+
+    def getInteger(self, vr):
+        return self._slave.getInt32(vr)
+
+    def setInteger(self, vr, values):
+        signed = [(r, x) for r, x in zip(vr, values) if r not in self._unsigned]
+        unsigned = [(r, x) for r, x in zip(vr, values) if r in self._unsigned]
+        if signed:
+            self._slave.setInt32([r for r, _ in signed], [x for _, x in signed])
+        if unsigned:
+            self._slave.setUInt64([r for r, _ in unsigned], [x for _, x in unsigned])
+
+    def getFMUstate(self):
+        return self._slave.getFMUState()
+
+    def setFMUstate(self, state):
+        self._slave.setFMUState(state)
+
+    def freeFMUstate(self, state):
+        self._slave.freeFMUState(state)

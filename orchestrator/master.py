@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 import time
 from array import array
-from ctypes import CFUNCTYPE, c_double, c_int, c_size_t, c_void_p, cast
+from ctypes import CFUNCTYPE, byref, c_bool, c_double, c_int, c_size_t, c_void_p, cast
 
 from fmpy.fmi2 import fmi2Real, fmi2ValueReference
 
@@ -34,9 +34,12 @@ class RunError(RuntimeError):
         self.result = result
 
 
-# fmi2GetReal/fmi2SetReal(component, vr[], nvr, value[]) and fmi2DoStep(component, t, h, noSetPrior).
+# fmi2GetReal/fmi2SetReal(component, vr[], nvr, value[]) and fmi2DoStep(component, t, h, noSetPrior);
+# FMI 3.0's with nValues, and fmi3DoStep with its four results.
 _ARRAY_CALL = CFUNCTYPE(c_int, c_void_p, c_void_p, c_size_t, c_void_p)
 _STEP_CALL = CFUNCTYPE(c_int, c_void_p, c_double, c_double, c_int)
+_ARRAY3_CALL = CFUNCTYPE(c_int, c_void_p, c_void_p, c_size_t, c_void_p, c_size_t)
+_STEP3_CALL = CFUNCTYPE(c_int, c_void_p, c_double, c_double, c_bool, c_void_p, c_void_p, c_void_p, c_void_p)
 
 
 class _Port:
@@ -53,9 +56,21 @@ class _Port:
         # The functions fmpy loaded, called through plain prototypes with prebuilt
         # arguments (about half of the per-call cost of fmpy's checked ones).
         self.c = c_void_p(inst.slave.component)
-        self.functions = tuple(cast(f, c_void_p).value for f in (dll.fmi2SetReal, dll.fmi2DoStep, dll.fmi2GetReal))
-        self.set, self.get = _ARRAY_CALL(self.functions[0]), _ARRAY_CALL(self.functions[2])
-        self.step = _STEP_CALL(self.functions[1])
+        self.fmi3 = int(inst.fmi3)
+        calls = (dll.fmi3SetFloat64, dll.fmi3DoStep, dll.fmi3GetFloat64) if self.fmi3 else \
+            (dll.fmi2SetReal, dll.fmi2DoStep, dll.fmi2GetReal)
+        self.functions = tuple(cast(f, c_void_p).value for f in calls)
+        if self.fmi3:  # the FMI 2.0 calls' shapes: one value per scalar, the step's results dropped
+            set3, get3, step3 = (_ARRAY3_CALL(self.functions[0]), _ARRAY3_CALL(self.functions[2]),
+                                 _STEP3_CALL(self.functions[1]))
+            self._results = (c_bool(), c_bool(), c_bool(), c_double())
+            results = tuple(byref(r) for r in self._results)
+            self.set = lambda c, vr, n, v: set3(c, vr, n, v, n)
+            self.get = lambda c, vr, n, v: get3(c, vr, n, v, n)
+            self.step = lambda c, t, h, no_prior: step3(c, t, h, no_prior, *results)
+        else:
+            self.set, self.get = _ARRAY_CALL(self.functions[0]), _ARRAY_CALL(self.functions[2])
+            self.step = _STEP_CALL(self.functions[1])
         self.n_out, self.n_in = len(out_vrs), len(in_vrs)
         self.out_vr = (fmi2ValueReference * self.n_out)(*out_vrs)
         self.out = (fmi2Real * self.n_out)()
@@ -105,6 +120,8 @@ class Master:
                 raise ScenarioError(f"duplicate component name: {c.name}")
             self.instances[c.name] = fmulib.load(c.fmu, c.name)
         check(self.system, {n: i.variables for n, i in self.instances.items()})
+        # FMI 3.0: the structural parameters in Configuration Mode (the arrays' sizes follow)
+        self._parameters = {c.name: self.instances[c.name].configure(c.parameters) for c in self.system.components}
         self.wiring = plan(self.system, {n: i.variables for n, i in self.instances.items()},
                            {n: i.feedthrough_inputs for n, i in self.instances.items()})
         self.order, self.record = self.wiring.order, self.wiring.record
@@ -170,6 +187,9 @@ class Master:
             values.frombytes(buf)
         for comp, v in self._reads:
             inst = self.instances[comp]
+            if v.size != 1:  # an FMI 3.0 array: all its values
+                values.extend(inst.call("get", inst.slave.getReal, [v.vr], v.size))
+                continue
             getter = inst.slave.getReal if v.type == "Real" else inst.slave.getInteger
             values.append(float(inst.call("get", getter, [v.vr])[0]))
 
@@ -236,7 +256,7 @@ class Master:
         stats = {"accepted": 0, "rejected": 0, "min_step": math.inf, "max_step": 0.0}
         try:
             self._load()
-            result.names = [f"{c}.{v}" for c, v in self.record]
+            result.names = list(self.wiring.names)
             self._initialize()
             result.width, result.columns = self._width, self._columns
             self._record(result.values)
@@ -305,7 +325,8 @@ class Master:
                 raise ScenarioError(f"the compiled master loop cannot run this system: {why}")
             return None
         recorded = [self._ports[n].out if kind == "out" else self._ports[n].inp for kind, n in self.wiring.layout]
-        reads = [(self.order.index(c), self.instances[c].slave, v.vr, v.type == "Integer") for c, v in self._reads]
+        reads = [(self.order.index(c), self.instances[c].slave, v.vr, v.type == "Integer", v.size)
+                 for c, v in self._reads]
         return fixed_steps.FixedSteps(self._seq, recorded, reads, self.algorithm.jacobi, self._no_prior, self._stop)
 
     def _steps_compiled(self, loop: fixed_steps.FixedSteps, t, h, result, stats, progress) -> None:
@@ -380,8 +401,8 @@ class Master:
         for c in s.components:
             inst = self.instances[c.name]
             inst.call("enterInitializationMode", inst.slave.enterInitializationMode)
-            if c.parameters:
-                inst.set_values(c.parameters)
+            if self._parameters[c.name]:
+                inst.set_values(self._parameters[c.name])
         # Exit initialization in dependency order, each after its inputs are fed, so the
         # first communication point is consistent; then one full exchange.
         for n in self.order:

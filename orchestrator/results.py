@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 from array import array
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -79,15 +80,26 @@ def write_csv(result, path: str | os.PathLike) -> Path:
 
 
 def write_mat(result, path: str | os.PathLike) -> Path:
-    """The same table as a MATLAB file: ``time`` and one array per variable (dots -> '_')."""
+    """The same table as a MATLAB file: ``time`` and one array per variable (dots -> '_'); an
+    array variable's elements (``aero.cp[1]`` ...) make one matrix, a row per time."""
     from scipy.io import savemat
     path = Path(path)
     data = {"time": np.asarray(result.times)}
     table = result.table()
+    arrays: dict[str, list[int]] = {}
     for k, name in enumerate(result.names):
-        data[name.replace(".", "_")] = table[:, k].copy()
+        element = _ELEMENT.match(name)
+        if element:
+            arrays.setdefault(element.group(1), []).append(k)
+        else:
+            data[name.replace(".", "_")] = table[:, k].copy()
+    for name, columns in arrays.items():
+        data[name.replace(".", "_")] = table[:, columns].copy()
     savemat(path, data, do_compression=True)
     return path
+
+
+_ELEMENT = re.compile(r"^(.+)\[(\d+)\]$")  # an array's element in the result's names
 
 
 def json_safe(obj):

@@ -160,7 +160,7 @@ def resolve(system: System, names, describe=fmulib.describe) -> dict[str, Varied
         v = described[comp].get(var)
         if v is None:
             raise SweepError(f"varied name {name}: component {comp!r} has no variable {var!r}")
-        if v.causality not in ("parameter", "input") or v.variability == "constant":
+        if v.causality not in ("parameter", "structuralParameter", "input") or v.variability == "constant":
             raise SweepError(f"varied name {name}: {var!r} is {v.variability} {v.causality}, fixed by the "
                              "model; only parameters and inputs given a value can be varied")
         if (comp, var) in connected or (comp, var) in system.signals:

@@ -89,7 +89,7 @@ def run(args) -> int:
     try:
         spec = _spec(args)
         path = scenario_path(spec.scenario)
-        system, info = load(path, fmu_resolver(fmu_folder(args), args.standalone))
+        system, info = load(path, fmu_resolver(fmu_folder(args), args.standalone, args.fmi))
         if "sweep" in info:
             raise sw.SweepError(f"{path} is a polar ([sweep] table), not a coupled run")
         if spec.stop is not None:

@@ -142,7 +142,7 @@ def check(system: System, variables: dict[str, dict]) -> None:
     for c in system.components:
         for p in c.parameters:
             v = var(c.name, p, f"parameter {c.name}.{p}")
-            if v.causality not in ("parameter", "input"):
+            if v.causality not in ("parameter", "structuralParameter", "input"):
                 raise ScenarioError(f"parameter {c.name}.{p}: {p!r} is an {v.causality}, not a parameter")
     fed = {}
     for conn in system.connections:
@@ -160,6 +160,9 @@ def check(system: System, variables: dict[str, dict]) -> None:
             raise ScenarioError(f"connection {conn}: type mismatch ({src.type} -> {dst.type})")
         if src.type != "Real":
             raise ScenarioError(f"connection {conn}: only Real variables can be connected ({src.type})")
+        if src.dims or dst.dims:
+            raise ScenarioError(f"connection {conn}: {conn.src[0]}.{conn.src[1] if src.dims else conn.dst[1]} is an "
+                               "array: arrays are recorded, not connected")
         if conn.dst in fed:
             raise ScenarioError(f"connection {conn}: input already fed by {fed[conn.dst]}")
         fed[conn.dst] = conn

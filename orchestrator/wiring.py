@@ -40,8 +40,9 @@ class Wiring:
     ``sources[c]`` lists the components feeding ``c``; ``record`` the recorded variables
     (connected ones, signals, then the system's record list); ``layout`` the raw row of a
     recorded point: the output arrays of every port in ``order``, then the input arrays of
-    ports driven by signals, then ``reads`` (variables read one by one); ``columns[k]`` is
-    the raw position of ``record[k]``.
+    ports driven by signals, then ``reads`` (variables read one by one: an FMI 3.0 array reads
+    all its values); ``names`` the result's columns (an array's elements ``comp.var[1]`` ...)
+    and ``columns[k]`` the raw position of ``names[k]``.
     """
 
     order: list[str]
@@ -52,6 +53,7 @@ class Wiring:
     reads: list[tuple[str, object]]
     columns: list[int]
     width: int
+    names: list[str] = field(default_factory=list)
 
 
 def plan(system: System, variables: dict[str, dict], feedthrough: dict[str, set[str]]) -> Wiring:
@@ -80,7 +82,7 @@ def plan(system: System, variables: dict[str, dict], feedthrough: dict[str, set[
     for c in system.components:
         n, v = c.name, variables[c.name]
         out_vrs = [v[var].vr for comp, var in record
-                   if comp == n and v[var].causality == "output" and v[var].type == "Real"]
+                   if comp == n and v[var].causality == "output" and v[var].type == "Real" and v[var].size == 1]
         for conn in system.connections:
             if conn.src[0] == n and v[conn.src[1]].vr not in out_vrs:
                 out_vrs.append(v[conn.src[1]].vr)
@@ -99,11 +101,17 @@ def plan(system: System, variables: dict[str, dict], feedthrough: dict[str, set[
                 where[(kind, n)] = width
                 layout.append((kind, n))
                 width += size
-    reads, columns = [], []
+    reads, columns, names, read_width = [], [], [], 0
     src_of = {conn.dst: conn.src for conn in system.connections}
     for comp, var in record:
         v = variables[comp][var]
-        if v.causality == "output" and v.type == "Real":
+        names.append(f"{comp}.{var}")
+        if v.size != 1:  # an array: read on its own, a column per element
+            names[-1:] = [f"{comp}.{var}[{i}]" for i in range(1, v.size + 1)]
+            columns.extend(range(width + read_width, width + read_width + v.size))
+            reads.append((comp, v))
+            read_width += v.size
+        elif v.causality == "output" and v.type == "Real":
             columns.append(where[("out", comp)] + ports[comp].out_position(v.vr))
         elif (comp, var) in src_of:
             sc, sv = src_of[(comp, var)]
@@ -111,9 +119,10 @@ def plan(system: System, variables: dict[str, dict], feedthrough: dict[str, set[
         elif (comp, var) in system.signals:
             columns.append(where[("in", comp)] + ports[comp].in_vrs.index(v.vr))
         else:  # read one by one after the arrays
-            columns.append(width + len(reads))
+            columns.append(width + read_width)
             reads.append((comp, v))
-    return Wiring(order, ports, sources, record, layout, reads, columns, width + len(reads))
+            read_width += 1
+    return Wiring(order, ports, sources, record, layout, reads, columns, width + read_width, names)
 
 
 def _order(system: System, feedthrough: dict[str, set[str]]) -> list[str]:
