@@ -109,6 +109,12 @@ class UnsteadyStep:
         Shed-panel iterations used.
     n_wake : int
         Number of free wake vortices.
+    x_nodes, y_nodes : ndarray or None
+        With the solver's ``arrays``: the contour's nodes at the step's flap angle, chord frame
+        (x aft of the leading edge, y up) [m], n + 1 of them.
+    wake_x, wake_y, wake_gamma : ndarray or None
+        With the solver's ``arrays``: the free wake vortices in the chord frame [m] and their
+        clockwise circulations [m^2/s], in shedding order (``n_wake`` of them).
     """
 
     time: float
@@ -125,6 +131,11 @@ class UnsteadyStep:
     gamma_shed: float
     iterations: int
     n_wake: int
+    x_nodes: np.ndarray | None = None
+    y_nodes: np.ndarray | None = None
+    wake_x: np.ndarray | None = None
+    wake_y: np.ndarray | None = None
+    wake_gamma: np.ndarray | None = None
 
 
 @dataclass
@@ -373,13 +384,18 @@ class UnsteadyPanelSolver:
         How a step is computed: by the compiled model core (:mod:`airfoil_model.compiled`, the
         default where it is installed) or by the numpy stages (the reference; the default
         elsewhere). Both give the same results to rounding.
+    arrays : bool, optional
+        The step results carry the contour and the wake in the chord frame (``x_nodes``,
+        ``y_nodes``, ``wake_x``, ``wake_y``, ``wake_gamma``; copies, the FMI 3.0 FMU's arrays).
+        Default False: they are None, and a step costs nothing more.
     """
 
     def __init__(self, airfoil: Airfoil, hinge_x: float = 0.75, x_ref: float = 0.25,
                  chord: float = 1.0, rho: float = RHO_SEA_LEVEL, start: str = "steady",
                  wake: str = "free", core_radius: float = 0.02, core_model: str = "lamb-oseen",
                  tol: float = 1e-9, max_iter: int = 50, merge: MergeSettings | None = None,
-                 cache_size: int = 32, kernels: str | None = None, method: str = "extrapolated"):
+                 cache_size: int = 32, kernels: str | None = None, method: str = "extrapolated",
+                 arrays: bool = False):
         if not isinstance(airfoil, Airfoil):
             raise AirfoilError(f"UnsteadyPanelSolver needs an Airfoil, got {type(airfoil).__name__}")
         checks = {"chord": chord, "rho": rho, "core_radius": core_radius, "tol": tol}
@@ -399,6 +415,7 @@ class UnsteadyPanelSolver:
         if method not in METHODS:
             raise AirfoilError(f"method = {method!r}: expected one of {', '.join(map(repr, METHODS))}")
         self.method = method
+        self.arrays = bool(arrays)
         kernels = compiled.default_kernels() if kernels is None else kernels
         if kernels not in ("compiled", "numpy"):
             raise AirfoilError(f"kernels = {kernels!r}: expected 'compiled' or 'numpy'")
@@ -491,7 +508,7 @@ class UnsteadyPanelSolver:
         _check_inputs(u, w, q, theta, delta, w_gust)
         if self._core is not None:
             values = self._core.initialize(float(u), float(w), float(q), float(theta), float(delta), float(w_gust))
-            self.last = None if values is None else self._core_step(values)
+            self.last = None if values is None else self._with_arrays(self._core_step(values), delta)
             return self.last
         s = self._s = _State()
         s.theta = float(theta)
@@ -551,7 +568,7 @@ class UnsteadyPanelSolver:
         d_pi = -1j * q * (imp.pi + imp.p_wake) + (imp.q_gamma + 1j * imp.g_wake) * v_a
         self.last.cl, self.last.cd, self.last.cm = self._far_field(
             imp, d_pi, (v_a.conjugate() * (imp.p_body + imp.p_wake)).imag, gust, self.last.alpha, self.last.speed)
-        return self.last
+        return self._with_arrays(self.last, delta)
 
     def step(self, dt: float, u: float, w: float, q: float, theta: float,
              delta: float = 0.0, w_gust: float = 0.0) -> UnsteadyStep:
@@ -589,7 +606,7 @@ class UnsteadyPanelSolver:
             (t, cl, cd, cm, clp, cdp, cmp, alpha, speed, gb, gs, it, nw), cp = self._core.step(
                 dt, u, w, q, theta, delta, w_gust)
             self.last = UnsteadyStep(t, cl, cd, cm, clp, cdp, cmp, alpha, speed, cp, gb, gs, it, nw)
-            return self.last
+            return self._with_arrays(self.last, delta)
         if not (math.isfinite(dt) and dt > 0):
             raise AirfoilError(f"step dt = {dt!r} must be finite and > 0")
         if math.hypot(u, w) <= 0.0:
@@ -598,10 +615,23 @@ class UnsteadyPanelSolver:
             self.initialize(u, w, q, theta, delta, w_gust)
         saved = self._snapshot()
         try:
-            return self._step(float(dt), (float(u), float(w), float(q)), float(theta), float(delta), float(w_gust))
+            result = self._step(float(dt), (float(u), float(w), float(q)), float(theta), float(delta), float(w_gust))
         except Exception:
             self._s = saved  # a failed step loses nothing
             raise
+        return self._with_arrays(result, delta)
+
+    def _with_arrays(self, result: UnsteadyStep, delta: float) -> UnsteadyStep:
+        """The result with the contour at flap angle ``delta`` and the wake (chord frame) where
+        the solver keeps ``arrays``."""
+        if self.arrays:
+            if self._core is not None:
+                result.x_nodes, result.y_nodes = self._core.body_array(delta, "x"), self._core.body_array(delta, "y")
+            else:
+                body = self.body(delta)
+                result.x_nodes, result.y_nodes = body.x.copy(), body.y.copy()
+            result.wake_x, result.wake_y, result.wake_gamma = self.wake("chord")
+        return result
 
     def _snapshot(self) -> _State:
         """The state as it is: a step rebinds the state's fields and the wake's arrays and changes

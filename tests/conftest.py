@@ -13,12 +13,24 @@ def built_fmus(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
-def standalone_fmus(tmp_path_factory):
-    """The standalone FMUs (the models compiled in, linux64 binaries), built once per test
-    session: {model name: path}."""
+def _standalone_build(tmp_path_factory):
+    """The standalone build of both FMI versions (linux64 binaries), once per test session."""
     from fmus.build import build_fmus
     out = tmp_path_factory.mktemp("standalone")
-    return {p.stem: p for p in build_fmus(out, standalone=True, platforms=("linux64",))}
+    return build_fmus(out, standalone=True, platforms=("linux64",), fmi=(2, 3))
+
+
+@pytest.fixture(scope="session")
+def standalone_fmus(_standalone_build):
+    """The standalone FMUs (the models compiled in, linux64 binaries), built once per test
+    session: {model name: path}."""
+    return {p.stem: p for p in _standalone_build if p.parent.name != "fmi3"}
+
+
+@pytest.fixture(scope="session")
+def fmi3_fmus(_standalone_build):
+    """The standalone FMI 3.0 FMUs (linux64 binaries), built once per test session: {model name: path}."""
+    return {p.stem: p for p in _standalone_build if p.parent.name == "fmi3"}
 
 
 FLAVOURS = ("python", "standalone")
@@ -34,14 +46,15 @@ def flavour_fmus(request):
 @pytest.fixture(scope="session")
 def scenario_runs(request):
     """A built-in scenario's run with our master and every output of its FMUs recorded, through
-    the Python FMUs or the standalone ones, made once per session (the scenario tests and the
-    flavours' equality test share them): ``run(name, flavour="python") -> (names, table)``."""
+    the Python FMUs, the standalone ones or the FMI 3.0 ones ("fmi3"), made once per session (the
+    scenario tests and the flavours' equality tests share them): ``run(name, flavour="python")``."""
     cache = {}
 
     def run(name: str, flavour: str = "python"):
         if (name, flavour) not in cache:
             from tests.factories import every_output_run
-            fmus = request.getfixturevalue("built_fmus" if flavour == "python" else "standalone_fmus")
+            fixture = {"python": "built_fmus", "fmi3": "fmi3_fmus"}.get(flavour, "standalone_fmus")
+            fmus = request.getfixturevalue(fixture)
             cache[(name, flavour)] = every_output_run(name, fmus)
         return cache[(name, flavour)]
     return run

@@ -29,11 +29,14 @@ def sanitized(tmp_path_factory):
     folder = tmp_path_factory.mktemp("sanitized")
     env = dict(os.environ, AFC_EXTRA_CFLAGS=" ".join(FLAGS))
     fmus = {}
-    for flavour, options in (("python", ""), ("standalone", ", standalone=True, platforms=('linux64',)")):
+    for flavour, options in (("python", ""), ("standalone", ", standalone=True, platforms=('linux64',), fmi=(2, 3)")):
         done = subprocess.run([sys.executable, "-c", "import sys; from fmus.build import build_fmus; "
                                f"[print(p) for p in build_fmus(sys.argv[1]{options})]", str(folder / flavour)],
                               capture_output=True, text=True, env=env, timeout=300, check=True)
-        fmus[flavour] = {Path(p).stem: Path(p) for p in done.stdout.split()}
+        paths = [Path(p) for p in done.stdout.split()]
+        fmus[flavour] = {p.stem: p for p in paths if p.parent.name != "fmi3"}
+        if flavour == "standalone":
+            fmus["fmi3"] = {p.stem: p for p in paths if p.parent.name == "fmi3"}
     return fmus, compile_host(folder, FLAGS), folder
 
 
@@ -79,9 +82,10 @@ def test_c_host_runs_are_clean(sanitized, tmp_path, flavour):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("flavour", ("python", "standalone"))
+@pytest.mark.parametrize("flavour", ("python", "standalone", "fmi3"))
 def test_random_calls_are_clean(sanitized, flavour):
-    """The fuzz driver (tests/fuzz_fmi.py) against the sanitized binaries: no finding."""
+    """The fuzz drivers (tests/fuzz_fmi.py; tests/fuzz_fmi3.py for the FMI 3.0 FMUs) against the
+    sanitized binaries: no finding."""
     every, _, folder = sanitized
     unzipped = []
     for model, path in sorted(every[flavour].items()):
@@ -90,7 +94,8 @@ def test_random_calls_are_clean(sanitized, flavour):
         unzipped.append(str(folder / "fuzz" / flavour / model))
     preload = f"{_runtime('libasan.so')}:{_runtime('libubsan.so')}"
     env = dict(os.environ, LD_PRELOAD=preload, **{k: v for k, v in sanitizer_env().items() if k != "PATH"})
-    done = subprocess.run([sys.executable, "-W", "ignore", "-m", "tests.fuzz_fmi", "7", "2000", *unzipped],
+    driver = "tests.fuzz_fmi3" if flavour == "fmi3" else "tests.fuzz_fmi"
+    done = subprocess.run([sys.executable, "-W", "ignore", "-m", driver, "7", "2000", *unzipped],
                           capture_output=True, text=True, timeout=300, env=env, cwd=str(Path(__file__).parent.parent))
     assert done.returncode == 0 and done.stdout.rstrip().endswith("done"), done.stdout[-2000:] + done.stderr[-4000:]
     assert "bad status" not in done.stdout
