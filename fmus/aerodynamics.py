@@ -66,7 +66,7 @@ VARIABLES = (
 # The FMI 3.0 FMU's arrays (chord frame: x aft from the leading edge, y up, metres) and the
 # structural parameters that size them (n_panels above is one).
 FMI3_VARIABLES = (
-    Var("wake_capacity", 36, "fixed", "Integer", 4096, structural=True, min=1, max=1000000,
+    Var("wake_capacity", 36, "fixed", "Integer", 1024, structural=True, min=1, max=1000000,
         description="length of the wake arrays: the newest wake_capacity free vortices (a warning says when "
                     "the wake holds more)"),
     Var("n_nodes", 37, "fixed", "Integer", 101, structural=True, min=9, max=2001, follows=("n_panels", 1),

@@ -62,7 +62,7 @@ SIGNATURES = {
 CTYPES = {"Float32": C.c_float, "Float64": C.c_double, "Int8": C.c_int8, "UInt8": C.c_uint8, "Int16": C.c_int16,
           "UInt16": C.c_uint16, "Int32": C.c_int32, "UInt32": C.c_uint32, "Int64": C.c_int64, "UInt64": C.c_uint64,
           "Boolean": C.c_bool, "String": C.c_char_p}
-HUGE_NVALUES = [0, 1, 2, 5, 99, 100, 101, 4095, 4096, 4097]
+HUGE_NVALUES = [0, 1, 2, 5, 99, 100, 101, 1023, 1024, 1025]
 
 
 class Fuzzer3(Fuzzer):
@@ -129,7 +129,7 @@ class Fuzzer3(Fuzzer):
             self.record("config", lib.fmi3EnterConfigurationMode(c))
             n = rng.choice([16, 40, 64])
             vrs = (VR * 3)(self.vr["n_panels"], self.vr["n_nodes"], self.vr["wake_capacity"])
-            vals = (C.c_uint64 * 3)(n, n + 1 if rng.random() < 0.9 else n, rng.choice([4, 50, 4096]))
+            vals = (C.c_uint64 * 3)(n, n + 1 if rng.random() < 0.9 else n, rng.choice([4, 50, 1024]))
             self.record("setUInt64", lib.fmi3SetUInt64(c, vrs, 3, vals, 3))
             self.record("exitConfig", lib.fmi3ExitConfigurationMode(c))
             self.sizes.update({self.vr["cp"]: n, self.vr["x_nodes"]: n + 1, self.vr["y_nodes"]: n + 1})

@@ -106,7 +106,7 @@ def test_the_variables_are_the_fmi2_ones_plus_the_arrays(fmi3_fmus, standalone_f
             assert w.causality == ("structuralParameter" if structural else v.causality), v.name
     aero = {v.name: v for v in read_model_description(str(fmi3_fmus["Aerodynamics"])).modelVariables}
     assert {n: aero[n].shape for n in ("cp", "x_nodes", "wake_gamma")} == {
-        "cp": (100,), "x_nodes": (101,), "wake_gamma": (4096,)}
+        "cp": (100,), "x_nodes": (101,), "wake_gamma": (1024,)}
     assert aero["n_panels"].type == aero["wake_capacity"].type == "UInt64"
 
 
@@ -157,7 +157,7 @@ def test_arrays_equal_the_library_at_every_step(open3, method):
         np.testing.assert_allclose(aero.get("x_nodes", 101), r.x_nodes, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(aero.get("y_nodes", 101), r.y_nodes, rtol=1e-12, atol=1e-12)
         for name, ref in (("wake_x", r.wake_x), ("wake_y", r.wake_y), ("wake_gamma", r.wake_gamma)):
-            got = aero.get(name, 4096)
+            got = aero.get(name, 1024)
             np.testing.assert_allclose(got[:n], ref, rtol=1e-12, atol=1e-12, err_msg=f"{name} at step {k}")
             assert not got[n:].any()
         np.testing.assert_allclose(aero.get("CL_pressure"), r.cl_pressure, rtol=1e-12)
@@ -257,7 +257,7 @@ def test_serialized_states_round_trip_and_are_checked(open3):
     saved = a.get("cp", 100)
     a.set(delta=0.3)
     a.step(0.1, 0.01)
-    after = a.get("CL"), a.get("cp", 100), a.get("wake_x", 4096)
+    after = a.get("CL"), a.get("cp", 100), a.get("wake_x", 1024)
     b = open3("Aerodynamics")
     b.fmu.enterInitializationMode(startTime=0.0)
     b.set(u=30.0, w=2.0)
@@ -266,7 +266,7 @@ def test_serialized_states_round_trip_and_are_checked(open3):
     np.testing.assert_array_equal(b.get("cp", 100), saved)  # the published cp travels in the state
     b.set(delta=0.3)
     b.step(0.1, 0.01)
-    for ours, theirs in zip((b.get("CL"), b.get("cp", 100), b.get("wake_x", 4096)), after):
+    for ours, theirs in zip((b.get("CL"), b.get("cp", 100), b.get("wake_x", 1024)), after):
         np.testing.assert_array_equal(ours, theirs)
     for bad in (blob[:-9], blob[:40] + bytes([blob[40] ^ 1]) + blob[41:]):
         with pytest.raises(FMICallException):

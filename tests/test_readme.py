@@ -21,8 +21,9 @@ def test_cli_example_runs(line, tmp_path, monkeypatch, capsys, request):
     import shutil
     monkeypatch.chdir(tmp_path)
     if not line.startswith("build"):
-        for fixture, folder in (("built_fmus", "build/fmus"), ("standalone_fmus", "build/fmus-standalone")):
-            if fixture == "built_fmus" or "--standalone" in line:
+        for fixture, folder in (("built_fmus", "build/fmus"), ("standalone_fmus", "build/fmus-standalone"),
+                                ("fmi3_fmus", "build/fmus-standalone/fmi3")):
+            if fixture == "built_fmus" or ("--standalone" in line and (fixture != "fmi3_fmus" or "--fmi 3" in line)):
                 (tmp_path / folder).mkdir(parents=True)
                 for path in request.getfixturevalue(fixture).values():
                     shutil.copy(path, tmp_path / folder)
