@@ -361,7 +361,8 @@ def ensure_built(out_dir: str | os.PathLike = "build/fmus", say=None, standalone
     if not all(p.exists() and is_current(p) and is_standalone(p) == standalone and fmi_version(p) == fmi
                for p in paths):
         if say:
-            say(f"building the {'standalone ' if standalone else ''}FMI {fmi}.0 FMUs into {paths[0].parent}")
+            say(f"building the {'standalone ' if standalone else ''}{'FMI 3.0 ' if fmi == 3 else ''}FMUs into "
+                f"{paths[0].parent}")
         paths = build_fmus(out, standalone=standalone, fmi=(fmi,))
     return paths
 
