@@ -91,7 +91,7 @@ def test_binary_table_comes_from_the_declaration(gain, tmp_path):
         _fields_ = [("vr", ctypes.c_uint), ("kind", ctypes.c_ubyte), ("type", ctypes.c_ubyte),
                     ("name", ctypes.c_char_p), ("start", ctypes.c_double), ("start_string", ctypes.c_char_p),
                     ("has_min", ctypes.c_int), ("has_max", ctypes.c_int), ("min", ctypes.c_double),
-                    ("max", ctypes.c_double)]
+                    ("max", ctypes.c_double), ("structural", ctypes.c_ubyte), ("dim_vr", ctypes.c_uint)]
 
     class Info(ctypes.Structure):
         _fields_ = [("model", ctypes.c_char_p), ("guid", ctypes.c_char_p), ("n_vars", ctypes.c_uint),
