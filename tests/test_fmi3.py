@@ -334,3 +334,105 @@ def test_the_compiled_and_python_loops_agree_on_fmi3(fmi3_fmus):
     assert runs["compiled"].names == runs["python"].names
     assert "aero.cp[1]" in runs["compiled"].names and "aero.cp[100]" in runs["compiled"].names
     np.testing.assert_array_equal(runs["compiled"].table(), runs["python"].table())
+
+
+# -- a plain C host, linux64 and win64 under Wine -----------------------------------------------
+
+C_PLANS = {  # model: (structural parameters, start values, ramps (start, slope), records (name, count))
+    "Aerodynamics": ({"n_panels": 64, "n_nodes": 65, "wake_capacity": 16}, {},
+                     {"u": (30.0, 0.0), "w": (1.0, 5.0), "delta": (0.0, 0.5)},
+                     [("CL", 1), ("CM_pressure", 1), ("cp", 64), ("x_nodes", 65), ("wake_gamma", 16)]),
+    "BodyDynamics": ({}, {"CL": 0.3}, {}, [("h", 1), ("theta", 1)]),
+    "Controller": ({}, {"mode": "pid"}, {"theta": (-0.01, 0.1)}, [("delta", 1)]),
+    "TypicalSection": ({}, {"alpha0": 0.02, "L": 5.0}, {}, [("pitch", 1), ("plunge", 1)]),
+}
+
+
+@pytest.fixture(scope="module")
+def c_hosts(tmp_path_factory):
+    """The FMI 3.0 FMUs with linux64 and win64 binaries, tests/c_host/host3.c compiled for both,
+    and a Wine prefix of the module's own (stopped afterwards); without mingw-w64 or Wine, the
+    linux64 host alone."""
+    import shutil
+
+    from fmus.build import build_fmus
+    from tests.fmi_hosts import FMI_HEADERS, wine_env
+    folder = tmp_path_factory.mktemp("host3")
+    source = str(__import__("pathlib").Path(__file__).parent / "c_host" / "host3.c")
+    win = bool(shutil.which("x86_64-w64-mingw32-gcc") and shutil.which("wine"))
+    fmus = {p.stem: p for p in build_fmus(folder / "fmus", standalone=True, fmi=(3,),
+                                          platforms=("linux64", "win64") if win else ("linux64",))}
+    subprocess.run(["gcc", "-Wall", "-Wextra", "-Werror", "-O2", "-o", str(folder / "host3"), source,
+                    f"-I{FMI_HEADERS}", "-ldl"], check=True)
+    hosts = {"x86_64-linux": folder / "host3"}
+    if win:
+        subprocess.run(["x86_64-w64-mingw32-gcc", "-Wall", "-Wextra", "-Werror", "-O2", "-static", "-o",
+                        str(folder / "host3.exe"), source, f"-I{FMI_HEADERS}"], check=True)
+        hosts["x86_64-windows"] = folder / "host3.exe"
+    env = wine_env(folder / "prefix")
+    yield fmus, hosts, env
+    if win:
+        subprocess.run(["wineserver", "-k"], env=env, capture_output=True, timeout=60)
+
+
+def run_c_host(hosts, env, fmu, model, platform, folder):
+    """The C host's run of the model's plan on one platform's binary: rows of floats, status."""
+    from tests.fmi_hosts import BARE_ENV
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(folder)
+    md = read_model_description(str(folder))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    types = {v.name: v.type for v in md.modelVariables}
+    windows = platform == "x86_64-windows"
+    binary = folder / "binaries" / platform / f"{model}{'.dll' if windows else '.so'}"
+    prefix = "Z:" if windows else ""
+    structural, start, ramps, records = C_PLANS[model]
+    kinds = {"Float64": "real", "Int32": "int", "Boolean": "bool", "String": "string"}
+    lines = [f"fmu {prefix}{binary} {prefix}{folder / 'resources'}/ {md.guid}"]
+    lines += [f"uint64 {vr[n]} {v}" for n, v in structural.items()]
+    lines += [f"{kinds[types[n]]} {vr[n]} {v}" for n, v in start.items()]
+    lines += [f"ramp {vr[n]} {a!r} {b!r}" for n, (a, b) in ramps.items()]
+    lines += [f"record {vr[n]} {k}" for n, k in records]
+    lines.append("run 0.0 0.01 40")
+    plan = folder / "plan.txt"
+    plan.write_text("\n".join(lines) + "\n")
+    cmd = ["wine", str(hosts[platform]), str(plan)] if windows else [str(hosts[platform]), str(plan)]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env if windows else BARE_ENV)
+    rows = [[float(x) for x in ln.split()] for ln in done.stdout.splitlines()
+            if ln.strip() and not ln.startswith(("run ", "status "))]
+    status = [int(ln.split()[1]) for ln in done.stdout.splitlines() if ln.startswith("status ")]
+    assert done.returncode == 0 and status, done.stdout[-2000:] + done.stderr[-3000:]
+    return np.array(rows), status[0], done.stderr
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_a_plain_c_host_runs_each_on_linux64_and_win64(c_hosts, tmp_path, model):
+    """A plain C FMI 3.0 host (no Python; structural parameters in Configuration Mode, ramped
+    inputs, arrays read with fmi3GetFloat64) runs each FMU's linux64 binary like fmpy does, and
+    its win64 DLL under Wine equals linux64 to 1e-10 of each column's scale (the C libraries
+    round exp, sin and cos differently in the last bit)."""
+    fmus, hosts, env = c_hosts
+    runs = {p: run_c_host(hosts, env, fmus[model], model, p, tmp_path / p) for p in hosts}
+    rows, status, log = runs["x86_64-linux"]
+    assert status == 0 and rows.shape == (41, 1 + sum(k for _, k in C_PLANS[model][3])), log
+    assert np.isfinite(rows).all() and np.ptp(rows[:, 1]) > 0
+    if model == "Aerodynamics":  # fmpy, driven the same way
+        aero = Open3(fmus[model], tmp_path / "fmpy")
+        try:
+            aero.configure(**C_PLANS[model][0])
+            aero.fmu.enterInitializationMode(startTime=0.0)
+            ramps = C_PLANS[model][2]
+            aero.set(**{n: a for n, (a, b) in ramps.items()})
+            aero.fmu.exitInitializationMode()
+            for k in range(1, 41):
+                aero.set(**{n: a + b * (0.01 * k) for n, (a, b) in ramps.items()})
+                aero.step(0.01 * (k - 1), 0.01)
+            np.testing.assert_array_equal(rows[-1, 3:67], aero.get("cp", 64))
+        finally:
+            aero.close()
+    if "x86_64-windows" not in runs:
+        pytest.skip("mingw-w64 or Wine is not installed: linux64 only")
+    theirs, status, log = runs["x86_64-windows"]
+    assert status == 0 and theirs.shape == rows.shape, log
+    scale = np.abs(rows).max(axis=0)
+    assert (np.abs(theirs - rows) / np.where(scale > 0, scale, 1.0)).max() <= 1e-10
