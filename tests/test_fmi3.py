@@ -164,6 +164,35 @@ def test_arrays_equal_the_library_at_every_step(open3, method):
     assert 10 < n < 120 and np.ptp(r.x_nodes[:5]) > 0  # it shed (and merged), the flap moved
 
 
+def test_the_numpy_stages_give_the_same_arrays():
+    """The library's numpy stages and its compiled core give the same contour and wake in their
+    step results, to rounding, through 40 steps of flap and body motion; without ``arrays`` the
+    results carry none."""
+    airfoil = lib.Airfoil.from_spec("NACA4415", n_panels=100)
+    solvers = [lib.UnsteadyPanelSolver(airfoil, kernels=k, arrays=True) for k in ("numpy", "compiled")]
+    plain = lib.UnsteadyPanelSolver(airfoil)
+    results = [s.initialize(*_flapping(0)) for s in solvers]
+    for k in range(1, 41):
+        results = [s.step(0.01, *_flapping(k)) for s in solvers]
+        ours, theirs = results
+        for name in ("x_nodes", "y_nodes", "wake_x", "wake_y", "wake_gamma", "cp"):
+            np.testing.assert_allclose(getattr(ours, name), getattr(theirs, name), rtol=1e-9, atol=1e-11,
+                                       err_msg=f"{name} at step {k}")
+    assert ours.n_wake == theirs.n_wake > 10 and ours.x_nodes.shape == (101,)
+    plain.initialize(*_flapping(0))
+    assert plain.step(0.01, *_flapping(1)).wake_x is None
+
+
+def test_array_declarations_are_checked():
+    """A declaration that makes an array of anything but a Real output, or a structural parameter
+    of anything but an Integer parameter, is refused naming the variable."""
+    from fmus.glue import Var
+    with pytest.raises(ValueError, match="only Real outputs are arrays"):
+        Var("p", 40, "input", dims=("n",))
+    with pytest.raises(ValueError, match="only Integer parameters are structural"):
+        Var("n", 41, "fixed", start=1.0, structural=True)
+
+
 def test_cp_integrates_to_the_pressure_loads(open3):
     """On the paper's panels (method hess-smith) cp integrated over the contour the FMU reports
     gives CL_pressure, CD_pressure and CM_pressure to 1e-12 at every step of an unsteady run; with
