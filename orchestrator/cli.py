@@ -80,6 +80,22 @@ def _build_parser() -> argparse.ArgumentParser:
     add_fmu_options(run)
     run.add_argument("--check", action="store_true",
                      help="compare the run with the scenario's [expect] table; exit 1 if a check fails")
+    anim = sub.add_parser("animate", help="render a scenario's flow: the airfoil, its flap, the wake and cp",
+                          description="Run a scenario through the FMI 3.0 standalone FMUs and draw its own flow "
+                                      "at evenly spaced instants: the contour with its deflected flap, the free "
+                                      "vortices coloured by circulation, the surface cp, and the recorded time "
+                                      "histories with a cursor (needs matplotlib).")
+    anim.add_argument("scenario", nargs="?", default="E2", help="scenario name or .toml path (default E2)")
+    anim.add_argument("--out", default=None,
+                      help="FILE.gif (pillow), FILE.mp4 (needs ffmpeg) or FILE.html (a page with a slider); "
+                           "default results/<scenario>/<scenario>.gif")
+    anim.add_argument("--fps", type=int, default=20, help="frames per second (default 20)")
+    anim.add_argument("--frames", type=int, default=150, help="frames, evenly in time (default 150)")
+    anim.add_argument("--stop", type=float, default=None, help="end of the run in seconds (default the scenario's)")
+    anim.add_argument("--frame", choices=("body", "earth"), default="body",
+                      help="body: the wake streams back from the airfoil; earth: the airfoil flies through a "
+                           "wake that stays where it was shed")
+    anim.add_argument("--fmu-dir", default=None, help="where the FMUs are built (default build/fmus-standalone)")
     ssp = sub.add_parser("export-ssp", help="export a coupled scenario as an SSP 1.0 archive",
                          description="Write SystemStructure.ssd, the FMUs and the parameter values of a "
                                      "coupled scenario into an .ssp archive.")
@@ -330,6 +346,47 @@ def run_scenario(args) -> int:
     return 0
 
 
+def run_animate(args) -> int:
+    """The ``animate`` command."""
+    from pathlib import Path
+
+    from .master import RunError
+    from .scenario import load
+    from .system import ScenarioError
+    try:
+        import matplotlib  # noqa: F401 - the drawing's
+
+        from .animate import FORMATS, AnimationError, run_flow, write
+    except ImportError:
+        raise CliError("animate needs matplotlib: pip install 'airfoil-cosim[plot]'") from None
+    if args.fps < 1 or args.frames < 2:
+        raise CliError(f"--fps {args.fps} and --frames {args.frames}: at least 1 frame per second and 2 frames")
+    if args.stop is not None and not (math.isfinite(args.stop) and args.stop > 0):
+        raise CliError(f"--stop {args.stop!r}: must be finite and > 0 (seconds)")
+    path = scenario_path(args.scenario)
+    try:
+        system, info = load(path, fmu_resolver(args.fmu_dir or FMU_DIRS[True], True, 3))
+    except ScenarioError as exc:
+        raise CliError(str(exc)) from None
+    if "sweep" in info:
+        raise CliError(f"{info['name']} is a polar sweep: it has no flow in time to animate")
+    out = Path(args.out or Path("results") / info["name"] / f"{info['name']}.gif")
+    if out.suffix.lower() not in FORMATS:
+        raise CliError(f"--out {out}: write a {', '.join(FORMATS)} file")
+    if args.stop is not None and args.stop <= system.start:
+        raise CliError(f"--stop {args.stop:g}: must be after the scenario's start, {system.start:g} s")
+    try:
+        flow = run_flow(system, args.frames, args.stop, progress=_progress())
+        written = write(flow, out, fps=args.fps, frame=args.frame)
+    except (AnimationError, ScenarioError) as exc:
+        raise CliError(str(exc)) from None
+    except RunError as exc:
+        raise CliError(f"{info['name']} stopped: {exc}: nothing was drawn") from None
+    print(f"{info['name']}: {len(flow.times)} frames of t = {flow.times[0]:g} to {flow.times[-1]:g} s "
+          f"({args.frame} frame); wrote {written}")
+    return 0
+
+
 def run_export_ssp(args) -> int:
     """The ``export-ssp`` command."""
     from .scenario import load
@@ -373,6 +430,8 @@ def _dispatch(argv: list[str]) -> int:
             return run_scenario(args)
         if args.command == "export-ssp":
             return run_export_ssp(args)
+        if args.command == "animate":
+            return run_animate(args)
         if args.command == "sweep":
             from .sweep_command import run as run_sweep
             return run_sweep(args)

@@ -92,11 +92,18 @@ class Master:
         (:mod:`orchestrator.fixed_steps`; "auto": where it loads) or the Python loop; the
         results are the same. The adaptive and iterative algorithms always step from Python.
         Default: ``AFC_MASTER_LOOP``, else "auto".
+    record_interval : float, optional
+        Record the start, the first point at or after each multiple of this interval [s] from
+        the start, and the last point (0, the default: every communication point); the steps
+        are those of the full run.
     """
 
     LOOPS = ("auto", "compiled", "python")
 
-    def __init__(self, system: System, loop: str | None = None):
+    def __init__(self, system: System, loop: str | None = None, record_interval: float = 0.0):
+        if not (math.isfinite(record_interval) and record_interval >= 0):
+            raise ScenarioError(f"record interval {record_interval!r}: must be finite and >= 0 (seconds)")
+        self.record_interval = float(record_interval)
         self.system = system
         self.loop = loop or fixed_steps.default_loop()
         if self.loop not in self.LOOPS:
@@ -287,6 +294,21 @@ class Master:
         self._finish(result, stats, wall0)
         return result
 
+    def _recorded(self, start: float, t_end: float):
+        """Whether a point at t (the steps' ends, in order) is recorded (see ``record_interval``)."""
+        interval = self.record_interval
+        if interval <= 0:
+            return lambda t: True
+        state = {"next": start + interval}
+
+        def due(t: float) -> bool:
+            if t >= t_end or t >= state["next"] - 1e-9 * interval:
+                while state["next"] <= t + 1e-9 * interval:
+                    state["next"] += interval
+                return True
+            return False
+        return due
+
     def _t_end(self) -> float:
         """Steps are taken while t is below this (the stop less its rounding) [s]."""
         stop = self.system.stop
@@ -297,6 +319,7 @@ class Master:
         stop, t_end = self.system.stop, self._t_end()
         advance, start = self.algorithm.advance, self.system.start
         times, values, record = result.times, result.values, self._record
+        due = self._recorded(start, t_end)
         while t < t_end:
             h_taken, h = advance(t, min(h, stop - t))
             t += h_taken
@@ -305,8 +328,9 @@ class Master:
                 stats["min_step"] = h_taken
             if h_taken > stats["max_step"]:
                 stats["max_step"] = h_taken
-            record(values)
-            times.append(t)
+            if due(t):
+                record(values)
+                times.append(t)
             if progress:
                 progress(t, start, stop)
             if self.interrupted:
@@ -335,6 +359,7 @@ class Master:
         the same steps, FMI calls, records and errors."""
         stop, t_end, start = self.system.stop, self._t_end(), self.system.start
         times, values, clock = result.times, result.values, time.perf_counter
+        due = self._recorded(start, t_end)
         chunk = 1  # the first call measures a step
         while t < t_end:
             starts, sizes, ends = array("d"), array("d"), array("d")
@@ -349,8 +374,14 @@ class Master:
             done, failure, rows = loop.run(starts, sizes, signal_values)
             per_step = (clock() - t0) / max(done, 1)
             chunk = max(1, min(fixed_steps.CHUNK, int(fixed_steps.CHUNK_SECONDS / max(per_step, 1e-9))))
-            values.frombytes(rows)
-            times.extend(ends[:done])
+            if self.record_interval > 0:  # the chunk's rows at the points recorded
+                keep = [k for k in range(done) if due(ends[k])]
+                width = len(rows) // max(done, 1)
+                values.frombytes(b"".join(rows[k * width:(k + 1) * width] for k in keep))
+                times.extend(ends[k] for k in keep)
+            else:
+                values.frombytes(rows)
+                times.extend(ends[:done])
             if done:
                 stats["accepted"] += done
                 stats["min_step"] = min(stats["min_step"], *sizes[:done])
