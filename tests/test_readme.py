@@ -23,7 +23,9 @@ def test_cli_example_runs(line, tmp_path, monkeypatch, capsys, request):
     if not line.startswith("build"):
         for fixture, folder in (("built_fmus", "build/fmus"), ("standalone_fmus", "build/fmus-standalone"),
                                 ("fmi3_fmus", "build/fmus-standalone/fmi3")):
-            if fixture == "built_fmus" or ("--standalone" in line and (fixture != "fmi3_fmus" or "--fmi 3" in line)):
+            fmi3 = "--fmi 3" in line or line.startswith("animate")
+            if fixture == "built_fmus" or (fixture == "fmi3_fmus" and fmi3) or \
+                    ("--standalone" in line and fixture == "standalone_fmus"):
                 (tmp_path / folder).mkdir(parents=True)
                 for path in request.getfixturevalue(fixture).values():
                     shutil.copy(path, tmp_path / folder)
