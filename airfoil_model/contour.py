@@ -111,3 +111,12 @@ def validate(x: np.ndarray, y: np.ndarray, source: str, lines: np.ndarray | None
         i, j = cross
         raise AirfoilError(f"{source}: surfaces cross: the panel from {at(i)} to {at(i + 1)} "
                            f"crosses the panel from {at(j)} to {at(j + 1)}")
+
+
+def station_index(xs: np.ndarray, x: float) -> int:
+    """Index k of the aft-most crossing ``xs[k-1] < x <= xs[k]`` of a surface (LE -> TE).
+
+    Returns -1 when the surface never reaches station x.
+    """
+    hits = np.nonzero((xs[:-1] < x) & (xs[1:] >= x))[0]
+    return int(hits[-1]) + 1 if hits.size else -1

@@ -224,12 +224,6 @@ class RigidBody2D:
         """Altitude h = -z_e [m]."""
         return -self.state[5]
 
-    @property
-    def climb_rate(self) -> float:
-        """dh/dt [m/s]."""
-        u, w, _, theta = self.state[:4]
-        return u * math.sin(theta) - w * math.cos(theta)
-
     def outputs(self) -> dict[str, float]:
         """All outputs: u, w, q, theta, x, z, h, h_dot, alpha, V (SI, rad)."""
         return dict(zip(OUTPUT_NAMES, self.output_values()))

@@ -21,8 +21,9 @@ import math
 
 import numpy as np
 
+from . import contour
+from .contour import station_index
 from .errors import AirfoilError
-from .geometry import station_index
 
 HINGE_RANGE = (0.5, 0.95)  # supported hinge positions [chord fraction]
 DELTA_MAX = float(np.radians(25.0))  # largest supported |delta| [rad]
@@ -111,8 +112,6 @@ def deflect(airfoil, hinge_x: float, delta: float) -> tuple[np.ndarray, np.ndarr
     x, y : ndarray
         New nodes, same count, same order.
     """
-    from . import contour
-
     name = airfoil.name
     if not np.isfinite(hinge_x) or not HINGE_RANGE[0] <= hinge_x <= HINGE_RANGE[1]:
         raise AirfoilError(f"flap hinge_x = {hinge_x!r} is outside the supported range "

@@ -16,6 +16,7 @@ import numpy as np
 from . import contour, naca
 from .datfile import read_dat
 from .errors import AirfoilError
+from .flap import deflect
 
 
 def _normalise(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -192,12 +193,6 @@ class Airfoil:
         (xl, yl), (xu, yu) = self.surfaces()
         return _surface_height(xu, yu, xs, self.name) - _surface_height(xl, yl, xs, self.name)
 
-    def repanel(self, n_panels: int) -> Airfoil:
-        """This contour re-panelled along a smooth spline (cosine-like spacing)."""
-        x, y = _repanel(self.x, self.y, _check_panels(n_panels))
-        contour.validate(x, y, self.name)
-        return Airfoil(x, y, name=self.name)
-
     def with_flap(self, hinge_x: float, delta_deg: float) -> Airfoil:
         """This airfoil with its trailing-edge flap deflected.
 
@@ -227,8 +222,6 @@ class Airfoil:
         delta : float
             Deflection [rad], positive trailing edge up; |delta| <= ``flap.DELTA_MAX``.
         """
-        from .flap import deflect  # local import: flap builds on this module
-
         base = self.base or self
         x, y = deflect(base, hinge_x, float(delta))
         return Airfoil(x, y, name=base.name, flap=(float(hinge_x), float(delta)), base=base)
@@ -242,18 +235,9 @@ def _check_panels(n_panels) -> int:
     return int(n_panels)
 
 
-def station_index(xs: np.ndarray, x: float) -> int:
-    """Index k of the aft-most crossing ``xs[k-1] < x <= xs[k]`` of a surface (LE -> TE).
-
-    Returns -1 when the surface never reaches station x.
-    """
-    hits = np.nonzero((xs[:-1] < x) & (xs[1:] >= x))[0]
-    return int(hits[-1]) + 1 if hits.size else -1
-
-
 def _surface_height(xs: np.ndarray, ys: np.ndarray, x: float, name: str) -> float:
     """y of one surface (given LE -> TE) at station x, by linear interpolation."""
-    k = station_index(xs, x)
+    k = contour.station_index(xs, x)
     if k < 1:
         raise AirfoilError(f"{name}: surface does not reach x = {x:g}")
     t = (x - xs[k - 1]) / (xs[k] - xs[k - 1])

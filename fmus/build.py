@@ -1,4 +1,4 @@
-"""Build the three FMUs: pythonfmu packaging, our FMU binary and Python bridge, a complete modelDescription.xml.
+"""Build the four FMUs: pythonfmu packaging, our FMU binary and Python bridge, a complete modelDescription.xml.
 
 Each FMU carries the model code it was built with, vendored under a package
 named after the content hash of the sources (``_afc_<hash>``), and a slave

@@ -1,4 +1,4 @@
-"""The FMI glue shared by the three FMUs: declared variables, status, state, errors.
+"""The FMI glue shared by the four FMUs: declared variables, status, state, errors.
 
 An adapter subclasses :class:`ModelSlave`, lists its variables in
 ``VARIABLES`` and implements ``build()`` (make the model from the

@@ -16,13 +16,19 @@ import warnings
 
 from . import __version__
 from .algorithms import ALGORITHMS
+from .cli_common import (  # noqa: F401 - re-exported: the commands' shared parts
+    FMU_DIRS,
+    SCENARIO_DIR,
+    CliError,
+    add_fmu_options,
+    builtin_scenarios,
+    fmu_folder,
+    fmu_resolver,
+    scenario_path,
+)
 
 EXIT_INPUT = 1  # bad input (file, designation, parameter); argparse exits with 2 for a bad command line
 EXIT_INTERNAL = 3
-
-
-class CliError(Exception):
-    """A user-facing error: printed as one line, exit status EXIT_INPUT."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -43,7 +49,7 @@ def _build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="airfoil-cosim",
                      description="Coupled aerodynamics, flight dynamics and control of a 2-D "
                                  "airfoil with a trailing-edge flap. With no command: scenario E2, "
-                                 "the paper's bang-bang controlled flight, through the three FMUs.")
+                                 "the paper's bang-bang controlled flight, through its three FMUs.")
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser)
     polar = sub.add_parser("polar", help="steady inviscid polar (panel method, loads extrapolated in the panel count)",
@@ -71,7 +77,7 @@ def _build_parser() -> argparse.ArgumentParser:
     polar.add_argument("--output", "-o", default=None, help="write to FILE instead of stdout")
     run = sub.add_parser("run", help="run a co-simulation scenario (default: E2, the paper's bang-bang case)",
                          description="Run a scenario (a TOML file, or a name from the built-in set: "
-                                     "A, B1, B2, D, E1, E2, F1, F2) through the FMUs.")
+                                     f"{', '.join(builtin_scenarios())}) through the FMUs.")
     run.add_argument("scenario", nargs="?", default="E2", help="scenario name or .toml path (default E2)")
     run.add_argument("--out", default=None, help="results folder (default results/<scenario>)")
     run.add_argument("--step", type=float, default=None, help="communication step in seconds")
@@ -119,28 +125,6 @@ def _build_parser() -> argparse.ArgumentParser:
                        help="with --standalone: FMI versions, 2 and/or 3 comma-separated (default 2); the FMI 3.0 "
                             "FMUs go into the fmi3/ subfolder of the output folder")
     return parser
-
-
-FMU_DIRS = {False: "build/fmus", True: "build/fmus-standalone"}  # by standalone
-
-
-def add_fmu_options(parser) -> None:
-    """The options naming which FMUs a command runs: --standalone and --fmu-dir."""
-    parser.add_argument("--standalone", action="store_true",
-                        help="run through the standalone FMUs (the model compiled in) instead of the Python ones")
-    parser.add_argument("--fmu-dir", default=None,
-                        help=f"where the FMUs are built (default {FMU_DIRS[False]}, with --standalone "
-                             f"{FMU_DIRS[True]})")
-    parser.add_argument("--fmi", type=int, choices=(2, 3), default=2,
-                        help="the FMUs' FMI version (default 2; 3 needs --standalone: the FMI 3.0 FMUs in the "
-                             "fmi3/ subfolder of the FMU folder)")
-
-
-def fmu_folder(args) -> str:
-    """The FMU folder a command's options name."""
-    if getattr(args, "fmi", 2) == 3 and not args.standalone:
-        raise CliError("--fmi 3: the FMI 3.0 FMUs are the standalone ones: add --standalone")
-    return args.fmu_dir or FMU_DIRS[args.standalone]
 
 
 COLUMNS = ("alpha_deg", "cl", "cm", "cl_panels", "cm_panels", "cd", "cl_pressure", "cm_pressure")
@@ -220,58 +204,27 @@ def run_build(args) -> int:
     return 0
 
 
-SCENARIO_DIR = __import__("pathlib").Path(__file__).resolve().parent / "scenarios"
-
-
-def scenario_path(spec: str):
-    """A scenario file from a path or a built-in name (``E2``, ``E2_bang_bang``)."""
-    from pathlib import Path
-    p = Path(spec)
-    if p.suffix == ".toml" or p.exists():
-        return p
-    for f in sorted(SCENARIO_DIR.glob("*.toml")):
-        if f.stem == spec or f.stem.split("_")[0].upper() == spec.upper():
-            return f
-    names = ", ".join(f.stem.split("_")[0] for f in sorted(SCENARIO_DIR.glob("*.toml")))
-    raise CliError(f"unknown scenario {spec!r}: give a .toml path or one of {names}")
-
-
-def fmu_resolver(fmu_dir: str, standalone: bool = False, fmi: int = 2):
-    """Map a model name to a built FMU in ``fmu_dir``, (re)building the FMUs (the standalone ones
-    if ``standalone``, of FMI version ``fmi``) when one is missing, stale or of the other kind."""
-    from pathlib import Path
-
-    from fmus.build import MODELS, ensure_built, fmu_path  # the CLI may dispatch to the build
-
-    state = {}
-
-    def resolve(name: str, base: Path) -> Path:
-        if name.endswith(".fmu"):
-            p = Path(name) if Path(name).is_absolute() or Path(name).exists() else base / name
-            if not p.exists():
-                raise CliError(f"FMU {name!r} not found")
-            return p
-        if name not in MODELS:
-            raise CliError(f"unknown FMU {name!r}: expected one of {', '.join(MODELS)} or an .fmu path")
-        if "paths" not in state:
-            state["paths"] = ensure_built(fmu_dir, say=lambda text: print(text, file=sys.stderr),
-                                          standalone=standalone, fmi=fmi)
-        return fmu_path(fmu_dir, name, fmi)
-
-    return resolve
-
-
 def _progress():
+    """A progress bar on a terminal (else None): percent, simulated time, the rate (simulated
+    seconds per second) and the time left at that rate."""
     if not sys.stderr.isatty():
         return None
-    last = [-1]
+    import time
+    last, wall0 = [-1], [None]
 
     def show(t, t0, t1):
+        now = time.perf_counter()
+        if wall0[0] is None:
+            wall0[0] = (now, t)
         pct = int(100 * (t - t0) / (t1 - t0))
         if pct != last[0]:
             last[0] = pct
             bar = "#" * (pct // 4)
-            sys.stderr.write(f"\r[{bar:<25}] {pct:3d}%  t = {t:.2f} s")
+            elapsed, done = now - wall0[0][0], t - wall0[0][1]
+            rate = done / elapsed if elapsed > 0 and done > 0 else 0.0
+            left = f", {(t1 - t) / rate:.0f} s left" if rate > 0 else ""
+            speed = f"  {rate:.3g} s/s{left}" if rate > 0 else ""
+            sys.stderr.write(f"\r[{bar:<25}] {pct:3d}%  t = {t:.2f} s{speed}   ")
             sys.stderr.flush()
             if pct >= 100:
                 sys.stderr.write("\n")
@@ -319,9 +272,11 @@ def run_scenario(args) -> int:
             finally:
                 signal.signal(signal.SIGINT, previous)
     except RunError as exc:
+        if exc.invalid:  # refused before anything ran: nothing to write
+            raise CliError(f"invalid scenario {path}: {exc}") from None
         result, failed = exc.result, str(exc)
     except ScenarioError as exc:
-        raise CliError(f"{path}: {exc}") from None
+        raise CliError(f"invalid scenario {path}: {exc}") from None
     files = write_all(result, out, stem, extra={"scenario": str(path), "description": info["description"]})
     if args.plot:
         from .plots import plot_result

@@ -27,11 +27,13 @@ from .wiring import plan
 
 
 class RunError(RuntimeError):
-    """A run that stopped before its end; ``result`` holds what was computed."""
+    """A run that stopped before its end; ``result`` holds what was computed. ``invalid``: the
+    system was refused by its checks before anything ran (nothing to keep)."""
 
-    def __init__(self, message: str, result):
+    def __init__(self, message: str, result, invalid: bool = False):
         super().__init__(message)
         self.result = result
+        self.invalid = invalid
 
 
 # fmi2GetReal/fmi2SetReal(component, vr[], nvr, value[]) and fmi2DoStep(component, t, h, noSetPrior);
@@ -286,7 +288,7 @@ class Master:
         except (fmulib.FMUCallError, ScenarioError, CouplingError) as exc:
             result.failure = str(exc)
             self._finish(result, stats, wall0)
-            raise RunError(str(exc), result) from None
+            raise RunError(str(exc), result, isinstance(exc, ScenarioError) and not result.times) from None
         except KeyboardInterrupt:
             result.failure = f"interrupted at t = {result.times[-1] if result.times else sysm.start:g} s"
             self._finish(result, stats, wall0)

@@ -37,12 +37,12 @@ def add_parser(sub) -> None:
     p.add_argument("--resume", action="store_true", help="skip the variants already ok in DIR/sweep.csv")
     p.add_argument("--keep-series", action="store_true", help="also write each variant's time series")
     p.add_argument("--plot", action="store_true", help="metric maps as PNG (needs matplotlib)")
-    from .cli import add_fmu_options
+    from .cli_common import add_fmu_options
     add_fmu_options(p)
 
 
 def _spec(args) -> SweepSpec:
-    from .cli import scenario_path
+    from .cli_common import scenario_path
 
     if str(args.spec).endswith(".toml") and Path(args.spec).exists() and is_sweep_file(args.spec):
         spec = load_sweep_file(args.spec)
@@ -82,7 +82,7 @@ class _Progress:
 
 def run(args) -> int:
     """Run the ``sweep`` command; returns the exit status (raises CliError on bad input)."""
-    from .cli import CliError, fmu_folder, fmu_resolver, scenario_path
+    from .cli_common import CliError, fmu_folder, fmu_resolver, scenario_path
     from .scenario import load
     from .system import ScenarioError
 

@@ -64,11 +64,17 @@ def test_code_is_vendored_under_a_build_hash(built_fmus):
         f.close()
 
 
-def test_three_fmus_in_one_process(built_fmus):
-    """All the FMUs instantiate side by side in one interpreter."""
+def test_every_fmu_in_one_process(built_fmus):
+    """All four FMUs instantiate side by side in one interpreter and step there: each reports
+    fmi2OK, its status flag stays 0 and its outputs are finite numbers."""
+    import math
     opened = [OpenFMU(p, f"i{k}").initialize() for k, p in enumerate(built_fmus.values())]
+    assert len(opened) == len(MODELS) == 4
     for f in opened:
-        f.fmu.doStep(0.0, 0.01)
+        f.fmu.doStep(0.0, 0.01)  # fmpy raises on a status above fmi2Warning
+        assert f.fmu.getInteger([0]) == [0]
+        outputs = [v.valueReference for v in f.md.modelVariables if v.causality == "output" and v.type == "Real"]
+        assert outputs and all(math.isfinite(x) for x in f.fmu.getReal(outputs))
         f.close()
 
 
@@ -82,7 +88,8 @@ def test_hundreds_of_instances_in_one_process(built_fmus):
             f.fmu.freeInstance()
         gc.collect()
         f = OpenFMU(path, "last").initialize(**({"n_panels": 40} if model == "Aerodynamics" else {}))
-        f.fmu.doStep(0.0, 0.01)
+        f.fmu.doStep(0.0, 0.01)  # fmpy raises on a status above fmi2Warning
+        assert f.fmu.getInteger([0]) == [0]
         f.close()
 
 

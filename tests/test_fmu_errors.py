@@ -137,10 +137,10 @@ def test_host_survives_and_instances_can_be_made_again(flavour_fmus):
         f.fmu.setupExperiment(startTime=0.0)
         f.fmu.enterInitializationMode()
         f.set(airfoil="bogus")
-        status_of(f.fmu.exitInitializationMode)
+        assert status_of(f.fmu.exitInitializationMode) == 3
         f.fmu.freeInstance()
     g = OpenFMU(flavour_fmus["Aerodynamics"]).initialize(airfoil="NACA0012", n_panels=40)
-    g.fmu.doStep(0.0, 0.01)
+    assert status_of(g.fmu.doStep, 0.0, 0.01) == 0 and g.fmu.getInteger([0]) == [0]
     g.close()
 
 

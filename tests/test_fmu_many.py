@@ -31,7 +31,7 @@ SEQUENCE_SCRIPT = textwrap.dedent("""
 
 
 def test_fmpy_simulates_any_sequence_of_our_fmus_in_one_process(built_fmus, tmp_path):
-    """fmpy.simulate_fmu over the three FMUs in several orders, the same model again, and a second
+    """fmpy.simulate_fmu over the FMUs in several orders, the same model again, and a second
     build from another folder, in one fresh interpreter: every run succeeds and each model gives
     the same result every time (each extraction is deleted after its run)."""
     from fmus.build import build_fmus

@@ -103,11 +103,16 @@ def test_ctrl_c_writes_the_results_so_far(built_fmus, tmp_path):
     import time
     from pathlib import Path
     fmu_dir = Path(built_fmus["Aerodynamics"]).parent
-    # E1 in 300,000 steps of 2 ms: some 30 s here, so 8 s are well into it, past start-up on a slow machine.
+    import psutil  # distributed's dependency
+    # E1 in 300,000 steps of 2 ms (some 30 s): interrupted once the child has spent 4 s of CPU time,
+    # well past its start-up (about 1.5 s: imports, loading, initialization), however slow the machine.
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", "E1", "--step", "0.002", "--fmu-dir",
                              str(fmu_dir), "--out", str(tmp_path / "out")], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, cwd=Path(__file__).resolve().parents[1])
-    time.sleep(8.0)
+    child, deadline = psutil.Process(proc.pid), time.monotonic() + 120
+    while child.cpu_times().user < 4.0 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert proc.poll() is None, "the run ended before it was interrupted"
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 1, err
