@@ -58,8 +58,13 @@ def export_ssp(system: System, path: str | os.PathLike, name: str = "system") ->
                              {"name": c.name, "source": src, "type": "application/x-fmu-sharedlibrary"})
         md = read_model_description(c.fmu)
         conns = ET.SubElement(comp, _q("ssd", "Connectors"))
+        # Only what the system connects, and the parameters it sets (an input it gives a value
+        # is bound by name below, not listed): a runner that wires every listed input (fmpy's
+        # simulate_ssp pairs an unconnected one with the last connection's source) then wires
+        # exactly the system's connections.
+        used = {var for conn in system.connections for comp_name, var in (conn.src, conn.dst) if comp_name == c.name}
         for v in md.modelVariables:
-            if v.causality in ("input", "output", "parameter"):
+            if v.name in used or (v.causality == "parameter" and v.name in c.parameters):
                 node = ET.SubElement(conns, _q("ssd", "Connector"), {"name": v.name, "kind": v.causality})
                 ET.SubElement(node, _q("ssc", v.type))
         if c.parameters:

@@ -90,3 +90,17 @@ def test_fmpy_ssp_runner_feeding_zeros_first_runs_the_archive(built_fmus, tmp_pa
     assert out["aero.CL"][0] == 0.0  # the first step at rest
     assert np.all(out["aero.CL"][1:] != 0.0) and np.all(np.isfinite(out["aero.CL"]))
     assert 990.0 < out["body.h"][-1] < 1001.0
+
+
+def test_fmpy_ssp_runner_wires_exactly_the_scenarios_connections(built_fmus, tmp_path):
+    """The components list only the connectors the system connects or sets, so fmpy's SSP runner
+    (which feeds every listed input) wires exactly the scenario's connections and feeds no input
+    the scenario leaves at its start value (before, it wired aero.CL -> body.CD)."""
+    from fmpy.ssp.ssd import find_connectors, get_connections, read_ssd
+    system, info = scenario_system("E2", built_fmus)
+    path = export_ssp(system, tmp_path / "e2.ssp", info["name"])
+    ssd = read_ssd(str(path))
+    wired = {((a.parent.name, a.name), (b.parent.name, b.name)) for a, b in get_connections(ssd.system)}
+    assert wired == {(c.src, c.dst) for c in system.connections}
+    inputs = {(c.parent.name, c.name) for c in find_connectors(ssd.system) if c.kind == "input"}
+    assert inputs == {c.dst for c in system.connections}
