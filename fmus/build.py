@@ -194,6 +194,30 @@ def guid_of(model: str, digest: str, standalone: bool = False) -> str:
     return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"airfoil-cosim/{kind}{model}/{digest}")) + "}"
 
 
+def start_text(v) -> str:
+    """A variable's start value as the modelDescription writes it."""
+    if v.type == "Boolean":
+        return "true" if v.start else "false"
+    return repr(float(v.start)) if v.type == "Real" else str(v.start)
+
+
+def unit_and_range(v) -> dict[str, str]:
+    """A variable's unit, display unit and declared range, as attributes (FMI 2.0 and 3.0 alike)."""
+    attrs = {}
+    if v.type == "Real":
+        if v.unit:
+            attrs["unit"] = v.unit
+        if v.display_unit:
+            attrs["displayUnit"] = v.display_unit
+    if v.type in ("Real", "Integer"):
+        fmt = (lambda x: repr(float(x))) if v.type == "Real" else (lambda x: str(int(x)))
+        if v.min is not None:
+            attrs["min"] = fmt(v.min)
+        if v.max is not None:
+            attrs["max"] = fmt(v.max)
+    return attrs
+
+
 def model_description(model: str, cls, guid: str, digest: str, sources: tuple[str, ...] | None = None) -> bytes:
     """The modelDescription.xml of a model from its declarations: the Python FMU's, or (with the C
     ``sources`` listed) the standalone FMU's, which needs no execution tool."""
@@ -239,22 +263,8 @@ def model_description(model: str, cls, guid: str, digest: str, sources: tuple[st
         if v.initial:
             attrs["initial"] = v.initial
         node = ET.SubElement(mv, "ScalarVariable", attrs)
-        typed = {}
-        if v.kind != "output":
-            typed["start"] = ("true" if v.start else "false") if v.type == "Boolean" else (
-                repr(float(v.start)) if v.type == "Real" else str(v.start))
-        if v.type == "Real":
-            if v.unit:
-                typed["unit"] = v.unit
-            if v.display_unit:
-                typed["displayUnit"] = v.display_unit
-        if v.type in ("Real", "Integer"):
-            fmt = (lambda x: repr(float(x))) if v.type == "Real" else (lambda x: str(int(x)))
-            if v.min is not None:
-                typed["min"] = fmt(v.min)
-            if v.max is not None:
-                typed["max"] = fmt(v.max)
-        ET.SubElement(node, v.type, typed)
+        typed = {"start": start_text(v)} if v.kind != "output" else {}
+        ET.SubElement(node, v.type, {**typed, **unit_and_range(v)})
         if v.optional:  # a master may leave it at its start value (read by orchestrator.fmu)
             tool = ET.SubElement(ET.SubElement(node, "Annotations"), "Tool", {"name": TOOL})
             ET.SubElement(tool, "Input", {"optional": "true"})

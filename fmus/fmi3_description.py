@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from xml.etree import ElementTree as ET
 
-from .build import DISPLAY, TOOL, UNITS
+from .build import DISPLAY, TOOL, UNITS, start_text, unit_and_range
 
 TIME_VR = 1000  # the independent variable time (FMI 3.0 requires one): above every model's own
 
@@ -18,31 +18,15 @@ def fmi3_variables(cls) -> tuple:
     return tuple(cls.VARIABLES) + tuple(getattr(cls, "FMI3_VARIABLES", ()))
 
 
-def _start(v) -> str:
-    if v.type == "Boolean":
-        return "true" if v.start else "false"
-    return repr(float(v.start)) if v.type == "Real" else str(v.start)
-
-
 def _variable(parent, v, vr_of) -> None:
     """One variable's element: its type, attributes, annotation, dimension and start."""
     attrs = {"name": v.name, "valueReference": str(v.vr), "description": v.description, "causality": v.causality3,
              "variability": v.variability}
     if v.initial:
         attrs["initial"] = v.initial
-    if v.type == "Real":
-        if v.unit:
-            attrs["unit"] = v.unit
-        if v.display_unit:
-            attrs["displayUnit"] = v.display_unit
-    if v.type in ("Real", "Integer"):
-        fmt = (lambda x: repr(float(x))) if v.type == "Real" else (lambda x: str(int(x)))
-        if v.min is not None:
-            attrs["min"] = fmt(v.min)
-        if v.max is not None:
-            attrs["max"] = fmt(v.max)
+    attrs.update(unit_and_range(v))
     if v.kind != "output" and v.type != "String":
-        attrs["start"] = _start(v)
+        attrs["start"] = start_text(v)
     node = ET.SubElement(parent, v.type3, attrs)
     if v.optional or v.follows:  # read by orchestrator.fmu
         note = ET.SubElement(ET.SubElement(node, "Annotations"), "Annotation", {"type": TOOL})

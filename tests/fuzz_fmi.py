@@ -219,40 +219,9 @@ class Fuzzer:
             h = rng.choice([0.01, 0.01, 0.005, 0.02, 0.0, -0.01, math.nan, math.inf, 1e300, 1e-12])
             self.record(what, lib.fmi2DoStep(c, t, h, rng.choice([0, 1])))
         elif what == "state":
-            op = rng.choice(["get", "get", "set", "free"])
-            if op == "get":
-                ptr = C.c_void_p(None if rng.random() < 0.8 else self.state())
-                status = lib.fmi2GetFMUstate(c, C.byref(ptr) if rng.random() > 0.05 else None)
-                self.record("getFMUstate", status)
-                if status == 0 and ptr.value and c in self.instances and (c, ptr.value) not in self.states:
-                    self.states.append((c, ptr.value))
-            elif op == "set":
-                self.record("setFMUstate", lib.fmi2SetFMUstate(c, self.state()))
-            else:
-                s = self.state()
-                ptr = C.c_void_p(s)
-                self.record("freeFMUstate", lib.fmi2FreeFMUstate(c, C.byref(ptr)))
-                if ptr.value is None:
-                    self.states = [(i, x) for i, x in self.states if x != s]
+            self.state_call(c)
         elif what == "serialize":
-            if rng.random() < 0.5:
-                s, size = self.state(), C.c_size_t(0)
-                status = lib.fmi2SerializedFMUstateSize(c, s, C.byref(size))
-                self.record("serializedSize", status)
-                if status == 0 and size.value < 10**8:
-                    n = size.value - (1 if rng.random() < 0.1 and size.value else 0)
-                    buf = (C.c_char * max(n, 1))()
-                    status = lib.fmi2SerializeFMUstate(c, s, buf, n)
-                    self.record("serialize", status)
-                    if status == 0:
-                        self.blobs.append(bytes(buf[:n]))
-            else:
-                data = self.blob()
-                ptr = C.c_void_p(None)
-                status = lib.fmi2DeSerializeFMUstate(c, data, len(data), C.byref(ptr))
-                self.record("deserialize", status)
-                if status == 0 and c in self.instances and ptr.value:
-                    self.states.append((c, ptr.value))
+            self.serialize_call(c)
         elif what == "status":
             kind = rng.choice([0, 1, 2, 3, 4, 99])
             out = (C.c_double * 1)() if rng.random() > 0.1 else None
@@ -271,6 +240,54 @@ class Fuzzer:
                 lambda: lib.fmi2SetRealInputDerivatives(c, vrs, n, None, buf),
                 lambda: lib.fmi2GetRealOutputDerivatives(c, vrs, n, None, buf),
                 lambda: lib.fmi2CancelStep(c)])())
+
+
+    # FMU-state entry points by role (the FMI 3.0 driver names its own)
+    STATE_CALLS = {"get": "fmi2GetFMUstate", "set": "fmi2SetFMUstate", "free": "fmi2FreeFMUstate",
+                   "size": "fmi2SerializedFMUstateSize", "serialize": "fmi2SerializeFMUstate",
+                   "deserialize": "fmi2DeSerializeFMUstate"}
+
+    def state_call(self, c):
+        """Get (new or into a given state), set or free an FMU state, of this instance or not."""
+        rng, call = self.rng, {k: getattr(self.lib, v) for k, v in self.STATE_CALLS.items()}
+        op = rng.choice(["get", "get", "set", "free"])
+        if op == "get":
+            ptr = C.c_void_p(None if rng.random() < 0.8 else self.state())
+            status = call["get"](c, C.byref(ptr) if rng.random() > 0.05 else None)
+            self.record("getFMUstate", status)
+            if status == 0 and ptr.value and c in self.instances and (c, ptr.value) not in self.states:
+                self.states.append((c, ptr.value))
+        elif op == "set":
+            self.record("setFMUstate", call["set"](c, self.state()))
+        else:
+            s = self.state()
+            ptr = C.c_void_p(s)
+            self.record("freeFMUstate", call["free"](c, C.byref(ptr)))
+            if ptr.value is None:
+                self.states = [(i, x) for i, x in self.states if x != s]
+
+    def serialize_call(self, c):
+        """Serialize a state (sometimes into too small a buffer), or deserialize a blob (saved,
+        truncated, altered, foreign or garbage)."""
+        rng, call = self.rng, {k: getattr(self.lib, v) for k, v in self.STATE_CALLS.items()}
+        if rng.random() < 0.5:
+            s, size = self.state(), C.c_size_t(0)
+            status = call["size"](c, s, C.byref(size))
+            self.record("serializedSize", status)
+            if status == 0 and size.value < 10**8:
+                n = size.value - (1 if rng.random() < 0.1 and size.value else 0)
+                buf = (C.c_char * max(n, 1))()
+                status = call["serialize"](c, s, buf, n)
+                self.record("serialize", status)
+                if status == 0:
+                    self.blobs.append(bytes(buf[:n]))
+        else:
+            data = self.blob()
+            ptr = C.c_void_p(None)
+            status = call["deserialize"](c, data, len(data), C.byref(ptr))
+            self.record("deserialize", status)
+            if status == 0 and c in self.instances and ptr.value:
+                self.states.append((c, ptr.value))
 
     def close(self):
         for c in self.instances:

@@ -66,6 +66,10 @@ HUGE_NVALUES = [0, 1, 2, 5, 99, 100, 101, 1023, 1024, 1025]
 
 
 class Fuzzer3(Fuzzer):
+    STATE_CALLS = {"get": "fmi3GetFMUState", "set": "fmi3SetFMUState", "free": "fmi3FreeFMUState",
+                   "size": "fmi3SerializedFMUStateSize", "serialize": "fmi3SerializeFMUState",
+                   "deserialize": "fmi3DeserializeFMUState"}
+
     def __init__(self, folder: Path, rng: random.Random, others: list):  # noqa: D107 - Fuzzer's
         self.md = read_model_description(str(folder))
         self.rng, self.others = rng, others
@@ -190,40 +194,9 @@ class Fuzzer3(Fuzzer):
             refs = [C.byref(f) if rng.random() > 0.03 else None for f in flags]
             self.record(what, lib.fmi3DoStep(c, t, h, rng.random() < 0.5, *refs))
         elif what == "state":
-            op = rng.choice(["get", "get", "set", "free"])
-            if op == "get":
-                ptr = C.c_void_p(None if rng.random() < 0.8 else self.state())
-                status = lib.fmi3GetFMUState(c, C.byref(ptr) if rng.random() > 0.05 else None)
-                self.record("getFMUState", status)
-                if status == 0 and ptr.value and c in self.instances and (c, ptr.value) not in self.states:
-                    self.states.append((c, ptr.value))
-            elif op == "set":
-                self.record("setFMUState", lib.fmi3SetFMUState(c, self.state()))
-            else:
-                s = self.state()
-                ptr = C.c_void_p(s)
-                self.record("freeFMUState", lib.fmi3FreeFMUState(c, C.byref(ptr)))
-                if ptr.value is None:
-                    self.states = [(i, x) for i, x in self.states if x != s]
+            self.state_call(c)
         elif what == "serialize":
-            if rng.random() < 0.5:
-                s, size = self.state(), C.c_size_t(0)
-                status = lib.fmi3SerializedFMUStateSize(c, s, C.byref(size))
-                self.record("serializedSize", status)
-                if status == 0 and size.value < 10**8:
-                    n = size.value - (1 if rng.random() < 0.1 and size.value else 0)
-                    buf = (C.c_char * max(n, 1))()
-                    status = lib.fmi3SerializeFMUState(c, s, buf, n)
-                    self.record("serialize", status)
-                    if status == 0:
-                        self.blobs.append(bytes(buf[:n]))
-            else:
-                data = self.blob()
-                ptr = C.c_void_p(None)
-                status = lib.fmi3DeserializeFMUState(c, data, len(data), C.byref(ptr))
-                self.record("deserialize", status)
-                if status == 0 and c in self.instances and ptr.value:
-                    self.states.append((c, ptr.value))
+            self.serialize_call(c)
         elif what == "logging":
             n = rng.choice([0, 1, 3])
             cats = (C.c_char_p * max(n, 1))(*[rng.choice([b"logAll", None]) for _ in range(max(n, 1))])

@@ -56,7 +56,6 @@ enum { S_INSTANTIATED = 1, S_INIT = 2, S_STEP = 4, S_STEP_FAILED = 8, S_TERMINAT
 #define MASK_fmi2GetStatus (S_STEP | S_STEP_FAILED | S_TERMINATED)
 #define TIME_TOLERANCE 1e-9  /* relative: a master's sum of steps may be a few ulp off the FMU's */
 
-typedef afc_state_handle State;  /* an fmi2FMUstate */
 typedef afc_guard Guard;         /* an fmi2Component (front.h); host: its fmi2CallbackFunctions */
 
 static const char *STATE_NAMES[] = {"instantiated", "initialization mode", "step mode", "step mode after a discard",
@@ -172,10 +171,6 @@ static void after_set(Guard *g)
 }
 
 /* --------------------------------------------------------------- states */
-#define find_state afc_find_state
-#define new_state afc_new_state
-#define drop_state afc_drop_state
-#define known_state afc_known_state
 #define free_guard afc_free_guard
 #define make_model afc_make_model
 
@@ -417,90 +412,43 @@ fmi2Status fmi2CancelStep(fmi2Component c)
     return fmi2Error;
 }
 
+/* The FMU states: front_common.c (the handles of this instance, the backend's checked bytes). */
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
 {
     BEGIN(c, fmi2GetFMUstate);
-    if (!state) { logf_(g, fmi2Error, "fmi2GetFMUstate: no state pointer given"); return fmi2Error; }
-    State *h = NULL;
-    if (*state) {  /* FMI: copy into the state given */
-        if (!(h = known_state(g, "fmi2GetFMUstate", *state))) return fmi2Error;
-        return (fmi2Status)g->be->get_state(g->model, &h->model);
-    }
-    if (!(h = new_state(g))) { logf_(g, fmi2Error, "fmi2GetFMUstate: out of memory"); return fmi2Error; }
-    fmi2Status s = (fmi2Status)g->be->get_state(g->model, &h->model);
-    if (s > fmi2Warning) {
-        drop_state(g, find_state(g, h));
-        return s;
-    }
-    *state = h;
-    return s;
+    return (fmi2Status)afc_get_fmu_state(g, "fmi2GetFMUstate", state);
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
 {
     BEGIN(c, fmi2SetFMUstate);
-    State *h = known_state(g, "fmi2SetFMUstate", state);
-    if (!h) return fmi2Error;
-    fmi2Status s = (fmi2Status)g->be->set_state(g->model, h->model);
-    if (s <= fmi2Warning) {
-        double t;
-        if (g->be->time(g->model, &t) <= fmi2Warning && isfinite(t)) g->time = t;
-        if (g->state == S_STEP_FAILED) g->state = S_STEP;
-        g->stale = 1;
-    }
+    fmi2Status s = (fmi2Status)afc_set_fmu_state(g, "fmi2SetFMUstate", state);
+    if (s <= fmi2Warning && g->state == S_STEP_FAILED) g->state = S_STEP;
     return s;
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
 {
     BEGIN(c, fmi2FreeFMUstate);
-    if (!state || !*state) return fmi2OK;  /* nothing to free */
-    long i = find_state(g, *state);
-    if (i < 0) {
-        known_state(g, "fmi2FreeFMUstate", *state);  /* logs why */
-        return fmi2Error;
-    }
-    drop_state(g, i);
-    *state = NULL;
-    return fmi2OK;
+    return (fmi2Status)afc_free_fmu_state(g, "fmi2FreeFMUstate", state);
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size)
 {
     BEGIN(c, fmi2SerializedFMUstateSize);
-    if (!size) { logf_(g, fmi2Error, "fmi2SerializedFMUstateSize: no size pointer given"); return fmi2Error; }
-    State *h = known_state(g, "fmi2SerializedFMUstateSize", state);
-    if (!h) return fmi2Error;
-    return (fmi2Status)g->be->serialized_size(g->model, h->model, size);
+    return (fmi2Status)afc_serialized_size(g, "fmi2SerializedFMUstateSize", state, size);
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size)
 {
     BEGIN(c, fmi2SerializeFMUstate);
-    if (!bytes && size > 0) { logf_(g, fmi2Error, "fmi2SerializeFMUstate: bytes is NULL"); return fmi2Error; }
-    State *h = known_state(g, "fmi2SerializeFMUstate", state);
-    if (!h) return fmi2Error;
-    return (fmi2Status)g->be->serialize(g->model, h->model, bytes, size);
+    return (fmi2Status)afc_serialize(g, "fmi2SerializeFMUstate", state, (char *)bytes, size);
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state)
 {
     BEGIN(c, fmi2DeSerializeFMUstate);
-    if (!state) { logf_(g, fmi2Error, "fmi2DeSerializeFMUstate: no state pointer given"); return fmi2Error; }
-    if (!bytes && size > 0) { logf_(g, fmi2Error, "fmi2DeSerializeFMUstate: bytes is NULL"); return fmi2Error; }
-    State *h = NULL;
-    if (*state) {
-        if (!(h = known_state(g, "fmi2DeSerializeFMUstate", *state))) return fmi2Error;
-        return (fmi2Status)g->be->deserialize(g->model, bytes, size, &h->model);
-    }
-    if (!(h = new_state(g))) { logf_(g, fmi2Error, "fmi2DeSerializeFMUstate: out of memory"); return fmi2Error; }
-    fmi2Status s = (fmi2Status)g->be->deserialize(g->model, bytes, size, &h->model);
-    if (s > fmi2Warning) {
-        drop_state(g, find_state(g, h));
-        return s;
-    }
-    *state = h;
-    return s;
+    return (fmi2Status)afc_deserialize(g, "fmi2DeSerializeFMUstate", (const char *)bytes, size, state);
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,

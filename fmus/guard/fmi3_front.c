@@ -711,90 +711,43 @@ fmi3Status fmi3ActivateModelPartition(fmi3Instance c, fmi3ValueReference clockRe
 }
 
 /* ------------------------------------------------------------ FMU states */
+/* The FMU states: front_common.c (the handles of this instance, the backend's checked bytes). */
 fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState *state)
 {
     BEGIN(c, fmi3GetFMUState);
-    if (!state) { logf_(g, fmi3Error, "fmi3GetFMUState: no state pointer given"); return fmi3Error; }
-    afc_state_handle *h = NULL;
-    if (*state) {  /* FMI: copy into the state given */
-        if (!(h = afc_known_state(g, "fmi3GetFMUState", *state))) return fmi3Error;
-        return (fmi3Status)g->be->get_state(g->model, &h->model);
-    }
-    if (!(h = afc_new_state(g))) { logf_(g, fmi3Error, "fmi3GetFMUState: out of memory"); return fmi3Error; }
-    fmi3Status s = (fmi3Status)g->be->get_state(g->model, &h->model);
-    if (s > fmi3Warning) {
-        afc_drop_state(g, afc_find_state(g, h));
-        return s;
-    }
-    *state = h;
-    return s;
+    return (fmi3Status)afc_get_fmu_state(g, "fmi3GetFMUState", state);
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state)
 {
     BEGIN(c, fmi3SetFMUState);
-    afc_state_handle *h = afc_known_state(g, "fmi3SetFMUState", state);
-    if (!h) return fmi3Error;
-    fmi3Status s = (fmi3Status)g->be->set_state(g->model, h->model);
-    if (s <= fmi3Warning) {
-        double t;
-        if (g->be->time(g->model, &t) <= fmi3Warning && isfinite(t)) g->time = t;
-        if (g->state == S_STEP_FAILED) g->state = S_STEP;
-        g->stale = 1;
-    }
+    fmi3Status s = (fmi3Status)afc_set_fmu_state(g, "fmi3SetFMUState", state);
+    if (s <= fmi3Warning && g->state == S_STEP_FAILED) g->state = S_STEP;
     return s;
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState *state)
 {
     BEGIN(c, fmi3FreeFMUState);
-    if (!state || !*state) return fmi3OK;  /* nothing to free */
-    long i = afc_find_state(g, *state);
-    if (i < 0) {
-        afc_known_state(g, "fmi3FreeFMUState", *state);  /* logs why */
-        return fmi3Error;
-    }
-    afc_drop_state(g, i);
-    *state = NULL;
-    return fmi3OK;
+    return (fmi3Status)afc_free_fmu_state(g, "fmi3FreeFMUState", state);
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance c, fmi3FMUState state, size_t *size)
 {
     BEGIN(c, fmi3SerializeFMUState);
-    if (!size) { logf_(g, fmi3Error, "fmi3SerializedFMUStateSize: no size pointer given"); return fmi3Error; }
-    afc_state_handle *h = afc_known_state(g, "fmi3SerializedFMUStateSize", state);
-    if (!h) return fmi3Error;
-    return (fmi3Status)g->be->serialized_size(g->model, h->model, size);
+    return (fmi3Status)afc_serialized_size(g, "fmi3SerializedFMUStateSize", state, size);
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState state, fmi3Byte bytes[], size_t size)
 {
     BEGIN(c, fmi3SerializeFMUState);
-    if (!bytes && size > 0) { logf_(g, fmi3Error, "fmi3SerializeFMUState: bytes is NULL"); return fmi3Error; }
-    afc_state_handle *h = afc_known_state(g, "fmi3SerializeFMUState", state);
-    if (!h) return fmi3Error;
-    return (fmi3Status)g->be->serialize(g->model, h->model, (char *)bytes, size);
+    return (fmi3Status)afc_serialize(g, "fmi3SerializeFMUState", state, (char *)bytes, size);
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte bytes[], size_t size, fmi3FMUState *state)
 {
     BEGIN(c, fmi3SerializeFMUState);
-    if (!state) { logf_(g, fmi3Error, "fmi3DeserializeFMUState: no state pointer given"); return fmi3Error; }
-    if (!bytes && size > 0) { logf_(g, fmi3Error, "fmi3DeserializeFMUState: bytes is NULL"); return fmi3Error; }
-    afc_state_handle *h = NULL;
-    if (*state) {
-        if (!(h = afc_known_state(g, "fmi3DeserializeFMUState", *state))) return fmi3Error;
-        return (fmi3Status)g->be->deserialize(g->model, (const char *)bytes, size, &h->model);
-    }
-    if (!(h = afc_new_state(g))) { logf_(g, fmi3Error, "fmi3DeserializeFMUState: out of memory"); return fmi3Error; }
-    fmi3Status s = (fmi3Status)g->be->deserialize(g->model, (const char *)bytes, size, &h->model);
-    if (s > fmi3Warning) {
-        afc_drop_state(g, afc_find_state(g, h));
-        return s;
-    }
-    *state = h;
-    return s;
+    return (fmi3Status)afc_deserialize(g, "fmi3DeserializeFMUState", (const char *)bytes, size, state);
 }
 
 /* ---------------------------------------- what this FMU does not provide */

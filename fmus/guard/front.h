@@ -69,6 +69,15 @@ void afc_drop_state(afc_guard *g, long i);
 /* The handle a host passed, or NULL with a logged reason. */
 afc_state_handle *afc_known_state(afc_guard *g, const char *call, const void *st);
 
+/* The FMU-state calls of both versions (``call`` names the entry point in messages); statuses
+   as FMI's. afc_set_fmu_state takes the state's time; the caller updates its own state bits. */
+int afc_get_fmu_state(afc_guard *g, const char *call, void **state);
+int afc_set_fmu_state(afc_guard *g, const char *call, void *state);
+int afc_free_fmu_state(afc_guard *g, const char *call, void **state);
+int afc_serialized_size(afc_guard *g, const char *call, void *state, size_t *size);
+int afc_serialize(afc_guard *g, const char *call, void *state, char *bytes, size_t size);
+int afc_deserialize(afc_guard *g, const char *call, const char *bytes, size_t size, void **state);
+
 /* The first Real scalar output that is not finite, or 0 (value reference 0 is fmu_status). */
 unsigned afc_non_finite_output(const afc_guard *g);
 /* The model instance of the guard's backend (a new one for instantiate and reset). */

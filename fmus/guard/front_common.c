@@ -180,6 +180,83 @@ afc_state_handle *afc_known_state(afc_guard *g, const char *call, const void *st
     return g->states[i];
 }
 
+int afc_get_fmu_state(afc_guard *g, const char *call, void **state)
+{
+    if (!state) { afc_guard_log(g, 3, "%s: no state pointer given", call); return 3; }
+    afc_state_handle *h = NULL;
+    if (*state) {  /* FMI: copy into the state given */
+        if (!(h = afc_known_state(g, call, *state))) return 3;
+        return g->be->get_state(g->model, &h->model);
+    }
+    if (!(h = afc_new_state(g))) { afc_guard_log(g, 3, "%s: out of memory", call); return 3; }
+    int s = g->be->get_state(g->model, &h->model);
+    if (s > 1) {
+        afc_drop_state(g, afc_find_state(g, h));
+        return s;
+    }
+    *state = h;
+    return s;
+}
+
+int afc_set_fmu_state(afc_guard *g, const char *call, void *state)
+{
+    afc_state_handle *h = afc_known_state(g, call, state);
+    if (!h) return 3;
+    int s = g->be->set_state(g->model, h->model);
+    if (s <= 1) {
+        double t;
+        if (g->be->time(g->model, &t) <= 1 && isfinite(t)) g->time = t;
+        g->stale = 1;
+    }
+    return s;
+}
+
+int afc_free_fmu_state(afc_guard *g, const char *call, void **state)
+{
+    if (!state || !*state) return 0;  /* nothing to free */
+    long i = afc_find_state(g, *state);
+    if (i < 0) {
+        afc_known_state(g, call, *state);  /* logs why */
+        return 3;
+    }
+    afc_drop_state(g, i);
+    *state = NULL;
+    return 0;
+}
+
+int afc_serialized_size(afc_guard *g, const char *call, void *state, size_t *size)
+{
+    if (!size) { afc_guard_log(g, 3, "%s: no size pointer given", call); return 3; }
+    afc_state_handle *h = afc_known_state(g, call, state);
+    return h ? g->be->serialized_size(g->model, h->model, size) : 3;
+}
+
+int afc_serialize(afc_guard *g, const char *call, void *state, char *bytes, size_t size)
+{
+    if (!bytes && size > 0) { afc_guard_log(g, 3, "%s: bytes is NULL", call); return 3; }
+    afc_state_handle *h = afc_known_state(g, call, state);
+    return h ? g->be->serialize(g->model, h->model, bytes, size) : 3;
+}
+
+int afc_deserialize(afc_guard *g, const char *call, const char *bytes, size_t size, void **state)
+{
+    if (!state) { afc_guard_log(g, 3, "%s: no state pointer given", call); return 3; }
+    if (!bytes && size > 0) { afc_guard_log(g, 3, "%s: bytes is NULL", call); return 3; }
+    afc_state_handle *h = NULL;
+    if (*state) {
+        if (!(h = afc_known_state(g, call, *state))) return 3;
+        return g->be->deserialize(g->model, bytes, size, &h->model);
+    }
+    if (!(h = afc_new_state(g))) { afc_guard_log(g, 3, "%s: out of memory", call); return 3; }
+    int s = g->be->deserialize(g->model, bytes, size, &h->model);
+    if (s > 1) {
+        afc_drop_state(g, afc_find_state(g, h));
+        return s;
+    }
+    *state = h;
+    return s;
+}
+
 unsigned afc_non_finite_output(const afc_guard *g)
 {
     for (unsigned r = 0; r < g->n_vars; ++r)
