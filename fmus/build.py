@@ -194,6 +194,21 @@ def guid_of(model: str, digest: str, standalone: bool = False) -> str:
     return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"airfoil-cosim/{kind}{model}/{digest}")) + "}"
 
 
+def units_and_categories(root, variables, cls, units: tuple[str, ...] = ()) -> None:
+    """The UnitDefinitions of the units ``variables`` use (and ``units``), the LogCategories and
+    the DefaultExperiment of a modelDescription (FMI 2.0 and 3.0 alike)."""
+    defined = ET.SubElement(root, "UnitDefinitions")
+    for name in sorted({v.unit for v in variables if v.unit} | set(units)):
+        unit = ET.SubElement(defined, "Unit", {"name": name})
+        ET.SubElement(unit, "BaseUnit", {k: str(e) for k, e in UNITS[name].items()})
+        if name in DISPLAY:
+            ET.SubElement(unit, "DisplayUnit", {"name": DISPLAY[name][0], "factor": repr(DISPLAY[name][1])})
+    cats = ET.SubElement(root, "LogCategories")
+    for name, text in cls.log_categories.items():
+        ET.SubElement(cats, "Category", {"name": name, "description": text})
+    ET.SubElement(root, "DefaultExperiment", {"startTime": "0.0", "stopTime": "1.0", "stepSize": "0.01"})
+
+
 def start_text(v) -> str:
     """A variable's start value as the modelDescription writes it."""
     if v.type == "Boolean":
@@ -241,17 +256,7 @@ def model_description(model: str, cls, guid: str, digest: str, sources: tuple[st
         files = ET.SubElement(cs, "SourceFiles")
         for name in sources:
             ET.SubElement(files, "File", {"name": name})
-    used = sorted({v.unit for v in cls.VARIABLES if v.unit})
-    units = ET.SubElement(root, "UnitDefinitions")
-    for name in used:
-        unit = ET.SubElement(units, "Unit", {"name": name})
-        ET.SubElement(unit, "BaseUnit", {k: str(e) for k, e in UNITS[name].items()})
-        if name in DISPLAY:
-            ET.SubElement(unit, "DisplayUnit", {"name": DISPLAY[name][0], "factor": repr(DISPLAY[name][1])})
-    cats = ET.SubElement(root, "LogCategories")
-    for name, text in cls.log_categories.items():
-        ET.SubElement(cats, "Category", {"name": name, "description": text})
-    ET.SubElement(root, "DefaultExperiment", {"startTime": "0.0", "stopTime": "1.0", "stepSize": "0.01"})
+    units_and_categories(root, cls.VARIABLES, cls)
     mv = ET.SubElement(root, "ModelVariables")
     sv = ET.SubElement(mv, "ScalarVariable", {
         "name": "fmu_status", "valueReference": "0", "causality": "local", "variability": "discrete",

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from xml.etree import ElementTree as ET
 
-from .build import DISPLAY, TOOL, UNITS, start_text, unit_and_range
+from .build import TOOL, start_text, unit_and_range, units_and_categories
 
 TIME_VR = 1000  # the independent variable time (FMI 3.0 requires one): above every model's own
 
@@ -56,17 +56,7 @@ def model_description_3(model: str, cls, token: str, digest: str) -> bytes:
         "providesIntermediateUpdate": "false", "mightReturnEarlyFromDoStep": "false",
         "canReturnEarlyAfterIntermediateUpdate": "false", "hasEventMode": "false",
         "providesEvaluateDiscreteStates": "false"})
-    used = sorted({v.unit for v in variables if v.unit} | {"s"})
-    units = ET.SubElement(root, "UnitDefinitions")
-    for name in used:
-        unit = ET.SubElement(units, "Unit", {"name": name})
-        ET.SubElement(unit, "BaseUnit", {k: str(e) for k, e in UNITS[name].items()})
-        if name in DISPLAY:
-            ET.SubElement(unit, "DisplayUnit", {"name": DISPLAY[name][0], "factor": repr(DISPLAY[name][1])})
-    cats = ET.SubElement(root, "LogCategories")
-    for name, text in cls.log_categories.items():
-        ET.SubElement(cats, "Category", {"name": name, "description": text})
-    ET.SubElement(root, "DefaultExperiment", {"startTime": "0.0", "stopTime": "1.0", "stepSize": "0.01"})
+    units_and_categories(root, variables, cls, units=("s",))  # s: the time's
     mv = ET.SubElement(root, "ModelVariables")
     ET.SubElement(mv, "Float64", {"name": "time", "valueReference": str(TIME_VR), "causality": "independent",
                                   "variability": "continuous", "unit": "s", "description": "simulation time"})

@@ -294,12 +294,15 @@ class Fuzzer:
             self.lib.fmi2FreeInstance(c)
 
 
-def main(argv):
+def main(argv, kind=None, log=None):
+    """Drive the FMUs in argv (SEED CALLS FOLDER...) with fuzzers of ``kind`` (default Fuzzer),
+    counting the statuses logged into ``log`` (default this driver's)."""
+    kind, log = kind or Fuzzer, _LOG if log is None else log
     seed, calls, folders = int(argv[0]), int(argv[1]), [Path(a) for a in argv[2:]]
     rng = random.Random(seed)
-    fuzzers: list[Fuzzer] = []
+    fuzzers: list = []
     for folder in folders:
-        fuzzers.append(Fuzzer(folder, rng, fuzzers))
+        fuzzers.append(kind(folder, rng, fuzzers))
     for f in fuzzers:
         f.others = [o for o in fuzzers if o is not f]
     for _ in range(calls):  # interleaved, so states and blobs of each FMU meet the others
@@ -309,7 +312,7 @@ def main(argv):
         for line in f.bad:
             print(line)
         f.close()
-    print(f"logged {dict(sorted(Counter(status for status, _ in _LOG).items()))}")
+    print(f"logged {dict(sorted(Counter(entry[0] if isinstance(entry, tuple) else entry for entry in log).items()))}")
     print("done", flush=True)
 
 

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from fmpy import read_model_description
 
-from tests.fuzz_fmi import INTS, REALS, STATUS, STRINGS, VR, Fuzzer
+from tests.fuzz_fmi import INTS, REALS, STATUS, STRINGS, VR, Fuzzer, main
 
 INST = C.c_void_p
 P = C.c_void_p
@@ -219,24 +219,5 @@ class Fuzzer3(Fuzzer):
             self.lib.fmi3FreeInstance(c)
 
 
-def main(argv):
-    seed, calls, folders = int(argv[0]), int(argv[1]), [Path(a) for a in argv[2:]]
-    rng = random.Random(seed)
-    fuzzers: list[Fuzzer3] = []
-    for folder in folders:
-        fuzzers.append(Fuzzer3(folder, rng, fuzzers))
-    for f in fuzzers:
-        f.others = [o for o in fuzzers if o is not f]
-    for _ in range(calls):  # interleaved, so states and blobs of each FMU meet the others
-        rng.choice(fuzzers).step()
-    for f in fuzzers:
-        print(f"fmu {f.md.modelName} calls {sum(f.statuses.values())} statuses {dict(sorted(f.statuses.items()))}")
-        for line in f.bad:
-            print(line)
-        f.close()
-    print(f"logged {dict(sorted(Counter(_LOG).items()))}")
-    print("done", flush=True)
-
-
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    main(sys.argv[1:], Fuzzer3, _LOG)

@@ -170,7 +170,7 @@ static void after_set(Guard *g)
     if (g->state == S_INSTANTIATED || g->state == S_INIT) g->stale = 1;
 }
 
-/* --------------------------------------------------------------- states */
+/* ------------------------------------------------------ front_common.c */
 #define free_guard afc_free_guard
 #define make_model afc_make_model
 

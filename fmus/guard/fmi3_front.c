@@ -497,61 +497,42 @@ GET_SCALARS(String, fmi3String, T_STRING, {
     return b > s ? b : s;
 })
 
-fmi3Status fmi3SetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3Int32 value[],
-                        size_t nValues)
+/* The Integer and Boolean setters' common part: the values as the backend's ints (converted
+   by the caller into ints, which this frees), set, and the outputs marked stale. */
+static fmi3Status set_ints(Guard *g, const fmi3ValueReference vr[], size_t nvr, int *ints, int booleans)
 {
-    BEGIN(c, fmi3Set);
-    if (null_args(g, "fmi3SetInt32", nvr, vr, nValues, value) ||
-        check_set(g, "fmi3SetInt32", vr, nvr, nValues, T_INT32))
-        return fmi3Error;
-    if (!nvr) return fmi3OK;
-    int *ints = malloc(nvr * sizeof *ints);
     if (!ints) { logf_(g, fmi3Error, "out of memory"); return fmi3Error; }
-    for (size_t i = 0; i < nvr; ++i) ints[i] = (int)value[i];
-    fmi3Status s = (fmi3Status)g->be->set_ints(g->model, vr, nvr, ints);
+    fmi3Status s = (fmi3Status)(booleans ? g->be->set_bools : g->be->set_ints)(g->model, vr, nvr, ints);
     free(ints);
     if (s <= fmi3Warning) after_set(g);
     return s;
 }
 
-fmi3Status fmi3SetUInt64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3UInt64 value[],
-                         size_t nValues)
-{
-    BEGIN(c, fmi3Set);
-    if (null_args(g, "fmi3SetUInt64", nvr, vr, nValues, value) ||
-        check_set(g, "fmi3SetUInt64", vr, nvr, nValues, T_UINT64))
-        return fmi3Error;
-    if (!nvr) return fmi3OK;
-    for (size_t i = 0; i < nvr; ++i)
-        if (value[i] > (fmi3UInt64)INT32_MAX) {  /* the backend's Integers are 32 bits: its range check follows */
-            logf_(g, fmi3Error, "parameter %s = %llu is outside its range", g->names[vr[i]], (unsigned long long)value[i]);
-            return fmi3Error;
-        }
-    int *ints = malloc(nvr * sizeof *ints);
-    if (!ints) { logf_(g, fmi3Error, "out of memory"); return fmi3Error; }
-    for (size_t i = 0; i < nvr; ++i) ints[i] = (int)value[i];
-    fmi3Status s = (fmi3Status)g->be->set_ints(g->model, vr, nvr, ints);
-    free(ints);
-    if (s <= fmi3Warning) after_set(g);
-    return s;
+/* A setter of ints: arguments checked, each value converted (CONVERT may refuse with a message). */
+#define SET_INTS(Name, T3, CALL_TYPE, BOOLEANS, CONVERT) \
+fmi3Status fmi3Set##Name(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const T3 value[], size_t nValues) \
+{ \
+    BEGIN(c, fmi3Set); \
+    if (null_args(g, "fmi3Set" #Name, nvr, vr, nValues, value) || \
+        check_set(g, "fmi3Set" #Name, vr, nvr, nValues, CALL_TYPE)) \
+        return fmi3Error; \
+    if (!nvr) return fmi3OK; \
+    int *ints = malloc(nvr * sizeof *ints); \
+    for (size_t i = 0; ints && i < nvr; ++i) { \
+        CONVERT \
+    } \
+    return set_ints(g, vr, nvr, ints, BOOLEANS); \
 }
-
-fmi3Status fmi3SetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3Boolean value[],
-                          size_t nValues)
-{
-    BEGIN(c, fmi3Set);
-    if (null_args(g, "fmi3SetBoolean", nvr, vr, nValues, value) ||
-        check_set(g, "fmi3SetBoolean", vr, nvr, nValues, T_BOOLEAN))
-        return fmi3Error;
-    if (!nvr) return fmi3OK;
-    int *ints = malloc(nvr * sizeof *ints);
-    if (!ints) { logf_(g, fmi3Error, "out of memory"); return fmi3Error; }
-    for (size_t i = 0; i < nvr; ++i) ints[i] = value[i] ? 1 : 0;
-    fmi3Status s = (fmi3Status)g->be->set_bools(g->model, vr, nvr, ints);
-    free(ints);
-    if (s <= fmi3Warning) after_set(g);
-    return s;
-}
+SET_INTS(Int32, fmi3Int32, T_INT32, 0, ints[i] = (int)value[i];)
+SET_INTS(Boolean, fmi3Boolean, T_BOOLEAN, 1, ints[i] = value[i] ? 1 : 0;)
+SET_INTS(UInt64, fmi3UInt64, T_UINT64, 0,
+         if (value[i] > (fmi3UInt64)INT32_MAX) {  /* the backend's Integers are 32 bits: its range check follows */
+             logf_(g, fmi3Error, "parameter %s = %llu is outside its range", g->names[vr[i]],
+                   (unsigned long long)value[i]);
+             free(ints);
+             return fmi3Error;
+         }
+         ints[i] = (int)value[i];)
 
 fmi3Status fmi3SetString(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3String value[],
                          size_t nValues)
