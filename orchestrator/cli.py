@@ -38,7 +38,7 @@ class _Parser(argparse.ArgumentParser):
 
 def parse_alpha(text: str) -> list[float]:
     """Angles [deg] from ``START:STOP:STEP`` (STOP included) or ``A,B,C``."""
-    from .sweep import SweepError, parse_range
+    from .ranges import SweepError, parse_range
     try:
         return parse_range(text, "--alpha")
     except SweepError as exc:
