@@ -145,16 +145,15 @@ def run_flow(system, frames: int, stop: float | None = None, progress=None) -> F
 
 
 # ---------------------------------------------------------------------------------- drawing
-def _limits(flow: Flow, frame: str, points):
+def _limits(flow: Flow, points):
     """Fixed axes limits of the flow panel: from the leading edge to the wake's reach (at most
-    WAKE_VIEW chords behind the trailing edge), and the height the drawn points take."""
+    WAKE_VIEW chords behind the trailing edge), and the height the drawn points take there."""
     c = flow.chord
-    xs = np.concatenate([points(k, flow.wake_x[k, :n], flow.wake_y[k, :n])[0] for k, n in enumerate(flow.n_wake)]
-                        + [np.array([c])])
+    wakes = [points(k, flow.wake_x[k, :n], flow.wake_y[k, :n]) for k, n in enumerate(flow.n_wake)]
+    xs = np.concatenate([x for x, _ in wakes] + [np.array([c])])
     right = min(max(float(np.percentile(xs, 99)), 1.5 * c), (1.0 + WAKE_VIEW) * c)
-    ys = np.concatenate([points(k, flow.wake_x[k, :n], flow.wake_y[k, :n])[1][
-        points(k, flow.wake_x[k, :n], flow.wake_y[k, :n])[0] <= right] for k, n in enumerate(flow.n_wake)]
-        + [points(k, flow.x[k], flow.y[k])[1] for k in range(len(flow.times))])
+    ys = np.concatenate([y[x <= right] for x, y in wakes]
+                        + [points(k, flow.x[k], flow.y[k])[1] for k in range(len(flow.times))])
     height = max(float(np.percentile(np.abs(ys), 99)) * 1.3, 0.4 * c)
     return (-0.5 * c, right), height
 
@@ -181,7 +180,7 @@ class Drawing:
         # the colours span the bulk of the wake: the starting vortex, far stronger, saturates
         scale = float(np.percentile(g, 90)) if g.size else 1.0
         self.norm = colors.Normalize(vmin=-scale, vmax=scale)
-        self.limits = _limits(flow, frame, self.points)
+        self.limits = _limits(flow, self.points)
         # equal scales: the panel's shape sets the height shown (at least what the wake needs)
         (x0, x1), height = self.limits
         box = self.ax.get_position()

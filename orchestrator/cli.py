@@ -23,7 +23,6 @@ from .cli_common import (  # noqa: F401 - re-exported: the commands' shared part
     add_fmu_options,
     builtin_scenarios,
     fmu_folder,
-    fmu_resolver,
     scenario_path,
 )
 
@@ -202,6 +201,31 @@ def run_build(args) -> int:
     for path in paths:
         print(f"wrote {path} ({path.stat().st_size / 1024:.0f} KiB)")
     return 0
+
+
+def fmu_resolver(fmu_dir: str, standalone: bool = False, fmi: int = 2):
+    """Map a model name to a built FMU in ``fmu_dir``, (re)building the FMUs (the standalone ones
+    if ``standalone``, of FMI version ``fmi``) when one is missing, stale or of the other kind."""
+    from pathlib import Path
+
+    from fmus.build import MODELS, ensure_built, fmu_path  # the CLI may dispatch to the build
+
+    state = {}
+
+    def resolve(name: str, base: Path) -> Path:
+        if name.endswith(".fmu"):
+            p = Path(name) if Path(name).is_absolute() or Path(name).exists() else base / name
+            if not p.exists():
+                raise CliError(f"FMU {name!r} not found")
+            return p
+        if name not in MODELS:
+            raise CliError(f"unknown FMU {name!r}: expected one of {', '.join(MODELS)} or an .fmu path")
+        if "paths" not in state:
+            state["paths"] = ensure_built(fmu_dir, say=lambda text: print(text, file=sys.stderr),
+                                          standalone=standalone, fmi=fmi)
+        return fmu_path(fmu_dir, name, fmi)
+
+    return resolve
 
 
 def _progress():
@@ -389,7 +413,7 @@ def _dispatch(argv: list[str]) -> int:
             return run_animate(args)
         if args.command == "sweep":
             from .sweep_command import run as run_sweep
-            return run_sweep(args)
+            return run_sweep(args, fmu_resolver)
         return run_polar(args)
     except (CliError, AirfoilError) as exc:
         print(f"airfoil-cosim: error: {' '.join(str(exc).split())}", file=sys.stderr)

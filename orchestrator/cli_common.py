@@ -1,9 +1,8 @@
 """What the commands share (``cli.py``, ``sweep_command.py``): the one-line error, the options
-naming the FMUs and their folders, the built-in scenarios, and the resolver that builds the FMUs
-on first use."""
+naming the FMUs and their folders, and the built-in scenarios. (The resolver that builds the FMUs
+on first use is ``cli.fmu_resolver``: only the CLI's entry module dispatches to the build.)"""
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 
@@ -51,26 +50,3 @@ def scenario_path(spec: str):
         if f.stem == spec or f.stem.split("_")[0].upper() == spec.upper():
             return f
     raise CliError(f"unknown scenario {spec!r}: give a .toml path or one of {', '.join(builtin_scenarios())}")
-
-
-def fmu_resolver(fmu_dir: str, standalone: bool = False, fmi: int = 2):
-    """Map a model name to a built FMU in ``fmu_dir``, (re)building the FMUs (the standalone ones
-    if ``standalone``, of FMI version ``fmi``) when one is missing, stale or of the other kind."""
-    from fmus.build import MODELS, ensure_built, fmu_path  # the CLI may dispatch to the build
-
-    state = {}
-
-    def resolve(name: str, base: Path) -> Path:
-        if name.endswith(".fmu"):
-            p = Path(name) if Path(name).is_absolute() or Path(name).exists() else base / name
-            if not p.exists():
-                raise CliError(f"FMU {name!r} not found")
-            return p
-        if name not in MODELS:
-            raise CliError(f"unknown FMU {name!r}: expected one of {', '.join(MODELS)} or an .fmu path")
-        if "paths" not in state:
-            state["paths"] = ensure_built(fmu_dir, say=lambda text: print(text, file=sys.stderr),
-                                          standalone=standalone, fmi=fmi)
-        return fmu_path(fmu_dir, name, fmi)
-
-    return resolve

@@ -80,9 +80,11 @@ class _Progress:
             self.stream.write("\n")
 
 
-def run(args) -> int:
-    """Run the ``sweep`` command; returns the exit status (raises CliError on bad input)."""
-    from .cli_common import CliError, fmu_folder, fmu_resolver, scenario_path
+def run(args, fmu_resolver) -> int:
+    """Run the ``sweep`` command; returns the exit status (raises CliError on bad input).
+    ``fmu_resolver(folder, standalone, fmi)`` resolves the scenario's FMUs (``cli.fmu_resolver``:
+    the CLI's entry module is the one that may build them)."""
+    from .cli_common import CliError, fmu_folder, scenario_path
     from .scenario import load
     from .system import ScenarioError
 
