@@ -197,7 +197,8 @@ def run_build(args) -> int:
     except BuildError as exc:
         raise CliError(str(exc)) from None
     except OSError as exc:
-        raise CliError(f"cannot write the FMUs to {out}: {exc.strerror or exc}") from None
+        where = f" ({exc.filename})" if exc.filename else ""
+        raise CliError(f"cannot build the FMUs into {out}: {exc.strerror or exc}{where}") from None
     for path in paths:
         print(f"wrote {path} ({path.stat().st_size / 1024:.0f} KiB)")
     return 0
