@@ -1,7 +1,7 @@
 """A run's own flow drawn (``airfoil-cosim animate``): the contour with its deflected flap, the
 free vortices coloured by circulation, the surface pressure, and the recorded time histories
-with a cursor; written as a GIF (pillow), an MP4 (where ffmpeg is found) or a self-contained
-HTML page with a slider. Needs matplotlib.
+with a cursor; written as a GIF (pillow), an MP4 (where ffmpeg is found), a self-contained
+HTML page with a slider, or a PNG still of the last frame. Needs matplotlib.
 
 Where the frames come from: the scenario runs once, through the FMI 3.0 standalone FMUs, with
 the Aerodynamics FMU's arrays recorded at the frames' times (``cp``, ``x_nodes``, ``y_nodes``,
@@ -23,7 +23,7 @@ import numpy as np
 
 ARRAYS = ("cp", "x_nodes", "y_nodes", "wake_x", "wake_y", "wake_gamma")
 SCALARS = ("n_wake", "CL", "CM", "delta", "u", "w", "theta")
-FORMATS = (".gif", ".mp4", ".html")
+FORMATS = (".gif", ".mp4", ".html", ".png")
 FRAMES = ("body", "earth")
 WAKE_VIEW = 8.0  # chords of wake shown behind the trailing edge
 
@@ -251,7 +251,8 @@ class Drawing:
 
 
 def write(flow: Flow, path, fps: int = 20, frame: str = "body", progress: bool | None = None) -> Path:
-    """Render the frames into ``path`` (.gif, .mp4 or .html, by its suffix)."""
+    """Render the frames into ``path``: by its suffix an animation (.gif, .mp4, .html) or the last
+    frame as a still (.png)."""
     from matplotlib import animation
     path = Path(path)
     suffix = path.suffix.lower()
@@ -261,6 +262,13 @@ def write(flow: Flow, path, fps: int = 20, frame: str = "body", progress: bool |
         raise AnimationError(f"{path}: no ffmpeg found for MP4: install ffmpeg, or write a .gif or .html")
     drawing = Drawing(flow, frame)
     count = len(flow.times)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    import matplotlib.pyplot as plt
+    if suffix == ".png":
+        drawing.draw(count - 1)
+        drawing.fig.savefig(path)
+        plt.close(drawing.fig)
+        return path
     anim = animation.FuncAnimation(drawing.fig, drawing.draw, frames=count, interval=1000 / fps, blit=False)
     show = sys.stderr.isatty() if progress is None else progress
 
@@ -270,7 +278,6 @@ def write(flow: Flow, path, fps: int = 20, frame: str = "body", progress: bool |
             if i + 1 == n:
                 sys.stderr.write("\n")
             sys.stderr.flush()
-    path.parent.mkdir(parents=True, exist_ok=True)
     if suffix == ".html":
         text = anim.to_jshtml(fps=fps, default_mode="once")
         path.write_text(f"<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>{path.stem}</title></head>"
@@ -278,6 +285,5 @@ def write(flow: Flow, path, fps: int = 20, frame: str = "body", progress: bool |
     else:
         writer = animation.PillowWriter(fps=fps) if suffix == ".gif" else animation.FFMpegWriter(fps=fps)
         anim.save(str(path), writer=writer, progress_callback=report)
-    import matplotlib.pyplot as plt
     plt.close(drawing.fig)
     return path

@@ -81,7 +81,9 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", default=None, help="results folder (default results/<scenario>)")
     run.add_argument("--step", type=float, default=None, help="communication step in seconds")
     run.add_argument("--algorithm", choices=list(ALGORITHMS), default=None)
-    run.add_argument("--plot", action="store_true", help="write the paper's figure set as PNG (needs matplotlib)")
+    run.add_argument("--plot", action="store_true",
+                     help="write the paper's figure set as PNG, and the flap at its extreme deflections with the "
+                          "surface cp at three instants (through the FMI 3.0 FMUs; needs matplotlib)")
     add_fmu_options(run)
     run.add_argument("--check", action="store_true",
                      help="compare the run with the scenario's [expect] table; exit 1 if a check fails")
@@ -92,8 +94,8 @@ def _build_parser() -> argparse.ArgumentParser:
                                       "histories with a cursor (needs matplotlib).")
     anim.add_argument("scenario", nargs="?", default="E2", help="scenario name or .toml path (default E2)")
     anim.add_argument("--out", default=None,
-                      help="FILE.gif (pillow), FILE.mp4 (needs ffmpeg) or FILE.html (a page with a slider); "
-                           "default results/<scenario>/<scenario>.gif")
+                      help="FILE.gif (pillow), FILE.mp4 (needs ffmpeg), FILE.html (a page with a slider) or "
+                           "FILE.png (the last frame); default results/<scenario>/<scenario>.gif")
     anim.add_argument("--fps", type=int, default=20, help="frames per second (default 20)")
     anim.add_argument("--frames", type=int, default=150, help="frames, evenly in time (default 150)")
     anim.add_argument("--stop", type=float, default=None, help="end of the run in seconds (default the scenario's)")
@@ -304,11 +306,13 @@ def run_scenario(args) -> int:
         raise CliError(f"invalid scenario {path}: {exc}") from None
     files = write_all(result, out, stem, extra={"scenario": str(path), "description": info["description"]})
     if args.plot:
-        from .plots import plot_result
         try:
+            from .plots import plot_result
             files += plot_result(result, out, stem)
         except ImportError:
             raise CliError("--plot needs matplotlib: pip install 'airfoil-cosim[plot]'") from None
+        if "sweep" not in info and not failed:
+            files += _flow_figure(args, path, out, stem)
     span = "sweep points" if "sweep" in info else \
         f"points to t = {result.times[-1] if result.times else 0:g} s"
     print(f"{stem}: {len(result.times)} {span}; wrote {', '.join(str(f) for f in files)}")
@@ -324,6 +328,35 @@ def run_scenario(args) -> int:
         if not all(passed for _, passed, _ in checks):
             raise CliError(f"{stem}: {sum(not p for _, p, _ in checks)} expectation(s) not met")
     return 0
+
+
+def _flow_figure(args, path, out, stem) -> list:
+    """``run --plot``'s figure of the flap and the surface cp: the scenario again, through the FMI
+    3.0 standalone FMUs (whose results equal the FMI 2.0 ones' to the last bit, tested), recording
+    their arrays at evenly spaced instants. A scenario without an Aerodynamics FMU has none; a
+    machine that cannot build those FMUs gets a one-line note and the other figures."""
+    from fmus.build import BuildError
+
+    from .animate import AnimationError, run_flow
+    from .master import RunError
+    from .plots import FLOW_FRAMES, plot_flow
+    from .scenario import load
+    from .system import ScenarioError
+    folder = args.fmu_dir if args.standalone and args.fmu_dir else FMU_DIRS[True]
+    try:
+        system, _ = load(path, fmu_resolver(folder, True, 3))
+        if args.step is not None:
+            system.step = args.step
+        if args.algorithm:
+            system.algorithm = args.algorithm
+        steps = max(1, round((system.stop - system.start) / system.step))
+        flow = run_flow(system, min(FLOW_FRAMES, steps + 1))
+    except AnimationError:
+        return []                                   # nothing aerodynamic to draw
+    except (CliError, BuildError, RunError, ScenarioError, OSError) as exc:  # the run's files are written
+        print(f"{stem}: the flap and cp figure was not drawn: {exc}", file=sys.stderr)
+        return []
+    return [plot_flow(flow, out, stem)]
 
 
 def run_animate(args) -> int:

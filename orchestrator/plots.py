@@ -105,3 +105,60 @@ def _edges(centres: list[float]) -> np.ndarray:
         return np.array([c[0] - 0.5, c[0] + 0.5])
     mid = 0.5 * (c[1:] + c[:-1])
     return np.concatenate([[2 * c[0] - mid[0]], mid, [2 * c[-1] - mid[-1]]])
+
+
+FLOW_FRAMES = 401  # evenly spaced instants of the run searched for the extreme deflections
+
+
+def flow_instants(flow) -> tuple[list[int], list[int]]:
+    """The frames drawn by :func:`plot_flow`: (the contours' frames: the smallest and the largest
+    flap angle, or the first alone if it never moves; the three cp frames: the start and those
+    two, or the start, middle and end when the flap stays put), frame indices into ``flow``."""
+    delta = flow.loads[:, 2]
+    low, high = int(np.argmin(delta)), int(np.argmax(delta))
+    last = len(flow.times) - 1
+    if np.ptp(delta) <= 1e-9:
+        return [0], [0, last // 2, last]
+    cp = [0, *sorted({low, high} - {0})]
+    if len(cp) < 3:                         # one extreme at the start: add the end
+        cp.append(last if last not in cp else last // 2)
+    return sorted({low, high}), sorted(cp)
+
+
+def plot_flow(flow, out_dir, stem: str) -> Path:
+    """The airfoil with its flap at the run's extreme deflections and the surface cp at three
+    instants (``flow``: :class:`orchestrator.animate.Flow`, its frames evenly spaced in the run);
+    writes ``<stem>_flow.png`` into ``out_dir`` and returns its path."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    contours, instants = flow_instants(flow)
+    fig, (ax_geo, ax_cp) = plt.subplots(2, 1, figsize=(7, 6.4), gridspec_kw={"height_ratios": [1.0, 1.3]})
+    chord = flow.chord
+    for k, style in zip(contours, ("-", "--")):
+        ax_geo.plot(flow.x[k] / chord, flow.y[k] / chord, style, color="k", lw=1.1,
+                    label=f"δ = {np.degrees(flow.loads[k, 2]):.2f}° (t = {flow.times[k]:.2f} s)")
+    ax_geo.set_aspect("equal", adjustable="datalim")
+    ax_geo.set_xlabel("x / c")
+    ax_geo.set_ylabel("y / c")
+    ax_geo.legend(fontsize=8, loc="upper right")
+    title = "flap at the extreme deflections" if len(contours) > 1 else "the airfoil (flap fixed)"
+    ax_geo.set_title(title, fontsize=10)
+    ax_geo.grid(True, alpha=0.3)
+    xm = 0.5 * (flow.x[:, 1:] + flow.x[:, :-1]) / chord
+    for k in instants:
+        cl, _, delta = flow.loads[k]
+        ax_cp.plot(xm[k], flow.cp[k], lw=1.0,
+                   label=f"t = {flow.times[k]:.2f} s: CL = {cl:.3f}, δ = {np.degrees(delta):.2f}°")
+    ax_cp.invert_yaxis()
+    ax_cp.set_xlabel("x / c")
+    ax_cp.set_ylabel("cp (suction up)")
+    ax_cp.set_title("surface pressure at three instants", fontsize=10)
+    ax_cp.legend(fontsize=8)
+    ax_cp.grid(True, alpha=0.3)
+    fig.suptitle(f"{stem}: the airfoil and its surface pressure")
+    fig.tight_layout()
+    path = Path(out_dir) / f"{stem}_flow.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path

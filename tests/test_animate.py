@@ -43,6 +43,18 @@ def test_a_gif_has_the_frames_asked_for(flow, tmp_path):
         assert im.n_frames == 7 and im.size == (800, 512)
 
 
+def test_a_png_is_the_last_frame(flow, tmp_path):
+    """A .png is one still: the last frame's pixels, as the animation draws them."""
+    from PIL import Image
+    path = write(flow, tmp_path / "b1.png")
+    with Image.open(path) as im:
+        still = np.asarray(im.convert("RGB"))
+    drawing = Drawing(flow)
+    last = drawing.pixels(len(flow.times) - 1)
+    assert still.shape == last.shape
+    assert np.mean(np.any(still != last, axis=2)) < 0.01        # the same picture, up to PNG's encoder
+
+
 def test_an_html_page_has_a_slider_and_every_frame(flow, tmp_path):
     """The HTML page is self-contained: every frame embedded as an image, and a slider."""
     text = write(flow, tmp_path / "b1.html", fps=10).read_text()
@@ -100,7 +112,7 @@ def test_the_command_writes_the_file(fmu_dir, tmp_path, capsys):
 @pytest.mark.parametrize("args, says", [
     (["--fps", "0"], "--fps 0"),
     (["--frames", "1"], "--frames 1"),
-    (["--out", "x.avi"], "write a .gif, .mp4, .html file"),
+    (["--out", "x.avi"], "write a .gif, .mp4, .html, .png file"),
     (["--stop", "-1"], "--stop -1"),
     (["--frames", "5000", "--stop", "0.3"], "the run has 61 points"),
 ])
