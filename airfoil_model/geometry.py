@@ -203,7 +203,7 @@ class Airfoil:
             Supported: 0.5 to 0.95.
         delta_deg : float
             Deflection [deg]; positive rotates the flap counter-clockwise
-            (trailing edge up). Supported: |delta| <= 25.
+            (trailing edge up). Supported: abs(delta) <= 25.
 
         Returns
         -------
@@ -220,7 +220,7 @@ class Airfoil:
         hinge_x : float
             Hinge chord fraction [1], in ``flap.HINGE_RANGE``.
         delta : float
-            Deflection [rad], positive trailing edge up; |delta| <= ``flap.DELTA_MAX``.
+            Deflection [rad], positive trailing edge up; abs(delta) <= ``flap.DELTA_MAX``.
         """
         base = self.base or self
         x, y = deflect(base, hinge_x, float(delta))

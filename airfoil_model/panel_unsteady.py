@@ -14,7 +14,7 @@ Katz & Plotkin (2001, ch. 13). In the body (chord) frame, x aft, y up, metres:
 - the unsteady Kutta condition: equal pressure on the two trailing-edge
   panels from the unsteady Bernoulli equation, with dPhi/dt of the surface
   potential, a quadratic equation in gamma solved in closed form;
-- the pressure p - p_inf = rho (|V_p|^2 - Q_t^2)/2 - rho dPhi/dt at every
+- the pressure p - p_inf = rho (abs(V_p)^2 - Q_t^2)/2 - rho dPhi/dt at every
   panel (V_p the panel's velocity, Q_t the tangential velocity relative to
   it, Phi the perturbation potential: integrated along the surface from the
   leading edge, whose own potential is integrated from upstream infinity):

@@ -112,7 +112,7 @@ class Impulses(NamedTuple):
     q_gamma : complex
         The body's total source and circulation, Q + i Gamma_body [m^2/s].
     b_body, p_body : float, complex
-        Angular impulse 1/2 sum G |z - a|^2 and impulse i sum G (z - a) of the body's equivalent
+        Angular impulse 1/2 sum G abs(z - a)^2 and impulse i sum G (z - a) of the body's equivalent
         vorticity, less the interior fluid's angular momentum and momentum [m^4/s, m^3/s].
     p_wake, g_wake : complex, float
         The impulse i sum G (z - a) and the circulation of the free vorticity [m^3/s, m^2/s].
@@ -127,7 +127,7 @@ class Impulses(NamedTuple):
     g_wake: float
 
     def body_about(self, o: complex) -> tuple[complex, float]:
-        """The body's (Pi, B) about the fixed point o [m]. Its 1/2 |a - o|^2 Gamma_body is left
+        """The body's (Pi, B) about the fixed point o [m]. Its 1/2 abs(a - o)^2 Gamma_body is left
         out: that rate vanishes when a = o, and a difference formula would not see it."""
         r = self.a - o
         return self.pi + self.q_gamma * r, self.b_body + (r.conjugate() * self.p_body).imag
@@ -153,12 +153,12 @@ class Impulses(NamedTuple):
 
 class WakeChange(NamedTuple):
     """How one step changed the free vorticity (wake vortices and shed panel), about the reference
-    point a [m]: its angular impulse 1/2 sum G |z - a|^2 [m^4/s], its first moment sum G (z - a)
+    point a [m]: its angular impulse 1/2 sum G abs(z - a)^2 [m^4/s], its first moment sum G (z - a)
     [m^3/s] (complex; the impulse is i times it) and its circulation [m^2/s].
 
-    Summed from what happened to each vortex — moved by d: G (d . (z - a) + |d|^2 / 2); shed or
+    Summed from what happened to each vortex — moved by d: G (d . (z - a) + abs(d)^2 / 2); shed or
     dropped into the books — so the rates of the impulses take the wake's part from these exact
-    changes rather than from differences of sums that grow as G |z - a|^2 with the wake's length
+    changes rather than from differences of sums that grow as G abs(z - a)^2 with the wake's length
     (their rounding, divided by the step, reached 1e-11 in CM after 600 fine steps). A merge of
     vortices moves no air: it is not a change.
     """

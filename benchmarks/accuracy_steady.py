@@ -1,6 +1,6 @@
 """Accuracy of the steady solver against exact Kármán–Trefftz solutions.
 
-Run: ``python benchmarks/accuracy_steady.py``. Prints the README tables: over a family of exact
+Run: ``python benchmarks/accuracy_steady.py``. Prints the tables of docs/physics/validation.md: over a family of exact
 sections (trailing-edge angle 0-15 deg, 5.6-21 % thick, camber 0-6.7 %, alpha -5 to 12 deg) the
 largest errors of the extrapolated loads (``cl``, ``cm``), of the plain Hess–Smith far-field
 loads (``cl_panels``, ``cm_panels``) and of mid-panel pressure integration at 100/200/400 panels,

@@ -1,4 +1,4 @@
-"""Accuracy of the unsteady solver against Wagner, Theodorsen and Garrick (the README table).
+"""Accuracy of the unsteady solver against Wagner, Theodorsen and Garrick (the table in docs/physics/validation.md).
 
 Run: ``python benchmarks/accuracy_unsteady.py``. Same configurations as the tests: the far-field
 loads (CL, CM from the rates of the impulses) and, beside them, the pressure loads.

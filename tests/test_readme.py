@@ -23,7 +23,7 @@ def test_cli_example_runs(line, tmp_path, monkeypatch, capsys, request):
     if not line.startswith("build"):
         for fixture, folder in (("built_fmus", "build/fmus"), ("standalone_fmus", "build/fmus-standalone"),
                                 ("fmi3_fmus", "build/fmus-standalone/fmi3")):
-            fmi3 = "--fmi 3" in line or line.startswith("animate")
+            fmi3 = "--fmi 3" in line or line.startswith("animate") or "--plot" in line  # --plot: the flow figure
             if fixture == "built_fmus" or (fixture == "fmi3_fmus" and fmi3) or \
                     ("--standalone" in line and fixture == "standalone_fmus"):
                 (tmp_path / folder).mkdir(parents=True)
@@ -33,8 +33,8 @@ def test_cli_example_runs(line, tmp_path, monkeypatch, capsys, request):
 
 
 def test_there_are_examples():
-    """The README shows at least the polar examples."""
-    assert len(EXAMPLES) >= 4
+    """The README shows a polar and a run on the command line."""
+    assert any(e.startswith("polar") for e in EXAMPLES) and any(e.startswith("run") for e in EXAMPLES)
 
 
 def test_ci_runs_the_readme_test_command():
@@ -53,26 +53,15 @@ def test_main_job_command_has_no_arguments():
     assert os.path.exists(ROOT / "pyproject.toml")
 
 
-def test_fmpy_example_runs(tmp_path, built_fmus):
-    """The README's `fmpy simulate` example runs on the FMUs its build line makes (the session's
-    build; the build line is an example of its own) and writes its CSV."""
-    import shutil
-    import subprocess
-    import sys
-    line = re.findall(r"^\$ (fmpy simulate .+)$", README, flags=re.MULTILINE)[0]
-    (tmp_path / "examples").mkdir()
-    shutil.copy(ROOT / "examples" / "aerodynamics_input.csv", tmp_path / "examples")
-    (tmp_path / "build" / "fmus").mkdir(parents=True)
-    for path in built_fmus.values():
-        shutil.copy(path, tmp_path / "build" / "fmus")
-    args = shlex.split(line)
-    done = subprocess.run([sys.executable, "-m", "fmpy"] + args[1:], cwd=tmp_path,
-                          capture_output=True, text=True, timeout=300)
-    out = (tmp_path / "aero.csv").read_text().splitlines()
-    assert out[0].replace('"', "").startswith("time,CL,CM,alpha") and len(out) > 90, done.stderr
-
-
 def test_the_python_sweep_example_is_the_example_script():
-    """The README's sweep script is examples/sweep_from_python.py (which the example tests run)."""
+    """The sweeps page's script is examples/sweep_from_python.py (which the example tests run)."""
     body = (ROOT / "examples" / "sweep_from_python.py").read_text()
-    assert body[body.index("from fmus.build import ensure_built"):] in README
+    page = (ROOT / "docs" / "guide" / "sweeps.md").read_text()
+    assert body[body.index("from fmus.build import ensure_built"):] in page
+
+
+def test_the_readme_is_a_front_page():
+    """The README stays a front page: at most 200 lines, its picture and its links into docs/ exist."""
+    assert len(README.splitlines()) <= 200
+    targets = re.findall(r"\]\((docs/[^)#]+)(?:#[^)]*)?\)", README)
+    assert targets and all((ROOT / t).exists() for t in targets), [t for t in targets if not (ROOT / t).exists()]

@@ -9,7 +9,8 @@ import copy
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+# the checkout (for tests/reference): sys.argv[0] is this file, also under the docs' plot directive
+ROOT = Path(sys.argv[0]).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 import matplotlib.pyplot as plt
 import numpy as np

@@ -7,7 +7,8 @@ wake; a gust of 1 % of the airspeed).
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+# the checkout (for tests/reference): sys.argv[0] is this file, also under the docs' plot directive
+sys.path.insert(0, str(Path(sys.argv[0]).resolve().parents[2]))
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -30,7 +31,8 @@ window = s >= 1.0
 
 fig, ax = plt.subplots()
 ax.plot(s, exact, color="k", lw=2.0, label="Küssner (from the Sears function)")
-ax.plot(s, far, label=f"panel method, far-field lift (largest error for s = 1…20: {np.abs(far - exact)[window].max():.3f})")
+worst = np.abs(far - exact)[window].max()
+ax.plot(s, far, label=f"panel method, far-field lift (largest error for s = 1…20: {worst:.3f})")
 ax.plot(s, pressure, "--", label=f"panel method, pressure lift ({np.abs(pressure - exact)[window].max():.3f})")
 ax.set_xlim(0, S_END)
 ax.set_xlabel("reduced time s = 2Vt/c since the front reached the leading edge")

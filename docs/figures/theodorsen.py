@@ -8,7 +8,8 @@ import math
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+# the checkout (for tests/reference): sys.argv[0] is this file, also under the docs' plot directive
+sys.path.insert(0, str(Path(sys.argv[0]).resolve().parents[2]))
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -29,7 +30,7 @@ theory = np.array([cl_pitch(k) for k in fine])
 fig, (ax_amp, ax_phase) = plt.subplots(2, 1, sharex=True, figsize=(7.0, 5.6))
 ax_amp.plot(fine, np.abs(theory), color="k", label="Theodorsen")
 ax_phase.plot(fine, np.degrees(np.angle(theory)), color="k")
-for (name, values), marker, label in zip(measured.items(), ("o", "s"), ("far-field lift", "pressure lift")):
+for values, marker, label in zip(measured.values(), ("o", "s"), ("far-field lift", "pressure lift")):
     values = np.array(values)
     exact = np.array([cl_pitch(k) for k in ks])
     worst = np.abs(np.abs(values) / np.abs(exact) - 1).max()

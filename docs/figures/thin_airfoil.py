@@ -7,7 +7,8 @@ positive trailing edge up, the project's convention).
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+# the checkout (for tests/reference): sys.argv[0] is this file, also under the docs' plot directive
+sys.path.insert(0, str(Path(sys.argv[0]).resolve().parents[2]))
 import matplotlib.pyplot as plt
 import numpy as np
 
