@@ -250,6 +250,17 @@ class Drawing:
         return xy[:, 0], height - xy[:, 1]
 
 
+def ffmpeg_available() -> bool:
+    """Whether matplotlib can write MP4 here (an ffmpeg on the PATH)."""
+    from matplotlib import animation
+    return bool(shutil.which("ffmpeg")) and animation.writers.is_available("ffmpeg")
+
+
+def default_suffix() -> str:
+    """The animation's default format: MP4 where ffmpeg is found, GIF (pillow) otherwise."""
+    return ".mp4" if ffmpeg_available() else ".gif"
+
+
 def write(flow: Flow, path, fps: int = 20, frame: str = "body", progress: bool | None = None) -> Path:
     """Render the frames into ``path``: by its suffix an animation (.gif, .mp4, .html) or the last
     frame as a still (.png)."""
@@ -258,7 +269,7 @@ def write(flow: Flow, path, fps: int = 20, frame: str = "body", progress: bool |
     suffix = path.suffix.lower()
     if suffix not in FORMATS:
         raise AnimationError(f"{path}: write a {', '.join(FORMATS)} file")
-    if suffix == ".mp4" and not (shutil.which("ffmpeg") and animation.writers.is_available("ffmpeg")):
+    if suffix == ".mp4" and not ffmpeg_available():
         raise AnimationError(f"{path}: no ffmpeg found for MP4: install ffmpeg, or write a .gif or .html")
     drawing = Drawing(flow, frame)
     count = len(flow.times)

@@ -95,7 +95,8 @@ def _build_parser() -> argparse.ArgumentParser:
     anim.add_argument("scenario", nargs="?", default="E2", help="scenario name or .toml path (default E2)")
     anim.add_argument("--out", default=None,
                       help="FILE.gif (pillow), FILE.mp4 (needs ffmpeg), FILE.html (a page with a slider) or "
-                           "FILE.png (the last frame); default results/<scenario>/<scenario>.gif")
+                           "FILE.png (the last frame); default results/<scenario>/<scenario>.mp4 where ffmpeg is "
+                           "found, else .gif")
     anim.add_argument("--fps", type=int, default=20, help="frames per second (default 20)")
     anim.add_argument("--frames", type=int, default=150, help="frames, evenly in time (default 150)")
     anim.add_argument("--stop", type=float, default=None, help="end of the run in seconds (default the scenario's)")
@@ -369,7 +370,7 @@ def run_animate(args) -> int:
     try:
         import matplotlib  # noqa: F401 - the drawing's
 
-        from .animate import FORMATS, AnimationError, run_flow, write
+        from .animate import FORMATS, AnimationError, default_suffix, run_flow, write
     except ImportError:
         raise CliError("animate needs matplotlib: pip install 'airfoil-cosim[plot]'") from None
     if args.fps < 1 or args.frames < 2:
@@ -383,7 +384,7 @@ def run_animate(args) -> int:
         raise CliError(str(exc)) from None
     if "sweep" in info:
         raise CliError(f"{info['name']} is a polar sweep: it has no flow in time to animate")
-    out = Path(args.out or Path("results") / info["name"] / f"{info['name']}.gif")
+    out = Path(args.out or Path("results") / info["name"] / f"{info['name']}{default_suffix()}")
     if out.suffix.lower() not in FORMATS:
         raise CliError(f"--out {out}: write a {', '.join(FORMATS)} file")
     if args.stop is not None and args.stop <= system.start:

@@ -109,6 +109,20 @@ def test_the_command_writes_the_file(fmu_dir, tmp_path, capsys):
     assert out.exists() and "5 frames" in capsys.readouterr().out
 
 
+def test_without_out_the_default_is_mp4_with_ffmpeg_and_gif_without(fmu_dir, tmp_path, monkeypatch, capsys):
+    """With no --out the animation goes to results/<scenario>/: MP4 where ffmpeg is found, else a
+    GIF (pillow), which this run writes with ffmpeg hidden from it."""
+    from orchestrator import animate
+    monkeypatch.setattr(animate.shutil, "which", lambda name: None)
+    assert animate.default_suffix() == ".gif"
+    monkeypatch.setattr(animate, "ffmpeg_available", lambda: True)
+    assert animate.default_suffix() == ".mp4"
+    monkeypatch.setattr(animate, "ffmpeg_available", lambda: False)
+    monkeypatch.chdir(tmp_path)
+    assert main(["animate", "B1", "--frames", "3", "--stop", "0.1", "--fmu-dir", fmu_dir]) == 0
+    assert (tmp_path / "results" / "B1" / "B1.gif").exists()
+
+
 @pytest.mark.parametrize("args, says", [
     (["--fps", "0"], "--fps 0"),
     (["--frames", "1"], "--frames 1"),
