@@ -67,7 +67,7 @@ def segments_cross(x: np.ndarray, y: np.ndarray) -> tuple[int, int] | None:
 
 def validate(x: np.ndarray, y: np.ndarray, source: str, lines: np.ndarray | None = None,
              max_te_gap: float = 0.02) -> None:
-    """Raise :class:`AirfoilError` unless (x, y) is a well-formed contour.
+    """Raise :class:`~airfoil_model.errors.AirfoilError` unless (x, y) is a well-formed contour.
 
     Parameters
     ----------

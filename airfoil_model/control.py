@@ -1,10 +1,10 @@
 """Discrete-time flap controllers: the paper's bang-bang, PID pitch hold, altitude hold.
 
 Every controller samples at its own period ``sample_time`` [s]: call
-:meth:`update` once per sample with the measurements, and hold the returned
+:meth:`Controller.update` once per sample with the measurements, and hold the returned
 flap angle until the next sample. Its memory (integrators, last output,
-sample count) is explicit and round-trips through :meth:`get_state` /
-:meth:`set_state`, so that an FMU can roll it back exactly.
+sample count) is explicit and round-trips through :meth:`Controller.get_state` /
+:meth:`Controller.set_state`, so that an FMU can roll it back exactly.
 
 Signs follow the conventions: positive delta rotates the flap trailing edge
 up and gives a nose-up moment, so pitch errors theta_ref - theta > 0 call for

@@ -55,6 +55,9 @@ plot_formats = [("png", 110)]
 plot_rcparams = {"figure.figsize": (7.0, 4.2), "savefig.bbox": "tight"}
 
 autosummary_generate = True
+# Every cross-reference must resolve (-W makes a miss an error); Dask's classes are outside this site.
+nitpicky = True
+nitpick_ignore = [("py:class", "distributed.LocalCluster"), ("py:class", "distributed.Client")]
 autodoc_default_options = {"members": True, "member-order": "bysource"}
 autodoc_typehints = "none"          # numpydoc's Parameters sections carry types and units
 numpydoc_show_class_members = False

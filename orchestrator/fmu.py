@@ -1,5 +1,5 @@
 """One FMU instance driven through fmpy's low-level API: FMI 2.0 (FMU2Slave) or FMI 3.0
-(FMU3Slave behind :class:`Slave3`, which gives it the FMI 2.0 calls' names, so the master steps
+(FMU3Slave behind :class:`~orchestrator.fmu.Slave3`, which gives it the FMI 2.0 calls' names, so the master steps
 both alike; an FMI 3.0 FMU's structural parameters are set in Configuration Mode first).
 
 Extracted FMUs stay extracted, and the callbacks handed to them alive, for

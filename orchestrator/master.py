@@ -83,7 +83,7 @@ class _Port:
 
 
 class Master:
-    """Run a :class:`System` (FMU paths in ``Component.fmu``).
+    """Run a :class:`~orchestrator.system.System` (FMU paths in ``Component.fmu``).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Run results: the recorded table (:class:`Result`) and its files (CSV with the time first and a
+"""Run results: the recorded table (:class:`~orchestrator.results.Result`) and its files (CSV with the time first and a
 quoted header, MATLAB .mat, JSON summary)."""
 from __future__ import annotations
 

@@ -205,6 +205,7 @@ def apply(system: System, variant: dict, varied: dict[str, Varied]) -> System:
 
 
 # ---------------------------------------------------------------------------- metrics
+#: The statistics a metric takes of a recorded series (see :func:`statistic`).
 STATS = ("final", "initial", "min", "max", "mean", "rms", "change", "range", "absmax", "std", "decrement",
          "frequency")
 
@@ -220,7 +221,7 @@ class Metric:
     of : str
         Recorded variable, ``component.variable``.
     stat : str
-        One of :data:`STATS`: final, initial, min, max, mean and rms (time-weighted), change
+        One of :data:`~orchestrator.sweep.STATS`: final, initial, min, max, mean and rms (time-weighted), change
         (final - initial), range (max - min), absmax, std (time-weighted), decrement (the
         logarithmic decrement of the oscillation's peaks about the mean: positive when it decays,
         negative when it grows [1]) and frequency (of those peaks [rad/s]).
@@ -261,7 +262,7 @@ def _peaks(t, x) -> tuple[float, float]:
 
 
 def statistic(t, x, stat: str) -> float:
-    """One of :data:`STATS` of the series x(t) (time-weighted by the trapezoid rule)."""
+    """One of :data:`~orchestrator.sweep.STATS` of the series x(t) (time-weighted by the trapezoid rule)."""
     if x.size == 0:
         return math.nan
     if stat == "final":

@@ -22,7 +22,7 @@ def _cell(value) -> str:
 
 class SweepTable:
     """``DIR/sweep.csv``: the header, the rows kept from before, then each new row as it
-    comes (flushed, so a crash or Ctrl-C keeps the finished rows); :meth:`close` rewrites it
+    comes (flushed, so a crash or Ctrl-C keeps the finished rows); :meth:`SweepTable.close` rewrites it
     in variant order."""
 
     def __init__(self, out_dir: str | os.PathLike, columns: list[str], kept: dict[int, dict] | None = None):
@@ -46,6 +46,7 @@ class SweepTable:
         self._fh.flush()
 
     def close(self) -> None:
+        """Close the file and rewrite it sorted by variant (through a temporary file, then renamed)."""
         self._fh.close()
         tmp = self.path.with_suffix(".csv.part")
         with open(tmp, "w", encoding="utf-8", newline="") as fh:
