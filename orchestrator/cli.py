@@ -180,6 +180,8 @@ def run_polar(args) -> int:
 
 def run_build(args) -> int:
     """The ``build`` command."""
+    from pathlib import Path
+
     from fmus.build import BuildError, build_fmus  # the CLI may dispatch to the build
 
     out = args.out or FMU_DIRS[args.standalone]
@@ -203,7 +205,8 @@ def run_build(args) -> int:
         where = f" ({exc.filename})" if exc.filename else ""
         raise CliError(f"cannot build the FMUs into {out}: {exc.strerror or exc}{where}") from None
     for path in paths:
-        print(f"wrote {path} ({path.stat().st_size / 1024:.0f} KiB)")
+        shown = path.relative_to(Path.cwd()) if path.is_relative_to(Path.cwd()) else path
+        print(f"wrote {shown} ({path.stat().st_size / 1024:.0f} KiB)")
     return 0
 
 
