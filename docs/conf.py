@@ -17,7 +17,6 @@ sys.path[:0] = [str(ROOT), str(DOCS / "_ext")]
 RUN_DIR = ROOT / "build" / "docs-run"
 RUN_DIR.mkdir(parents=True, exist_ok=True)
 os.environ["AFC_DOCS_RUN"] = str(RUN_DIR)
-os.environ.setdefault("MPLBACKEND", "Agg")
 
 project = "airfoil-cosim"
 author = "the airfoil-cosim developers"
