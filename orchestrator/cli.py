@@ -262,6 +262,16 @@ def _progress():
     return show
 
 
+def _override(system, args) -> None:
+    """The ``run`` command's --step and --algorithm, put into the scenario's system."""
+    if args.step is not None:
+        if not (math.isfinite(args.step) and args.step > 0):
+            raise CliError(f"--step {args.step!r}: must be finite and > 0")
+        system.step = args.step
+    if args.algorithm:
+        system.algorithm = args.algorithm
+
+
 def run_scenario(args) -> int:
     """The ``run`` command."""
     from pathlib import Path
@@ -276,12 +286,7 @@ def run_scenario(args) -> int:
         system, info = load(path, fmu_resolver(fmu_folder(args), args.standalone, args.fmi))
     except ScenarioError as exc:
         raise CliError(str(exc)) from None
-    if args.step is not None:
-        if not (math.isfinite(args.step) and args.step > 0):
-            raise CliError(f"--step {args.step!r}: must be finite and > 0")
-        system.step = args.step
-    if args.algorithm:
-        system.algorithm = args.algorithm
+    _override(system, args)
     out = Path(args.out or Path("results") / info["name"])
     stem = info["name"]
     failed = None
@@ -349,10 +354,7 @@ def _flow_figure(args, path, out, stem) -> list:
     folder = args.fmu_dir if args.standalone and args.fmu_dir else FMU_DIRS[True]
     try:
         system, _ = load(path, fmu_resolver(folder, True, 3))
-        if args.step is not None:
-            system.step = args.step
-        if args.algorithm:
-            system.algorithm = args.algorithm
+        _override(system, args)
         steps = max(1, round((system.stop - system.start) / system.step))
         flow = run_flow(system, min(FLOW_FRAMES, steps + 1))
     except AnimationError:
